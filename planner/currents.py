@@ -1,0 +1,270 @@
+"""Ocean current fields: the Lamb-Oseen vortex model of the paper and friends.
+
+Every field implements the :class:`CurrentField` protocol: ``velocity(xy, t_s)`` takes
+points of any leading shape ``(..., 2)`` (metres, ENU: x east, y north) and a time in
+seconds that is a scalar or broadcasts against ``xy.shape[:-1]``, and returns the current
+``(..., 2)`` in m/s. All evaluation is vectorised numpy: no Python loop over points.
+
+Paper references: Eq. 10 (Lamb-Oseen vortex velocity), Eq. 11 (constant-velocity drift of
+the vortex centres). The paper's Eq. 10 carries a sign typo in the exponent
+(``exp(-(-r²)/δ²)`` would blow up); the physical Lamb-Oseen vortex, used here, has
+``1 - exp(-r²/δ²)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+__all__ = [
+    "VORTEX_STATE",
+    "CurrentField",
+    "GriddedCurrent",
+    "MovingVortexField",
+    "SumCurrent",
+    "UniformCurrent",
+    "ZeroCurrent",
+    "lamb_oseen_velocity",
+    "max_speed_on_grid",
+]
+
+#: Column order of a vortex state row (Eq. 25): centre (m), centre velocity (m/s),
+#: strength Γ (m²/s, positive = counter-clockwise), core radius δ (m).
+VORTEX_STATE = ("x", "y", "vx", "vy", "gamma", "delta")
+
+
+@runtime_checkable
+class CurrentField(Protocol):
+    """A 2-D current field ``V_c(x, y, t)``."""
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        """Current at points ``xy`` (..., 2) [m] and time(s) ``t_s`` [s] -> (..., 2) [m/s]."""
+        ...
+
+
+def _regular_core_factor(r2: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """``(1 - exp(-r²/δ²)) / r²`` evaluated without 0/0 at the vortex centre.
+
+    With ``s = r²/δ²`` this is ``-expm1(-s)/s / δ²``; ``-expm1(-s)/s -> 1 - s/2`` as s -> 0,
+    so the value at the centre is ``1/δ²`` and the velocity there is exactly zero and
+    continuous (solid-body rotation of the core).
+    """
+    s = r2 / (delta * delta)
+    small = s < 1e-8
+    s_safe = np.where(small, 1.0, s)
+    ratio = np.where(small, 1.0 - 0.5 * s, -np.expm1(-s_safe) / s_safe)
+    return ratio / (delta * delta)
+
+
+def lamb_oseen_velocity(
+    xy: np.ndarray,
+    centre: np.ndarray,
+    gamma: float | np.ndarray,
+    delta: float | np.ndarray,
+) -> np.ndarray:
+    """Velocity of one Lamb-Oseen vortex (Eq. 10, with the exponent's sign corrected).
+
+    ``v = Γ / (2π r²) · (1 - exp(-r²/δ²)) · (-(y - y0), x - x0)``
+
+    Args:
+        xy: points (..., 2) [m].
+        centre: vortex centre (..., 2) [m], broadcast against ``xy``.
+        gamma: strength Γ [m²/s], broadcast against ``xy.shape[:-1]``.
+        delta: core radius δ [m] (> 0), broadcast against ``xy.shape[:-1]``.
+
+    Returns:
+        (..., 2) velocity [m/s]. Tangential; peak speed ≈ 0.1016 Γ/δ at r ≈ 1.1209 δ;
+        ≈ Γ/(2πr) far away.
+    """
+    xy = np.asarray(xy, dtype=float)
+    d = xy - np.asarray(centre, dtype=float)
+    dx = d[..., 0]
+    dy = d[..., 1]
+    r2 = dx * dx + dy * dy
+    k = np.asarray(gamma, dtype=float) / (2.0 * np.pi) * _regular_core_factor(
+        r2, np.asarray(delta, dtype=float)
+    )
+    return np.stack((-k * dy, k * dx), axis=-1)
+
+
+@dataclass(frozen=True)
+class ZeroCurrent:
+    """Still water."""
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        return np.zeros(shape + (2,))
+
+
+@dataclass(frozen=True)
+class UniformCurrent:
+    """A current equal everywhere and always: ``velocity_mps`` = (u, v) [m/s]."""
+
+    velocity_mps: tuple[float, float] = (0.0, 0.0)
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        return np.broadcast_to(np.asarray(self.velocity_mps, dtype=float), shape + (2,)).copy()
+
+
+@dataclass(frozen=True)
+class SumCurrent:
+    """Superposition of fields (the Lamb-Oseen model is linear in the vortices)."""
+
+    fields: tuple[CurrentField, ...]
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        out = None
+        for f in self.fields:
+            v = f.velocity(xy, t_s)
+            out = v if out is None else out + v
+        if out is None:
+            return ZeroCurrent().velocity(xy, t_s)
+        return out
+
+
+@dataclass(frozen=True)
+class MovingVortexField:
+    """Superposition of Lamb-Oseen vortices whose parameters evolve in time (Eq. 10-11).
+
+    The evolution is given as samples ``states[k]`` (V, 6) at times ``times_s[k]`` (T,),
+    columns as :data:`VORTEX_STATE`. Between samples every column is interpolated linearly
+    in time (centres then move at the chord velocity, which is what a CV step with process
+    noise produces); before the first and after the last sample the centres drift at their
+    own velocity (Eq. 11 without noise) and strength and radius are held.
+
+    With a single sample this is the deterministic CV field ``x0 + v (t - t0)``; that is
+    also how a Kalman forecast of the vortices is represented (the mean of a CV prediction
+    is exactly linear in time).
+    """
+
+    times_s: np.ndarray
+    states: np.ndarray
+    _flat: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        times = np.atleast_1d(np.asarray(self.times_s, dtype=float))
+        states = np.asarray(self.states, dtype=float)
+        if states.ndim == 2:
+            states = states[None]
+        if states.ndim != 3 or states.shape[-1] != 6 or states.shape[0] != times.shape[0]:
+            raise ValueError(
+                "MovingVortexField needs states of shape (T, V, 6) matching times (T,); got "
+                f"states {states.shape} and times {times.shape}"
+            )
+        if np.any(np.diff(times) <= 0):
+            raise ValueError("MovingVortexField times must be strictly increasing")
+        if np.any(states[..., 5] <= 0):
+            raise ValueError(f"vortex radius delta must be > 0; got {states[..., 5].min()}")
+        object.__setattr__(self, "times_s", times)
+        object.__setattr__(self, "states", states)
+
+    @classmethod
+    def constant_velocity(cls, states: np.ndarray, t0_s: float = 0.0) -> MovingVortexField:
+        """Vortices drifting at constant velocity from ``states`` (V, 6) at ``t0_s``."""
+        return cls(np.array([t0_s]), np.asarray(states, dtype=float)[None])
+
+    @property
+    def n_vortices(self) -> int:
+        return self.states.shape[1]
+
+    def states_at(self, t_s: float | np.ndarray) -> np.ndarray:
+        """Vortex states at time(s) ``t_s`` -> (..., V, 6) (``...`` = shape of ``t_s``)."""
+        t = np.asarray(t_s, dtype=float)
+        times, states = self.times_s, self.states
+        if times.shape[0] == 1:
+            base = states[0]
+            dt = (t - times[0])[..., None]
+        else:
+            # Index of the sample interval for each t (clipped to the ends).
+            k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.shape[0] - 2)
+            t_lo, t_hi = times[k], times[k + 1]
+            w = np.clip((t - t_lo) / (t_hi - t_lo), 0.0, 1.0)[..., None, None]
+            base = states[k] * (1.0 - w) + states[k + 1] * w
+            # CV extrapolation outside the sampled span.
+            dt = (t - np.clip(t, times[0], times[-1]))[..., None]
+        out = np.array(base, copy=True)
+        out[..., 0] += out[..., 2] * dt
+        out[..., 1] += out[..., 3] * dt
+        return out
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        st = self.states_at(t_s)  # (..., V, 6) for array t, (V, 6) for scalar t
+        total = np.zeros(np.broadcast_shapes(xy.shape[:-1], np.shape(t_s)) + (2,))
+        for j in range(self.n_vortices):
+            s = st[..., j, :]
+            total += lamb_oseen_velocity(xy, s[..., 0:2], s[..., 4], s[..., 5])
+        return total
+
+
+@dataclass(frozen=True)
+class GriddedCurrent:
+    """A data-driven current on a regular (t, y, x) grid, interpolated linearly.
+
+    ``u`` and ``v`` have shape (nt, ny, nx) [m/s]; ``x_m`` (nx,), ``y_m`` (ny,) and
+    ``t_s`` (nt,) are increasing. A single time slice (nt = 1) is a steady field. Outside
+    the grid the nearest edge value is used (the field is held, not extrapolated).
+    """
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    t_s: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        x = np.asarray(self.x_m, float)
+        y = np.asarray(self.y_m, float)
+        t = np.atleast_1d(np.asarray(self.t_s, float))
+        u = np.asarray(self.u, float).reshape(t.size, y.size, x.size)
+        v = np.asarray(self.v, float).reshape(t.size, y.size, x.size)
+        values = np.stack((u, v), axis=-1)
+        if t.size == 1:  # steady: duplicate the slice so the interpolator has a t axis
+            t = np.array([t[0], t[0] + 1.0])
+            values = np.concatenate([values, values], axis=0)
+        interp = RegularGridInterpolator((t, y, x), values, bounds_error=False, fill_value=None)
+        object.__setattr__(self, "_interp", interp)
+        object.__setattr__(self, "_bounds", (t[0], t[-1], y[0], y[-1], x[0], x[-1]))
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        t0, t1, y0, y1, x0, x1 = self._bounds  # type: ignore[attr-defined]
+        tt = np.clip(np.broadcast_to(np.asarray(t_s, float), shape), t0, t1)
+        yy = np.clip(np.broadcast_to(xy[..., 1], shape), y0, y1)
+        xx = np.clip(np.broadcast_to(xy[..., 0], shape), x0, x1)
+        pts = np.stack((tt.ravel(), yy.ravel(), xx.ravel()), axis=-1)
+        return self._interp(pts).reshape(shape + (2,))
+
+    @classmethod
+    def sample(
+        cls, source: CurrentField, x_m: np.ndarray, y_m: np.ndarray, t_s: np.ndarray
+    ) -> GriddedCurrent:
+        """Tabulate another field on a grid (e.g. to cache an expensive model)."""
+        t_s = np.atleast_1d(np.asarray(t_s, float))
+        gx, gy = np.meshgrid(x_m, y_m)
+        pts = np.stack((gx, gy), axis=-1)
+        vel = np.stack([source.velocity(pts, t) for t in t_s])  # (nt, ny, nx, 2)
+        return cls(np.asarray(x_m), np.asarray(y_m), t_s, vel[..., 0], vel[..., 1])
+
+
+def max_speed_on_grid(
+    current: CurrentField,
+    lower_xy: tuple[float, float],
+    upper_xy: tuple[float, float],
+    t_s: float = 0.0,
+    n: int = 101,
+) -> float:
+    """Largest current speed [m/s] over an n × n grid of the rectangle at time ``t_s``."""
+    gx, gy = np.meshgrid(
+        np.linspace(lower_xy[0], upper_xy[0], n), np.linspace(lower_xy[1], upper_xy[1], n)
+    )
+    v = current.velocity(np.stack((gx, gy), axis=-1), t_s)
+    return float(np.sqrt((v * v).sum(-1)).max())
