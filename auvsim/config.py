@@ -1,0 +1,397 @@
+"""Structured configuration: the schema of scenarios, planners and missions, and its validation.
+
+The YAML files in ``auvsim/conf`` are checked against these dataclasses by Hydra/OmegaConf
+(unknown keys and wrong types are rejected), and :func:`validate` adds the semantic checks
+(speed > 0, start and goal inside the region and on water, known planner and current kinds).
+Every rejection is a :class:`ConfigError` with one line that names the bad value and what is
+accepted; the CLI turns it into exit status 2 before anything is written.
+
+Units are SI throughout: metres, seconds, m/s, m²/s (vortex strength), radians only where the
+name says ``_rad`` (angles in configs are degrees, ``_deg``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+__all__ = [
+    "AppConfig",
+    "ConfigError",
+    "CurrentConfig",
+    "MissionConfig",
+    "ObstaclesConfig",
+    "PlannerConfig",
+    "ScenarioConfig",
+    "compose",
+    "known_scenarios",
+    "validate",
+]
+
+CONF_DIR = Path(__file__).resolve().parent / "conf"
+PLANNER_ALIASES = {"ocip": "ocip", "scp": "scp", "fcp": "fcp", "sep": "scp", "fep": "fcp"}
+CURRENT_KINDS = ("vortices", "uniform", "none")
+REPLAN_MODES = ("none", "interval", "trigger")
+
+
+class ConfigError(ValueError):
+    """A configuration the user must fix; its message is one line."""
+
+
+# --------------------------------------------------------------------------- scenario schema
+@dataclass
+class VortexSpec:
+    """One vortex of an explicit list: centre (m), drift (m/s), strength Γ (m²/s), radius δ (m)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    vx: float = 0.0
+    vy: float = 0.0
+    gamma: float = MISSING
+    delta: float = MISSING
+
+
+@dataclass
+class VortexGenerator:
+    """Random vortices (paper Sec. 5: four vortices, 0.1 m/s drift, current below 0.6 m/s)."""
+
+    count: int = 4
+    gamma_range: list[float] = field(default_factory=lambda: [150.0, 300.0])  # |Γ| m²/s
+    delta_range: list[float] = field(default_factory=lambda: [40.0, 80.0])  # m
+    drift_speed_mps: float = 0.1
+    speed_cap_mps: float = 0.6
+    # Centres are drawn in the region shrunk by this margin on every side (m).
+    margin_m: float = 50.0
+
+
+@dataclass
+class CurrentConfig:
+    """The true current: moving Lamb-Oseen vortices, a uniform current, or none."""
+
+    kind: str = "vortices"
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])  # kind=uniform, m/s
+    vortices: list[VortexSpec] | None = None  # explicit list; None = draw `random`
+    random: VortexGenerator = field(default_factory=VortexGenerator)
+    # Process noise of the vortex states (Eq. 11 with Q of Eq. 7): q [m/s^1.5] on the centres,
+    # random-walk intensities [unit/sqrt(s)] on strength and radius.
+    q_centre: float = 5e-4
+    q_gamma: float = 0.05
+    q_delta: float = 0.01
+    truth_dt_s: float = 1.0
+
+
+@dataclass
+class ObstacleSpec:
+    """One moving obstacle: position (m), velocity (m/s), radius (m)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    vx: float = 0.0
+    vy: float = 0.0
+    radius: float = 5.0
+
+
+@dataclass
+class ObstacleGenerator:
+    """Random CV obstacles: one per entry of `speeds_mps`, headings uniform."""
+
+    speeds_mps: list[float] = field(default_factory=list)
+    radius_m: float = 5.0
+    # Box [xmin, ymin, xmax, ymax] the initial positions are drawn from (m); empty = region.
+    spawn_box: list[float] = field(default_factory=list)
+    min_distance_to_start_m: float = 80.0
+
+
+@dataclass
+class ObstaclesConfig:
+    explicit: list[ObstacleSpec] | None = None
+    random: ObstacleGenerator = field(default_factory=ObstacleGenerator)
+    q: float = 1e-3  # Eq. 7 process-noise intensity q [m/s^1.5]
+    truth_dt_s: float = 1.0
+
+
+@dataclass
+class StaticZone:
+    """A static no-fly disk (marked on the chart like land)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    radius: float = MISSING
+
+
+@dataclass
+class SonarConfig:
+    range_m: float = 300.0
+    fov_deg: float = 360.0
+    p_detect: float = 0.9
+    clutter_rate: float = 2.0  # mean false alarms per scan
+    sigma_m: float = 1.0
+    period_s: float = 5.0
+
+
+@dataclass
+class HADCPConfig:
+    range_m: float = 300.0
+    sigma_centre_m: float = 1.0
+    sigma_gamma: float = 0.5
+    sigma_delta: float = 0.5
+    period_s: float = 10.0
+
+
+@dataclass
+class SensorsConfig:
+    sonar: SonarConfig = field(default_factory=SonarConfig)
+    hadcp: HADCPConfig = field(default_factory=HADCPConfig)
+
+
+@dataclass
+class ScenarioConfig:
+    """A world: region, chart, start/goal, vehicle speed, current, obstacles, sensors."""
+
+    name: str = MISSING
+    description: str = ""
+    region: list[float] = field(default_factory=lambda: [500.0, 500.0])  # width, height (m)
+    chart: str | None = None  # None, "luxi", or a path to .geojson/.png/.npy
+    chart_resolution_m: float = 5.0
+    start: list[float] = field(default_factory=lambda: [50.0, 50.0])
+    goal: list[float] = field(default_factory=lambda: [450.0, 400.0])
+    speed_mps: float = 1.0  # water-referenced cruise speed V_a
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    obstacles: ObstaclesConfig = field(default_factory=ObstaclesConfig)
+    static_zones: list[StaticZone] = field(default_factory=list)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    replanning: bool = False  # the paper's scenario uses re-planning by default
+
+
+# --------------------------------------------------------------------------- planner schema
+@dataclass
+class PlannerConfig:
+    """DE planner (Table 1 defaults) and the forecast it plans against."""
+
+    name: str = "fcp"
+    population: int = 50
+    iterations: int = 100
+    scale_f: float = 0.5
+    crossover: float = 0.6
+    control_points: int = 5
+    reuse_rate: float = 0.3  # λ of Eq. 34
+    time_mode: str = "piecewise"  # Algorithm 1 maps ("piecewise") or "continuous"
+    interval_s: float = 50.0  # T_s
+    n_maps: int = 30
+    eta: float = 0.01  # tolerable collision probability (Eq. 8)
+    radius_method: str = "exact"
+    safety_margin_m: float = 3.0
+
+
+# --------------------------------------------------------------------------- mission schema
+@dataclass
+class ReplanConfig:
+    mode: str = "auto"  # auto (= scenario.replanning ? trigger : none) | none | interval | trigger
+    interval_s: float = 200.0
+    trigger_trace_m2: float = 400.0  # S of Eq. 35
+    max_replans: int = 10
+    sensing_s: float = 20.0  # sensing on for this long before each re-plan (duty cycle)
+
+
+@dataclass
+class MissionConfig:
+    presense_s: float = 60.0  # pre-departure sensing (estimates converge)
+    goal_radius_m: float = 5.0
+    max_time_s: float = 3000.0
+    safety_distance_m: float = 2.0  # online collision avoidance threshold
+    emergency_penalty_s: float = 30.0
+    physics_dt_s: float = 0.01
+    control_dt_s: float = 0.1
+    chunk_s: float = 5.0  # the loop's outer step
+    replan: ReplanConfig = field(default_factory=ReplanConfig)
+    record: bool = True
+
+
+@dataclass
+class AppConfig:
+    scenario: ScenarioConfig = MISSING
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    mission: MissionConfig = field(default_factory=MissionConfig)
+    seed: int = 0
+    env_seed: int | None = (
+        None  # None = seed; a different value varies only the truth world's noise
+    )
+    quiet: bool = False  # no progress bar or summary table
+    viewer: bool = False  # open the Rerun viewer on the recording (never in CI)
+
+
+def _register() -> None:
+    cs = ConfigStore.instance()
+    cs.store(name="app_schema", node=AppConfig)
+    cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)
+    cs.store(group="planner", name="planner_schema", node=PlannerConfig)
+
+
+_register()
+
+
+def known_scenarios() -> list[str]:
+    return sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))
+
+
+def known_planners() -> list[str]:
+    return sorted(p.stem for p in (CONF_DIR / "planner").glob("*.yaml"))
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
+    """Turn a Hydra/OmegaConf error into one actionable line."""
+    msg = str(exc)
+    cause = str(exc.__cause__ or "")
+    first = _one_line(exc)
+    if "Could not find" in msg or "MissingConfigException" in type(exc).__name__:
+        for group, known in (("scenario", known_scenarios()), ("planner", known_planners())):
+            if f"'{group}/" in msg or f"{group}=" in msg.split("\n")[0]:
+                bad = [o.split("=", 1)[1] for o in overrides if o.startswith(f"{group}=")]
+                return f"unknown {group} {bad[0] if bad else '?'!r}; known: {', '.join(known)}"
+        return first
+    full_key = next(
+        (ln.split(":", 1)[1].strip() for ln in cause.splitlines() if "full_key:" in ln), ""
+    )
+    if "not in" in cause and full_key:
+        return f"unknown config key {full_key!r} (see auvsim/config.py for the schema)"
+    if cause and full_key:
+        return f"wrong type for {full_key}: {_one_line(Exception(cause))}"
+    return first
+
+
+def compose(overrides: list[str] | None = None, *, with_hydra: bool = False) -> DictConfig:
+    """Compose and validate the application config from Hydra-style overrides.
+
+    >>> cfg = compose(["scenario=open_water", "planner=scp", "seed=7"])
+
+    Raises:
+        ConfigError: one line naming the problem and the accepted values.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = list(overrides or [])
+    if not any(o.startswith("scenario=") for o in overrides):
+        pass  # the default list picks luxi
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = hydra_compose(
+                config_name="config", overrides=overrides, return_hydra_config=with_hydra
+            )
+    except Exception as exc:  # Hydra raises many types; all become one line
+        raise ConfigError(_explain_compose_error(exc, overrides)) from None
+    finally:
+        GlobalHydra.instance().clear()
+    validate(cfg)
+    return cfg
+
+
+def _check(cond: bool, message: str) -> None:
+    if not cond:
+        raise ConfigError(message)
+
+
+def _finite(name: str, value: Any) -> None:
+    _check(
+        isinstance(value, int | float) and math.isfinite(value), f"{name} must be finite: {value}"
+    )
+
+
+def validate(cfg: DictConfig) -> None:
+    """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line)."""
+    sc = cfg.scenario
+    _check(len(sc.region) == 2, f"scenario.region must be [width, height]; got {list(sc.region)}")
+    w, h = float(sc.region[0]), float(sc.region[1])
+    _check(w > 0 and h > 0, f"scenario.region must be positive; got {[w, h]}")
+    _check(sc.speed_mps > 0, f"scenario.speed_mps must be > 0; got {sc.speed_mps}")
+    _check(sc.chart_resolution_m > 0, "scenario.chart_resolution_m must be > 0")
+    for name in ("start", "goal"):
+        p = list(sc[name])
+        _check(len(p) == 2, f"scenario.{name} must be [x, y]; got {p}")
+        for v in p:
+            _finite(f"scenario.{name}", v)
+        _check(
+            0 <= p[0] <= w and 0 <= p[1] <= h,
+            f"scenario.{name} {p} is outside the region [0, {w:g}] x [0, {h:g}]",
+        )
+    cur = sc.current
+    _check(
+        cur.kind in CURRENT_KINDS,
+        f"scenario.current.kind {cur.kind!r} unknown; accepted: {', '.join(CURRENT_KINDS)}",
+    )
+    if cur.kind == "uniform":
+        _check(len(cur.velocity) == 2, "scenario.current.velocity must be [u, v] (m/s)")
+        _check(
+            math.hypot(*cur.velocity) < sc.speed_mps,
+            f"uniform current {list(cur.velocity)} is not slower than the vehicle "
+            f"({sc.speed_mps} m/s): no path can make progress against it",
+        )
+    if cur.kind == "vortices":
+        if cur.vortices:
+            for i, v in enumerate(cur.vortices):
+                _check(v.delta > 0, f"scenario.current.vortices[{i}].delta must be > 0")
+        else:
+            g = cur.random
+            _check(g.count >= 0, "scenario.current.random.count must be >= 0")
+            _check(
+                len(g.gamma_range) == 2 and 0 < g.gamma_range[0] <= g.gamma_range[1],
+                f"scenario.current.random.gamma_range must be 0 < lo <= hi; got {list(g.gamma_range)}",
+            )
+            _check(
+                len(g.delta_range) == 2 and 0 < g.delta_range[0] <= g.delta_range[1],
+                f"scenario.current.random.delta_range must be 0 < lo <= hi; got {list(g.delta_range)}",
+            )
+            _check(g.speed_cap_mps > 0, "scenario.current.random.speed_cap_mps must be > 0")
+    for i, z in enumerate(sc.static_zones):
+        _check(z.radius > 0, f"scenario.static_zones[{i}].radius must be > 0")
+    if sc.obstacles.explicit:
+        for i, o in enumerate(sc.obstacles.explicit):
+            _check(o.radius > 0, f"scenario.obstacles.explicit[{i}].radius must be > 0")
+    for s in sc.obstacles.random.speeds_mps:
+        _check(s >= 0, f"obstacle speeds must be >= 0; got {s}")
+
+    pl = cfg.planner
+    _check(
+        pl.name in PLANNER_ALIASES,
+        f"planner.name {pl.name!r} unknown; accepted: {', '.join(PLANNER_ALIASES)}",
+    )
+    _check(pl.population >= 4, f"planner.population must be >= 4; got {pl.population}")
+    _check(pl.iterations >= 1, f"planner.iterations must be >= 1; got {pl.iterations}")
+    _check(pl.control_points >= 1, f"planner.control_points must be >= 1; got {pl.control_points}")
+    _check(0 < pl.scale_f <= 2, f"planner.scale_f must be in (0, 2]; got {pl.scale_f}")
+    _check(0 <= pl.crossover <= 1, f"planner.crossover must be in [0, 1]; got {pl.crossover}")
+    _check(0 <= pl.reuse_rate < 1, f"planner.reuse_rate must be in [0, 1); got {pl.reuse_rate}")
+    _check(0 < pl.eta < 1, f"planner.eta must be in (0, 1); got {pl.eta}")
+    _check(pl.interval_s > 0 and pl.n_maps >= 1, "planner.interval_s > 0 and n_maps >= 1 needed")
+    _check(
+        pl.time_mode in ("piecewise", "continuous"),
+        f"planner.time_mode {pl.time_mode!r} unknown; accepted: piecewise, continuous",
+    )
+    _check(
+        pl.radius_method in ("exact", "conservative"),
+        f"planner.radius_method {pl.radius_method!r} unknown; accepted: exact, conservative",
+    )
+    ms = cfg.mission
+    _check(
+        ms.replan.mode in REPLAN_MODES + ("auto",),
+        f"mission.replan.mode {ms.replan.mode!r} unknown; accepted: auto, {', '.join(REPLAN_MODES)}",
+    )
+    _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
+    _check(0 < ms.physics_dt_s <= ms.control_dt_s, "mission needs 0 < physics_dt_s <= control_dt_s")
+    _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
+
+
+def to_container(cfg: DictConfig) -> dict:
+    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

@@ -1,0 +1,318 @@
+"""The truth world: moving vortices, moving obstacles and the chart, from a scenario and a seed.
+
+The truth is what the vehicle is pushed by and what the sensors measure; it never reaches the
+planner directly (the planner sees tracker forecasts, or the truth only through the explicit
+``oracle`` forecast used for ablations).
+
+Motion models (paper Sec. 2.2-2.3):
+
+* vortex centres: constant velocity plus process noise, Eq. 11 with F_CV and Q of Eq. 7
+  (white-noise acceleration of intensity ``q_centre``); strength Γ and radius δ random-walk with
+  intensities ``q_gamma``/``q_delta`` (per sqrt(s));
+* obstacles: Eq. 6-7 with intensity ``obstacles.q``.
+
+Trajectories are sampled every ``truth_dt_s`` over the whole mission horizon when the world is
+generated, so a position at any time is a pure function of (scenario, seed): linear
+interpolation between samples, CV extrapolation past the end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.chart import Chart
+from planner.currents import (
+    CurrentField,
+    MovingVortexField,
+    UniformCurrent,
+    ZeroCurrent,
+    max_speed_on_grid,
+)
+
+__all__ = ["RandomStreams", "TruthWorld", "cv_process_noise", "simulate_cv"]
+
+STREAM_NAMES = ("layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc")
+
+
+@dataclass(frozen=True)
+class RandomStreams:
+    """Independent RNG streams spawned from one seed (one per component).
+
+    ``layout`` draws the initial world (vortex and obstacle placement); ``world_noise`` the
+    truth process noise. ``env_seed`` (default = ``seed``) seeds only ``world_noise``, so the
+    same planned world can be re-run under different environment variations.
+    """
+
+    seed: int
+    env_seed: int | None = None
+
+    def generator(self, name: str) -> np.random.Generator:
+        if name not in STREAM_NAMES:
+            raise ValueError(f"unknown RNG stream {name!r}; known: {', '.join(STREAM_NAMES)}")
+        root = self.env_seed if (name == "world_noise" and self.env_seed is not None) else self.seed
+        children = np.random.SeedSequence(int(root)).spawn(len(STREAM_NAMES))
+        return np.random.default_rng(children[STREAM_NAMES.index(name)])
+
+
+def cv_process_noise(q: float, dt_s: float) -> np.ndarray:
+    """Q of Eq. 7 for one axis pair, state order [x, y, vx, vy] -> (4, 4) [m², m²/s, m²/s²]."""
+    a = np.array([[dt_s**3 / 3.0, dt_s**2 / 2.0], [dt_s**2 / 2.0, dt_s]]) * q * q
+    out = np.zeros((4, 4))
+    for axis in (0, 1):  # x with vx, y with vy
+        idx = np.array([axis, axis + 2])
+        out[np.ix_(idx, idx)] = a
+    return out
+
+
+def cv_transition(dt_s: float) -> np.ndarray:
+    """F_CV of Eq. 7 for state order [x, y, vx, vy] -> (4, 4)."""
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = dt_s
+    return f
+
+
+def simulate_cv(
+    x0: np.ndarray, q: float, dt_s: float, n_steps: int, rng: np.random.Generator
+) -> np.ndarray:
+    """Sample CV trajectories with Eq. 7 process noise.
+
+    Args:
+        x0: (K, 4) initial states [x, y, vx, vy].
+    Returns:
+        (n_steps + 1, K, 4) states at t = 0, dt, ..., n_steps·dt.
+    """
+    x0 = np.atleast_2d(np.asarray(x0, float))
+    f = cv_transition(dt_s)
+    out = np.empty((n_steps + 1,) + x0.shape)
+    out[0] = x0
+    if q > 0:
+        chol = np.linalg.cholesky(cv_process_noise(q, dt_s))
+        noise = rng.standard_normal((n_steps,) + x0.shape) @ chol.T
+    else:
+        noise = np.zeros((n_steps,) + x0.shape)
+    for k in range(n_steps):
+        out[k + 1] = out[k] @ f.T + noise[k]
+    return out
+
+
+@dataclass(frozen=True)
+class TruthWorld:
+    """The true environment of one run.
+
+    Attributes:
+        chart: land + static obstacles (cages, no-fly zones).
+        current: the true current field (absolute time).
+        times_s: (T,) sample times of the truth trajectories.
+        vortex_track: (T, V, 6) vortex states [x, y, vx, vy, Γ, δ] (empty V = 0 if none).
+        obstacle_track: (T, K, 4) obstacle states [x, y, vx, vy].
+        obstacle_radii: (K,) [m].
+    """
+
+    chart: Chart
+    current: CurrentField
+    times_s: np.ndarray
+    vortex_track: np.ndarray
+    obstacle_track: np.ndarray
+    obstacle_radii: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    speed_mps: float
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def region(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        return self.chart.bounds
+
+    @property
+    def n_vortices(self) -> int:
+        return self.vortex_track.shape[1]
+
+    @property
+    def n_obstacles(self) -> int:
+        return self.obstacle_track.shape[1]
+
+    def _interp(self, track: np.ndarray, t_s: float) -> np.ndarray:
+        times = self.times_s
+        if track.shape[1] == 0:
+            return track[0].copy()
+        if t_s <= times[0]:
+            k, w, extra = 0, 0.0, t_s - times[0]
+        elif t_s >= times[-1]:
+            k, w, extra = len(times) - 2, 1.0, t_s - times[-1]
+        else:
+            k = int(np.searchsorted(times, t_s, side="right") - 1)
+            w, extra = (t_s - times[k]) / (times[k + 1] - times[k]), 0.0
+        k = max(k, 0)
+        k1 = min(k + 1, len(times) - 1)
+        s = track[k] * (1.0 - w) + track[k1] * w
+        s[:, 0] += s[:, 2] * extra
+        s[:, 1] += s[:, 3] * extra
+        return s
+
+    def vortex_states(self, t_s: float) -> np.ndarray:
+        """(V, 6) true vortex parameters at ``t_s``."""
+        return self._interp(self.vortex_track, t_s)
+
+    def obstacle_states(self, t_s: float) -> np.ndarray:
+        """(K, 4) true obstacle states [x, y, vx, vy] at ``t_s``."""
+        return self._interp(self.obstacle_track, t_s)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def generate(
+        cls,
+        scenario,
+        seed: int,
+        *,
+        env_seed: int | None = None,
+        horizon_s: float = 3000.0,
+        chart: Chart | None = None,
+    ) -> TruthWorld:
+        """Draw the truth of ``scenario`` (an ``auvsim.config.ScenarioConfig``-like object).
+
+        The same (scenario, seed, env_seed) always gives the same world.
+        """
+        streams = RandomStreams(seed, env_seed)
+        layout = streams.generator("layout")
+        noise = streams.generator("world_noise")
+        w, h = float(scenario.region[0]), float(scenario.region[1])
+        if chart is None:
+            chart = build_chart(scenario)
+        start = np.asarray(scenario.start, float)
+        goal = np.asarray(scenario.goal, float)
+
+        # Vortices ------------------------------------------------------------
+        cur = scenario.current
+        dt_v = float(cur.truth_dt_s)
+        n_v = int(np.ceil(horizon_s / dt_v))
+        times = np.arange(n_v + 1) * dt_v
+        vortex0 = np.zeros((0, 6))
+        if cur.kind == "vortices":
+            vortex0 = _initial_vortices(cur, w, h, layout)
+        if len(vortex0):
+            kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
+            steps = noise.standard_normal((n_v, len(vortex0), 2)) * np.sqrt(dt_v)
+            walk = np.concatenate([np.zeros((1, len(vortex0), 2)), np.cumsum(steps, axis=0)])
+            gamma = vortex0[:, 4] + float(cur.q_gamma) * walk[..., 0]
+            delta = np.maximum(vortex0[:, 5] + float(cur.q_delta) * walk[..., 1], 1.0)
+            vortex_track = np.concatenate([kin, gamma[..., None], delta[..., None]], axis=-1)
+            current: CurrentField = MovingVortexField(times, vortex_track)
+            if not (cur.vortices):  # a drawn field: enforce the speed cap over the mission
+                current, vortex_track = _cap_speed(
+                    vortex_track, times, w, h, float(cur.random.speed_cap_mps)
+                )
+        else:
+            vortex_track = np.zeros((len(times), 0, 6))
+            current = (
+                UniformCurrent(tuple(float(v) for v in cur.velocity))
+                if cur.kind == "uniform"
+                else ZeroCurrent()
+            )
+
+        # Obstacles -----------------------------------------------------------
+        obs = scenario.obstacles
+        dt_o = float(obs.truth_dt_s)
+        n_o = int(np.ceil(horizon_s / dt_o))
+        obs_times = np.arange(n_o + 1) * dt_o
+        if obs.explicit:
+            x0 = np.array([[o.x, o.y, o.vx, o.vy] for o in obs.explicit], float)
+            radii = np.array([o.radius for o in obs.explicit], float)
+        else:
+            x0, radii = _initial_obstacles(obs.random, chart, start, w, h, layout)
+        if len(x0):
+            obstacle_track = simulate_cv(x0, float(obs.q), dt_o, n_o, noise)
+        else:
+            obstacle_track = np.zeros((n_o + 1, 0, 4))
+        if dt_o != dt_v:  # keep one time base: resample obstacles onto the vortex clock
+            obstacle_track = np.stack(
+                [
+                    np.interp(times, obs_times, obstacle_track[:, k, c])
+                    for k in range(obstacle_track.shape[1])
+                    for c in range(4)
+                ],
+                axis=-1,
+            ).reshape(len(times), -1, 4)
+        return cls(
+            chart=chart,
+            current=current,
+            times_s=times,
+            vortex_track=vortex_track,
+            obstacle_track=obstacle_track,
+            obstacle_radii=radii,
+            start=start,
+            goal=goal,
+            speed_mps=float(scenario.speed_mps),
+        )
+
+
+def build_chart(scenario) -> Chart:
+    """The scenario's chart: none (open water), "luxi", or a file; plus static no-fly zones."""
+    w, h = float(scenario.region[0]), float(scenario.region[1])
+    res = float(scenario.chart_resolution_m)
+    if scenario.chart in (None, "", "none"):
+        chart = Chart.empty(w, h, res)
+    else:
+        from auvsim.charts import load_chart
+
+        chart = load_chart(str(scenario.chart), width_m=w, height_m=h, resolution_m=res)
+    zones = list(scenario.static_zones or [])
+    if zones:
+        chart = chart.with_disks(
+            np.array([[z.x, z.y] for z in zones], float), np.array([z.radius for z in zones])
+        )
+    return chart
+
+
+def _initial_vortices(cur, w: float, h: float, rng: np.random.Generator) -> np.ndarray:
+    if cur.vortices:
+        return np.array([[v.x, v.y, v.vx, v.vy, v.gamma, v.delta] for v in cur.vortices], float)
+    g = cur.random
+    n = int(g.count)
+    m = float(g.margin_m)
+    xy = rng.uniform([m, m], [w - m, h - m], size=(n, 2))
+    heading = rng.uniform(0.0, 2.0 * np.pi, size=n)
+    vel = float(g.drift_speed_mps) * np.stack((np.cos(heading), np.sin(heading)), axis=-1)
+    sign = rng.choice([-1.0, 1.0], size=n)
+    gamma = sign * rng.uniform(g.gamma_range[0], g.gamma_range[1], size=n)
+    delta = rng.uniform(g.delta_range[0], g.delta_range[1], size=n)
+    return np.column_stack((xy, vel, gamma, delta))
+
+
+def _cap_speed(
+    track: np.ndarray, times: np.ndarray, w: float, h: float, cap: float
+) -> tuple[MovingVortexField, np.ndarray]:
+    """Scale all strengths so the current stays below ``cap`` over the region (paper Sec. 5).
+
+    The peak speed is checked on a 101² grid at several instants across the horizon; the
+    Lamb-Oseen field is linear in Γ, so one scale factor makes the whole field compliant.
+    """
+    field = MovingVortexField(times, track)
+    checks = np.linspace(times[0], times[-1], 7)
+    peak = max(max_speed_on_grid(field, (0.0, 0.0), (w, h), t, n=101) for t in checks)
+    target = 0.97 * cap  # a little head-room for the grid's sampling of the peak
+    if peak > target:
+        track = track.copy()
+        track[..., 4] *= target / peak
+        field = MovingVortexField(times, track)
+    return field, track
+
+
+def _initial_obstacles(
+    gen, chart: Chart, start: np.ndarray, w: float, h: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    speeds = np.asarray(list(gen.speeds_mps), float)
+    n = len(speeds)
+    if n == 0:
+        return np.zeros((0, 4)), np.zeros(0)
+    box = list(gen.spawn_box) or [0.0, 0.0, w, h]
+    out = np.zeros((n, 4))
+    for i in range(n):
+        for _ in range(1000):  # rejection: on water, away from the start
+            p = rng.uniform(box[:2], box[2:])
+            if chart.is_free(p) and np.hypot(*(p - start)) >= gen.min_distance_to_start_m:
+                break
+        heading = rng.uniform(0.0, 2.0 * np.pi)
+        out[i] = [p[0], p[1], speeds[i] * np.cos(heading), speeds[i] * np.sin(heading)]
+    return out, np.full(n, float(gen.radius_m))
