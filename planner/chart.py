@@ -1,0 +1,680 @@
+"""The chart: a 0-1 occupancy grid of land and static no-go areas (Section 2, "land L").
+
+The paper converts satellite imagery or charts into a 0-1 map in which 1 is accessible
+water and 0 is the no-fly zone (land, reefs, islands, and static obstacles such as fish
+cages). :class:`Chart` is that map: a boolean grid ``water`` of shape (ny, nx) whose row
+index is the y (north-increasing) index, with the world coordinates of the lower-left
+corner of cell [0, 0] and a square cell size. Everything is in the local ENU frame
+(x east, y north, metres).
+
+Cell (row j, column i) covers the closed square
+``[x0 + i·res, x0 + (i+1)·res] × [y0 + j·res, y0 + (j+1)·res]``. Queries treat cells as
+*closed* squares, so a point or segment that touches a land cell, even only on its
+boundary, is not free. The chart's domain is the closed rectangle ``bounds``; anything
+outside it is not free.
+
+Builders: :meth:`Chart.empty`, :meth:`Chart.with_disks`, :meth:`Chart.with_polygons`,
+:meth:`Chart.from_geojson` (WGS84 lon/lat polygons, converted to the local frame by
+:func:`lonlat_to_local`), :meth:`Chart.from_png`, :meth:`Chart.from_npy`; writers
+:meth:`Chart.to_png`, :meth:`Chart.to_npy`.
+
+Rasterisation rule: by default a cell is land when its *centre* lies inside a polygon or
+disk (``matplotlib.path.Path.contains_points``), which preserves area on average and is
+what the shipped Luxi metadata uses. ``touch=True`` instead marks every cell that the
+shape touches at all; that is conservative and is the right rule for no-go areas that
+are thin compared with the cell (a 4 m long-line strip on a 5 m grid would otherwise
+come out with gaps).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+from matplotlib.path import Path as MplPath
+from scipy.ndimage import distance_transform_edt
+
+__all__ = [
+    "WGS84_A_M",
+    "WGS84_F",
+    "Chart",
+    "lonlat_to_local",
+    "local_to_lonlat",
+    "radii_of_curvature",
+]
+
+#: WGS84 semi-major axis [m] and flattening.
+WGS84_A_M = 6378137.0
+WGS84_F = 1.0 / 298.257223563
+
+PathArg = str | PathLike
+
+#: Rec. 601 luminance weights of R, G, B.
+_LUMA = np.array([0.299, 0.587, 0.114])
+
+
+# --------------------------------------------------------------------------------------
+# Geodesy: equirectangular conversion about the origin
+# --------------------------------------------------------------------------------------
+
+
+def radii_of_curvature(lat_deg: float) -> tuple[float, float]:
+    """WGS84 meridional (M) and prime-vertical (N) radii of curvature [m] at ``lat_deg``.
+
+    ``M = a(1-e²)/(1-e² sin²φ)^{3/2}``, ``N = a/(1-e² sin²φ)^{1/2}``.
+    """
+    e2 = WGS84_F * (2.0 - WGS84_F)
+    s2 = np.sin(np.radians(lat_deg)) ** 2
+    w = 1.0 - e2 * s2
+    return WGS84_A_M * (1.0 - e2) / w**1.5, WGS84_A_M / np.sqrt(w)
+
+
+def lonlat_to_local(lonlat: np.ndarray, origin_lonlat: tuple[float, float]) -> np.ndarray:
+    """WGS84 (lon, lat) in degrees (..., 2) -> local ENU (x, y) [m] (..., 2).
+
+    Equirectangular rule with the radii of curvature at the origin:
+    ``x = N cos(lat0) Δlon``, ``y = M Δlat`` (Δ in radians). Over a few kilometres this
+    agrees with an azimuthal-equidistant projection about the origin to well under a
+    metre (about 0.1 m at the corners of the 1.5 km × 1.2 km Luxi region).
+    """
+    ll = np.asarray(lonlat, dtype=float)
+    lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
+    m, n = radii_of_curvature(lat0)
+    x = n * np.cos(np.radians(lat0)) * np.radians(ll[..., 0] - lon0)
+    y = m * np.radians(ll[..., 1] - lat0)
+    return np.stack((x, y), axis=-1)
+
+
+def local_to_lonlat(xy: np.ndarray, origin_lonlat: tuple[float, float]) -> np.ndarray:
+    """Inverse of :func:`lonlat_to_local`: local (x, y) [m] (..., 2) -> (lon, lat) [deg]."""
+    p = np.asarray(xy, dtype=float)
+    lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
+    m, n = radii_of_curvature(lat0)
+    lon = lon0 + np.degrees(p[..., 0] / (n * np.cos(np.radians(lat0))))
+    lat = lat0 + np.degrees(p[..., 1] / m)
+    return np.stack((lon, lat), axis=-1)
+
+
+# --------------------------------------------------------------------------------------
+# Grid geometry helpers (grid units: u = (x - x0)/res, v = (y - y0)/res)
+# --------------------------------------------------------------------------------------
+
+
+def _closed_range(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the closed unit cells containing coordinate ``u``: [ceil(u)-1, floor(u)].
+
+    Both are the same cell for a non-integer ``u``; on a grid line they are the two
+    neighbours.
+    """
+    return np.ceil(u).astype(np.intp) - 1, np.floor(u).astype(np.intp)
+
+
+def _segment_cells(
+    u0: np.ndarray, v0: np.ndarray, u1: np.ndarray, v1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every closed grid cell met by each closed segment (a vectorised supercover).
+
+    Args:
+        u0, v0, u1, v1: (S,) finite segment end points in grid units.
+
+    Returns:
+        ``(seg, i, j)``: flat arrays; cell (column ``i``, row ``j``) meets segment ``seg``.
+        Indices may lie outside the grid (the caller clips or filters); a cell can be
+        listed more than once.
+
+    Why this is exact: moving along a segment, one only ever passes from one cell to
+    another by crossing a vertical grid line ``u = k`` or a horizontal one ``v = l``
+    (through a vertex, both at once). So the cells met are exactly the closed cells that
+    contain an end point or a crossing point. At a crossing of ``u = k`` the coordinate
+    ``u`` is set to the integer ``k`` itself (not recomputed in floating point), so both
+    neighbours ``k-1`` and ``k`` are always listed; the other coordinate, if it lands on
+    an integer too (a vertex), lists both of its neighbours as well. This is a
+    supercover: clipping a corner of a cell by any positive length, or touching it, counts.
+    The crossings of all segments are generated at once as a ragged array
+    (``np.repeat`` of per-segment counts), so there is no Python loop over segments and no
+    padding to the longest segment.
+    """
+    seg_ids = np.arange(u0.shape[0])
+    parts_seg, parts_i, parts_j = [], [], []
+
+    def add_point_cells(seg: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
+        ilo, ihi = _closed_range(u)
+        jlo, jhi = _closed_range(v)
+        for i in (ilo, ihi):
+            for j in (jlo, jhi):
+                parts_seg.append(seg)
+                parts_i.append(i)
+                parts_j.append(j)
+
+    # End points.
+    add_point_cells(seg_ids, u0, v0)
+    add_point_cells(seg_ids, u1, v1)
+
+    # Crossings of vertical lines u = k (k strictly between the end points), then of
+    # horizontal lines v = l: the same code with the axes swapped.
+    for a0, a1, b0, b1, swap in ((u0, u1, v0, v1, False), (v0, v1, u0, u1, True)):
+        lo = np.minimum(a0, a1)
+        hi = np.maximum(a0, a1)
+        first = np.floor(lo).astype(np.intp) + 1  # smallest integer > lo
+        count = np.maximum(np.ceil(hi).astype(np.intp) - first, 0)  # integers in (lo, hi)
+        total = int(count.sum())
+        if total == 0:
+            continue
+        seg = np.repeat(seg_ids, count)
+        starts = np.cumsum(count) - count
+        k = np.repeat(first, count) + (np.arange(total) - np.repeat(starts, count))
+        t = (k - a0[seg]) / (a1[seg] - a0[seg])  # count > 0 implies a1 != a0
+        b = b0[seg] + t * (b1[seg] - b0[seg])
+        kf = k.astype(float)
+        if swap:
+            add_point_cells(seg, b, kf)
+        else:
+            add_point_cells(seg, kf, b)
+
+    return np.concatenate(parts_seg), np.concatenate(parts_i), np.concatenate(parts_j)
+
+
+def _ring_array(ring: np.ndarray, what: str) -> np.ndarray:
+    r = np.asarray(ring, dtype=float)
+    if r.ndim != 2 or r.shape[1] != 2 or r.shape[0] < 3:
+        raise ValueError(f"{what} must be an (n >= 3, 2) array of vertices; got shape {r.shape}")
+    if not np.all(np.isfinite(r)):
+        raise ValueError(f"{what} has non-finite vertices")
+    return r
+
+
+# --------------------------------------------------------------------------------------
+# The chart
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Chart:
+    """A 0-1 map of the mission region (1 / True = water, 0 / False = land or no-go).
+
+    Attributes:
+        water: (ny, nx) bool; ``water[j, i]`` is the cell in row j (y, north-increasing)
+            and column i (x, east-increasing). Stored as a read-only copy.
+        origin_xy: world coordinates [m] of the lower-left (south-west) corner of cell [0, 0].
+        resolution_m: cell size [m].
+    """
+
+    water: np.ndarray
+    origin_xy: tuple[float, float] = (0.0, 0.0)
+    resolution_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        w = np.asarray(self.water)
+        if w.ndim != 2 or w.shape[0] < 1 or w.shape[1] < 1:
+            raise ValueError(f"Chart.water must be a non-empty 2-D array; got shape {w.shape}")
+        if w.dtype != bool:
+            if not np.issubdtype(w.dtype, np.number) or not np.all(np.isin(w, (0, 1))):
+                raise ValueError(
+                    "Chart.water must be bool or a 0-1 array (1 = water); got dtype "
+                    f"{w.dtype} with values in [{w.min()}, {w.max()}]"
+                )
+        w = np.array(w, dtype=bool, copy=True)
+        w.setflags(write=False)  # the chart is shared between planner, world and recorder
+        res = float(self.resolution_m)
+        if not np.isfinite(res) or res <= 0:
+            raise ValueError(f"Chart.resolution_m must be finite and > 0; got {self.resolution_m}")
+        o = tuple(float(c) for c in np.asarray(self.origin_xy, dtype=float).ravel())
+        if len(o) != 2 or not all(np.isfinite(o)):
+            raise ValueError(f"Chart.origin_xy must be two finite numbers; got {self.origin_xy}")
+        object.__setattr__(self, "water", w)
+        object.__setattr__(self, "origin_xy", o)
+        object.__setattr__(self, "resolution_m", res)
+
+    # Arrays make the generated __eq__/__hash__ unusable; compare by content instead.
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Chart):
+            return NotImplemented
+        return (
+            self.origin_xy == other.origin_xy
+            and self.resolution_m == other.resolution_m
+            and np.array_equal(self.water, other.water)
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.origin_xy, self.resolution_m, self.water.shape, self.water.tobytes()))
+
+    # ---- geometry ----------------------------------------------------------------------
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ny, nx)."""
+        return self.water.shape
+
+    @property
+    def width_m(self) -> float:
+        return self.water.shape[1] * self.resolution_m
+
+    @property
+    def height_m(self) -> float:
+        return self.water.shape[0] * self.resolution_m
+
+    @property
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((xmin, ymin), (xmax, ymax)) of the closed domain [m]."""
+        x0, y0 = self.origin_xy
+        return (x0, y0), (x0 + self.width_m, y0 + self.height_m)
+
+    @property
+    def land_area_m2(self) -> float:
+        return float((~self.water).sum()) * self.resolution_m**2
+
+    @property
+    def water_fraction(self) -> float:
+        return float(self.water.mean())
+
+    def cell_centres(self) -> np.ndarray:
+        """World coordinates of every cell centre, (ny, nx, 2) [m]."""
+        ny, nx = self.water.shape
+        x0, y0 = self.origin_xy
+        xs = x0 + (np.arange(nx) + 0.5) * self.resolution_m
+        ys = y0 + (np.arange(ny) + 0.5) * self.resolution_m
+        gx, gy = np.meshgrid(xs, ys)
+        return np.stack((gx, gy), axis=-1)
+
+    def _grid_uv(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        xy = np.asarray(xy, dtype=float)
+        if xy.shape[-1:] != (2,):
+            raise ValueError(f"points must have shape (..., 2); got {xy.shape}")
+        u = (xy[..., 0] - self.origin_xy[0]) / self.resolution_m
+        v = (xy[..., 1] - self.origin_xy[1]) / self.resolution_m
+        return u, v
+
+    def _inside(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        ny, nx = self.water.shape
+        # NaN compares False, so NaN points are outside.
+        return (u >= 0) & (u <= nx) & (v >= 0) & (v <= ny)
+
+    def _water_at(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        ny, nx = self.water.shape
+        return self.water[np.clip(j, 0, ny - 1), np.clip(i, 0, nx - 1)]
+
+    # ---- queries -----------------------------------------------------------------------
+
+    def is_free(self, xy: np.ndarray) -> np.ndarray:
+        """Whether points are in navigable water: (..., 2) [m] -> bool (...).
+
+        A point is free when it lies in the closed domain and every closed cell that
+        contains it is water (so a point on the edge of a land cell is not free). Points
+        outside the grid, and NaN points, are not free. Agrees with
+        ``segment_free(p, p)``.
+        """
+        u, v = self._grid_uv(xy)
+        inside = self._inside(u, v)
+        u = np.where(inside, u, 0.5)
+        v = np.where(inside, v, 0.5)
+        ilo, ihi = _closed_range(u)
+        jlo, jhi = _closed_range(v)
+        ok = inside
+        for i in (ilo, ihi):
+            for j in (jlo, jhi):
+                ok = ok & self._water_at(i, j)
+        return ok
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether straight segments a -> b stay in water: a, b (..., 2) [m] -> bool (...).
+
+        Exact on the grid: the segment is free iff it lies in the domain and no closed
+        land cell meets it, so clipping a corner of a single land cell by any positive
+        length (or touching it) makes it not free. Implemented as a vectorised supercover
+        traversal (see ``_segment_cells``): the cells met are those containing an end
+        point or a grid-line crossing; all crossings of all segments are generated at
+        once, so the cost is proportional to the total number of cells crossed, with no
+        per-segment Python loop. Exact up to floating-point rounding of the crossing
+        positions (~1e-15 of a cell).
+        """
+        ua, va = self._grid_uv(a)
+        ub, vb = self._grid_uv(b)
+        ua, va, ub, vb = np.broadcast_arrays(ua, va, ub, vb)
+        shape = ua.shape
+        ua, va, ub, vb = (np.ravel(c) for c in (ua, va, ub, vb))
+        # A segment is inside the convex domain iff both end points are.
+        ok = self._inside(ua, va) & self._inside(ub, vb)
+        # Collapse rejected segments to a harmless point so they add no crossings.
+        ua, va, ub, vb = (np.where(ok, c, 0.5) for c in (ua, va, ub, vb))
+        seg, i, j = _segment_cells(ua, va, ub, vb)
+        land_hits = np.bincount(seg, weights=~self._water_at(i, j), minlength=ok.size)
+        return (ok & (land_hits == 0)).reshape(shape)
+
+    def path_free(self, paths: np.ndarray) -> np.ndarray:
+        """Whether polylines stay in water: (..., n, 2) [m] -> bool (...).
+
+        Every consecutive segment must be :meth:`segment_free`; a one-point path is free
+        iff its point is.
+        """
+        p = np.asarray(paths, dtype=float)
+        if p.ndim < 2 or p.shape[-1] != 2 or p.shape[-2] < 1:
+            raise ValueError(f"paths must have shape (..., n >= 1, 2); got {p.shape}")
+        if p.shape[-2] == 1:
+            return self.is_free(p[..., 0, :])
+        return self.segment_free(p[..., :-1, :], p[..., 1:, :]).all(axis=-1)
+
+    @cached_property
+    def _edt_m(self) -> np.ndarray:
+        if self.water.all():
+            return np.full(self.water.shape, np.inf)
+        return distance_transform_edt(self.water) * self.resolution_m
+
+    def clearance(self, xy: np.ndarray) -> np.ndarray:
+        """Distance to the nearest land cell [m]: (..., 2) -> (...).
+
+        Nearest-cell lookup of the Euclidean distance transform of the grid
+        (``scipy.ndimage.distance_transform_edt``): the value for a point is the distance
+        from the centre of the cell that contains it to the centre of the nearest land
+        cell, so it is a multiple of the cell geometry (``res·√(di² + dj²)``), 0 in land
+        cells, ``inf`` on a chart without land, and 0 outside the grid (not free). It is
+        not interpolated: it is meant for margins and metrics, not for gradients.
+        """
+        u, v = self._grid_uv(xy)
+        ny, nx = self.water.shape
+        inside = self._inside(u, v)
+        i = np.clip(np.floor(np.where(inside, u, 0.0)).astype(np.intp), 0, nx - 1)
+        j = np.clip(np.floor(np.where(inside, v, 0.0)).astype(np.intp), 0, ny - 1)
+        return np.where(inside, self._edt_m[j, i], 0.0)
+
+    # ---- builders ----------------------------------------------------------------------
+
+    @classmethod
+    def empty(
+        cls,
+        width_m: float,
+        height_m: float,
+        resolution_m: float = 5.0,
+        origin_xy: tuple[float, float] = (0.0, 0.0),
+    ) -> Chart:
+        """All-water chart of ``width_m × height_m`` (each a whole number of cells)."""
+        nx = _cells(width_m, resolution_m, "width_m")
+        ny = _cells(height_m, resolution_m, "height_m")
+        return cls(np.ones((ny, nx), dtype=bool), origin_xy, resolution_m)
+
+    def _with_land(self, land: np.ndarray) -> Chart:
+        return Chart(self.water & ~land, self.origin_xy, self.resolution_m)
+
+    def with_disks(
+        self, centres: np.ndarray, radii: float | np.ndarray, touch: bool = False
+    ) -> Chart:
+        """A copy with static no-fly disks marked as land.
+
+        Args:
+            centres: (K, 2) or (2,) disk centres [m].
+            radii: (K,) or scalar radii [m] (>= 0).
+            touch: False: cells whose centre is within the radius (closed disk);
+                True: every cell the closed disk meets (conservative).
+        """
+        c = np.atleast_2d(np.asarray(centres, dtype=float))
+        if c.ndim != 2 or c.shape[1] != 2:
+            raise ValueError(f"disk centres must have shape (K, 2); got {np.shape(centres)}")
+        r = np.broadcast_to(np.asarray(radii, dtype=float), c.shape[:1])
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r)) and np.all(r >= 0)):
+            raise ValueError(f"disk centres must be finite and radii finite and >= 0; got {radii}")
+        ny, nx = self.water.shape
+        res = self.resolution_m
+        land = np.zeros_like(self.water)
+        x0, y0 = self.origin_xy
+        for (cx, cy), rk in zip(c, r, strict=True):
+            # Only the cells of the disk's bounding box can be affected.
+            i0 = max(int(np.floor((cx - rk - x0) / res)) - 1, 0)
+            i1 = min(int(np.floor((cx + rk - x0) / res)) + 2, nx)
+            j0 = max(int(np.floor((cy - rk - y0) / res)) - 1, 0)
+            j1 = min(int(np.floor((cy + rk - y0) / res)) + 2, ny)
+            if i0 >= i1 or j0 >= j1:
+                continue
+            xs = x0 + np.arange(i0, i1) * res  # west edges of the window's columns
+            ys = y0 + np.arange(j0, j1) * res
+            if touch:  # distance from the centre to the nearest point of each square
+                dx = np.clip(cx, xs, xs + res) - cx
+                dy = np.clip(cy, ys, ys + res) - cy
+            else:
+                dx = xs + 0.5 * res - cx
+                dy = ys + 0.5 * res - cy
+            land[j0:j1, i0:i1] |= dy[:, None] ** 2 + dx[None, :] ** 2 <= rk * rk
+        return self._with_land(land)
+
+    def with_polygons(self, polygons_xy: Iterable[np.ndarray], touch: bool = False) -> Chart:
+        """A copy with polygons (local frame, each an (n, 2) ring [m]) marked as land.
+
+        ``touch=False`` marks cells whose centre is inside a polygon
+        (``matplotlib.path.Path.contains_points``); ``touch=True`` marks every cell that
+        a polygon meets (centre inside, or the outline passes through the cell).
+        """
+        shapes = [(_ring_array(p, "polygon"), []) for p in polygons_xy]
+        return self._with_land(self._rasterise(shapes, touch))
+
+    def _rasterise(
+        self, shapes: Sequence[tuple[np.ndarray, Sequence[np.ndarray]]], touch: bool
+    ) -> np.ndarray:
+        """Land mask of polygons-with-holes [(exterior (n, 2), [hole (m, 2), ...]), ...]."""
+        ny, nx = self.water.shape
+        res = self.resolution_m
+        x0, y0 = self.origin_xy
+        land = np.zeros((ny, nx), dtype=bool)
+        for exterior, holes in shapes:
+            lo = exterior.min(axis=0)
+            hi = exterior.max(axis=0)
+            # Window of cells whose centres can be inside (bounding box).
+            i0 = max(int(np.floor((lo[0] - x0) / res)), 0)
+            i1 = min(int(np.ceil((hi[0] - x0) / res)) + 1, nx)
+            j0 = max(int(np.floor((lo[1] - y0) / res)), 0)
+            j1 = min(int(np.ceil((hi[1] - y0) / res)) + 1, ny)
+            if i0 < i1 and j0 < j1:
+                gx, gy = np.meshgrid(
+                    x0 + (np.arange(i0, i1) + 0.5) * res, y0 + (np.arange(j0, j1) + 0.5) * res
+                )
+                pts = np.column_stack((gx.ravel(), gy.ravel()))
+                inside = MplPath(exterior).contains_points(pts)
+                for h in holes:
+                    inside &= ~MplPath(h).contains_points(pts)
+                land[j0:j1, i0:i1] |= inside.reshape(gx.shape)
+            if touch:
+                for ring in (exterior, *holes):
+                    closed = np.vstack((ring, ring[:1]))
+                    u = (closed[:, 0] - x0) / res
+                    v = (closed[:, 1] - y0) / res
+                    _, i, j = _segment_cells(u[:-1], v[:-1], u[1:], v[1:])
+                    keep = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+                    land[j[keep], i[keep]] = True
+        return land
+
+    @classmethod
+    def from_geojson(
+        cls,
+        paths: PathArg | Sequence[PathArg],
+        origin_lonlat: tuple[float, float],
+        width_m: float,
+        height_m: float,
+        resolution_m: float = 5.0,
+        touch: bool = False,
+    ) -> Chart:
+        """Chart of the region ``[0, width_m] × [0, height_m]`` from GeoJSON land polygons.
+
+        Args:
+            paths: one GeoJSON file or several (their polygons are all land). Each holds a
+                FeatureCollection, a Feature or a bare geometry; Polygon and MultiPolygon
+                geometries (holes respected) in WGS84 lon/lat degrees are used, other
+                geometry types (points, lines) are ignored. A file with no polygon at all
+                is an error.
+            origin_lonlat: (lon, lat) [deg] of the local origin = SW corner of the region.
+            width_m, height_m: region size [m], whole multiples of ``resolution_m``.
+            resolution_m: cell size [m].
+            touch: rasterisation rule (see :meth:`with_polygons`).
+        """
+        if isinstance(paths, (str, PathLike)):
+            paths = [paths]
+        chart = cls.empty(width_m, height_m, resolution_m)
+        shapes = []
+        for p in paths:
+            for ext, holes in _read_geojson_polygons(Path(p)):
+                shapes.append(
+                    (
+                        lonlat_to_local(ext, origin_lonlat),
+                        [lonlat_to_local(h, origin_lonlat) for h in holes],
+                    )
+                )
+        return chart._with_land(chart._rasterise(shapes, touch))
+
+    @classmethod
+    def from_png(
+        cls, path: PathArg, resolution_m: float, origin_xy: tuple[float, float] = (0.0, 0.0)
+    ) -> Chart:
+        """Chart from an image: light pixels (luminance >= 0.5) are water.
+
+        The image is in picture order (top row = northern edge); one pixel is one cell.
+        Colour images are reduced to luminance (Rec. 601 weights); alpha is ignored.
+        """
+        from matplotlib.image import imread
+
+        p = _existing(path, "a PNG image (light pixels = water)")
+        try:
+            raw = np.asarray(imread(p))
+        except Exception as err:  # PIL raises a zoo of types for a bad file
+            raise ValueError(
+                f"cannot read chart file {p}: expected a PNG image (light pixels = water); "
+                f"{type(err).__name__}: {err}"
+            ) from None
+        # imread gives floats in [0, 1] for PNG but raw integers for other formats.
+        img = raw.astype(float)
+        if raw.dtype.kind in "ui":
+            img /= float(np.iinfo(raw.dtype).max)
+        if img.ndim == 3:
+            img = img[..., :3] @ _LUMA if img.shape[2] >= 3 else img[..., 0]
+        if img.ndim != 2:
+            raise ValueError(
+                f"cannot read chart file {p}: expected a 2-D image, got shape {img.shape}"
+            )
+        return cls(np.flipud(img >= 0.5), origin_xy, resolution_m)
+
+    @classmethod
+    def from_npy(
+        cls,
+        path: PathArg,
+        resolution_m: float,
+        origin_xy: tuple[float, float] = (0.0, 0.0),
+        north_up: bool = False,
+    ) -> Chart:
+        """Chart from a NumPy ``.npy`` 0-1 (or bool) array, 1 = water.
+
+        By default the array is in chart order (row 0 = southern edge, like
+        :attr:`water` and :meth:`to_npy`); ``north_up=True`` reads picture order (row 0 =
+        northern edge, like the shipped ``luxi_grid_meta.json`` grid).
+        """
+        p = _existing(path, "a .npy 2-D 0-1 array (1 = water)")
+        try:
+            arr = np.load(p, allow_pickle=False)
+        except Exception as err:
+            raise ValueError(
+                f"cannot read chart file {p}: expected a .npy 2-D 0-1 array (1 = water); "
+                f"{type(err).__name__}: {err}"
+            ) from None
+        if not isinstance(arr, np.ndarray) or arr.ndim != 2:
+            raise ValueError(
+                f"cannot read chart file {p}: expected a 2-D 0-1 array, got shape {np.shape(arr)}"
+            )
+        if arr.dtype != bool and (
+            not np.issubdtype(arr.dtype, np.number) or not np.all(np.isin(arr, (0, 1)))
+        ):
+            raise ValueError(
+                f"cannot read chart file {p}: expected a 0-1 array (1 = water), got dtype "
+                f"{arr.dtype} with values outside {{0, 1}}"
+            )
+        arr = arr.astype(bool)
+        return cls(np.flipud(arr) if north_up else arr, origin_xy, resolution_m)
+
+    def to_png(self, path: PathArg) -> None:
+        """Write the chart as a black (land) and white (water) PNG in picture order."""
+        from matplotlib.image import imsave
+
+        imsave(Path(path), np.flipud(self.water).astype(float), cmap="gray", vmin=0.0, vmax=1.0)
+
+    def to_npy(self, path: PathArg) -> None:
+        """Write ``water`` as a bool ``.npy`` array in chart order (row 0 = south)."""
+        np.save(Path(path), np.asarray(self.water))
+
+
+# --------------------------------------------------------------------------------------
+# File helpers
+# --------------------------------------------------------------------------------------
+
+
+def _cells(length_m: float, resolution_m: float, what: str) -> int:
+    res = float(resolution_m)
+    if not np.isfinite(res) or res <= 0:
+        raise ValueError(f"resolution_m must be finite and > 0; got {resolution_m}")
+    n = float(length_m) / res
+    k = int(round(n))
+    if not np.isfinite(n) or k < 1 or abs(n - k) > 1e-9 * max(1.0, n):
+        raise ValueError(f"{what} = {length_m} m must be a positive whole number of {res} m cells")
+    return k
+
+
+def _existing(path: PathArg, expected: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"chart file not found: {p} (expected {expected})")
+    return p
+
+
+def _read_geojson_polygons(path: Path) -> list[tuple[np.ndarray, list[np.ndarray]]]:
+    """Polygons of a GeoJSON file as [(exterior (n, 2), [holes]), ...] in lon/lat degrees."""
+    expected = "GeoJSON with Polygon/MultiPolygon geometries in WGS84 lon/lat"
+    p = _existing(path, expected)
+    try:
+        doc = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ValueError(
+            f"cannot read chart file {p}: expected {expected}; {type(err).__name__}: {err}"
+        ) from None
+
+    geoms: list[dict] = []
+
+    def collect(obj: object) -> None:
+        if not isinstance(obj, dict):
+            raise ValueError(f"cannot read chart file {p}: expected {expected}; found {obj!r:.60}")
+        kind = obj.get("type")
+        if kind == "FeatureCollection":
+            for f in obj.get("features", []):
+                collect(f)
+        elif kind == "Feature":
+            if obj.get("geometry") is not None:
+                collect(obj["geometry"])
+        elif kind == "GeometryCollection":
+            for g in obj.get("geometries", []):
+                collect(g)
+        elif kind in ("Polygon", "MultiPolygon"):
+            geoms.append(obj)
+        elif kind not in ("Point", "MultiPoint", "LineString", "MultiLineString"):
+            raise ValueError(
+                f"cannot read chart file {p}: expected {expected}; unknown GeoJSON type {kind!r}"
+            )
+
+    collect(doc)
+    out = []
+    for g in geoms:
+        polys = [g["coordinates"]] if g["type"] == "Polygon" else g["coordinates"]
+        for rings in polys:
+            try:
+                arrs = [np.asarray(r, dtype=float)[:, :2] for r in rings]
+                arrs = [_ring_array(r, "ring") for r in arrs]
+            except (ValueError, IndexError, TypeError) as err:
+                raise ValueError(f"cannot read chart file {p}: bad polygon ring; {err}") from None
+            if not arrs:
+                continue
+            allc = np.vstack(arrs)
+            if np.any(np.abs(allc[:, 0]) > 180) or np.any(np.abs(allc[:, 1]) > 90):
+                raise ValueError(
+                    f"cannot read chart file {p}: coordinates are not WGS84 lon/lat degrees "
+                    f"(found x in [{allc[:, 0].min():.6g}, {allc[:, 0].max():.6g}], "
+                    f"y in [{allc[:, 1].min():.6g}, {allc[:, 1].max():.6g}])"
+                )
+            out.append((arrs[0], arrs[1:]))
+    if not out:
+        raise ValueError(f"cannot read chart file {p}: expected {expected}; found no polygon")
+    return out
