@@ -129,18 +129,24 @@ class SonarConfig:
     range_m: float = 300.0
     fov_deg: float = 360.0
     p_detect: float = 0.9
-    clutter_rate: float = 2.0  # mean false alarms per scan
+    clutter_rate: float = 2.0  # mean false alarms per scan over the covered area
     sigma_m: float = 1.0
-    period_s: float = 5.0
+    period_s: float = 2.0
 
 
 @dataclass
 class HADCPConfig:
-    range_m: float = 300.0
-    sigma_centre_m: float = 1.0
-    sigma_gamma: float = 0.5
-    sigma_delta: float = 0.5
+    """H-ADCP as a vortex-parameter sensor; noise as variances (paper 5.1: N(0,1), (0,0.5))."""
+
+    range_m: float = 300.0  # look-ahead beam length
+    influence_factor: float = 2.0  # a vortex is sensed when its centre is within this x δ of the beam
+    p_detect: float = 1.0
+    centre_var_m2: float = 1.0
+    gamma_var: float = 0.5
+    delta_var: float = 0.5
     period_s: float = 10.0
+    # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
+    presense_bearings: int = 8
 
 
 @dataclass

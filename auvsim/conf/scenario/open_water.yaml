@@ -21,3 +21,8 @@ current:
 obstacles:
   random:
     speeds_mps: []
+sensors:
+  hadcp:
+    # Paper 5.1: "the current field is sensed by the H-ADCP for several intervals, and that
+    # guarantees the convergence of the current estimation": the beam covers the region.
+    range_m: 700.0
