@@ -1,0 +1,255 @@
+"""Path following for the hull: LOS-family guidance, a rate-limited heading autopilot and a
+speed loop (the "ideal path follower" the paper assumes, made real).
+
+Geometry (ENU, yaw counter-clockwise from east). For the path segment through the
+projection of the vehicle, at angle π_p, the cross-track error is
+
+    y_e = -(x - x_k) sin π_p + (y - y_k) cos π_p        (positive: vehicle left of path)
+
+Guidance laws (``GuidanceSettings.law``), Δ the lookahead [m]:
+
+* ``"los"``:  ψ_d = π_p - atan(y_e/Δ). Leaves a steady offset in a cross current.
+* ``"ilos"``: Børhaug, Pavlov & Pettersen (2008): ψ_d = π_p - atan((y_e + κ y_int)/Δ),
+  ẏ_int = Δ y_e / (Δ² + (y_e + κ y_int)²).
+* ``"alos"``: Fossen (2023, IEEE TCST 31(6)): ψ_d = π_p - β̂ - atan(y_e/Δ),
+  β̂̇ = γ Δ y_e / sqrt(Δ² + y_e²).
+* ``"clos"``: course LOS with crab compensation: the LOS law commands the course
+  χ_d = π_p - atan(y_e/Δ) and the heading command is ψ_d = χ_d - β_c, with the crab angle
+  β_c = χ - ψ measured from the velocity over ground (a DVL bottom-track / navigation
+  solution), low-pass filtered.
+
+**Default: ``"clos"``, chosen by measurement** (``benchmarks/bench_vehicle.py`` prints the
+comparison, key ``guidance_laws``): on a straight path in a 0.3 m/s cross current and on a
+lawnmower through a four-vortex field it has the smallest cross-track error, because it
+cancels the current's drift as soon as it is measured instead of integrating the error
+first (ILOS/ALOS need tens of seconds to build their integral and lag every change of the
+current along a path through moving vortices). See the closing report of issue 3 for the
+numbers.
+
+Heading reference: ψ_ref moves toward ψ_d at most at r_max = U/R_min (U the commanded
+water speed, R_min = 15 m), so no commanded turn is tighter than R_min in still water.
+Autopilot: rudder δ = r_ref/K - K_p e_ψ - K_d (r - r_ref) - K_i ∫e_ψ with e_ψ = ψ - ψ_ref
+(positive rudder turns counter-clockwise), saturated at the rudder limit with a clamped
+integral. Speed: propeller rpm = k_ff U_d + K_p,u (U_d - u_r) + K_i,u ∫(U_d - u_r), holding the
+water-relative surge speed u_r.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "wrap_angle"]
+
+GUIDANCE_LAWS = ("los", "ilos", "alos", "clos")
+
+
+def wrap_angle(a: float) -> float:
+    """Angle wrapped to [-π, π) [rad]."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class GuidanceSettings:
+    """Guidance, heading autopilot and speed loop settings (SI units, radians).
+
+    Attributes:
+        lookahead_m: LOS lookahead distance Δ [m] (10-20 m; LOS needs Δ >= 0.385 R_min).
+        r_min_m: minimum turning radius R_min enforced by the yaw-rate cap U/R_min [m].
+        speed_mps: commanded water-relative surge speed U_d [m/s].
+        law: "los" | "ilos" | "alos" | "clos" (see the module docstring).
+        ilos_kappa: ILOS integral gain κ [-].
+        alos_gamma: ALOS adaptation gain γ [1/s... rad/(m s) scaled by Δ/sqrt(Δ²+y_e²)].
+        crab_filter_s: time constant of the crab-angle low-pass for "clos" [s].
+        crab_min_speed_mps: below this speed over ground the crab angle is held [m/s].
+        kp, kd, ki: heading PID gains [rad/rad, rad/(rad/s), rad/(rad s)].
+        nomoto_k_per_s: Nomoto gain K used for the rudder feedforward r_ref/K [1/s].
+        rudder_max_rad: rudder command limit [rad] (30°).
+        rpm_per_mps: speed feedforward [rpm per m/s] (600 rpm -> 1.0 m/s, measured).
+        speed_kp, speed_ki: speed loop gains [rpm/(m/s), rpm/m].
+        rpm_max: shaft speed command limit [rpm].
+        end_tolerance_m: path end is reached within this arc length of the end [m].
+    """
+
+    lookahead_m: float = 15.0
+    r_min_m: float = 15.0
+    speed_mps: float = 1.0
+    law: str = "clos"
+    ilos_kappa: float = 0.5
+    alos_gamma: float = 0.002
+    crab_filter_s: float = 2.0
+    crab_min_speed_mps: float = 0.2
+    kp: float = 1.2
+    kd: float = 1.3
+    ki: float = 0.03
+    nomoto_k_per_s: float = 0.2
+    rudder_max_rad: float = math.radians(30.0)
+    rpm_per_mps: float = 600.0
+    speed_kp: float = 800.0
+    speed_ki: float = 150.0
+    rpm_max: float = 1525.0
+    end_tolerance_m: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.law not in GUIDANCE_LAWS:
+            raise ValueError(f"guidance law must be one of {GUIDANCE_LAWS}; got {self.law!r}")
+        for name in ("lookahead_m", "r_min_m", "speed_mps", "crab_filter_s", "rudder_max_rad"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"GuidanceSettings.{name} must be > 0; got {getattr(self, name)}")
+        if self.lookahead_m < 0.385 * self.r_min_m:
+            raise ValueError(
+                f"lookahead_m={self.lookahead_m} is below 0.385 R_min = {0.385 * self.r_min_m:.2f}"
+                " m: LOS would command turns tighter than R_min"
+            )
+
+    @classmethod
+    def paper(cls) -> GuidanceSettings:
+        """The testbed default: Δ = 15 m, R_min = 15 m, 1.0 m/s, course LOS."""
+        return cls()
+
+    @property
+    def yaw_rate_max(self) -> float:
+        """Yaw-rate cap r_max = U/R_min [rad/s]."""
+        return self.speed_mps / self.r_min_m
+
+
+class PathFollower:
+    """Follows a sampled path (n, 2) [m]: guidance + heading autopilot + speed loop.
+
+    Call :meth:`update` once per control period with the navigation state; it returns the
+    rudder and rpm commands and updates :attr:`cross_track_m`, :attr:`progress_m` (arc length
+    of the projection along the path) and :attr:`done`.
+    """
+
+    def __init__(self, path_xy: np.ndarray, settings: GuidanceSettings | None = None) -> None:
+        path = np.asarray(path_xy, dtype=float)
+        if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] < 2:
+            raise ValueError(f"path_xy must have shape (n >= 2, 2); got {path.shape}")
+        if not np.all(np.isfinite(path)):
+            raise ValueError("path_xy contains non-finite values")
+        seg = np.diff(path, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        keep = np.concatenate(([True], length > 1e-9))  # drop repeated samples
+        path = path[keep]
+        if path.shape[0] < 2:
+            raise ValueError("path_xy has fewer than two distinct points")
+        self.settings = settings or GuidanceSettings()
+        self.path = path
+        self._seg = np.diff(path, axis=0)
+        self._len = np.hypot(self._seg[:, 0], self._seg[:, 1])
+        self._angle = np.arctan2(self._seg[:, 1], self._seg[:, 0])
+        self._s = np.concatenate(([0.0], np.cumsum(self._len)))
+        self.length_m = float(self._s[-1])
+        self._i = 0
+        self.cross_track_m = 0.0
+        self.progress_m = 0.0
+        self.path_angle = float(self._angle[0])
+        self.done = False
+        self.heading_ref: float | None = None
+        self.yaw_rate_ref = 0.0
+        self._y_int = 0.0
+        self._beta_hat = 0.0
+        self._crab = 0.0
+        self._psi_int = 0.0
+        self._u_int = 0.0
+
+    # -- geometry -------------------------------------------------------------------------
+    def _project(self, x: float, y: float) -> None:
+        """Nearest point on the path in a window ahead of the last segment (keeps progress
+        monotone and stops a lawnmower's neighbouring lane from capturing the projection)."""
+        s_now = self._s[self._i]
+        hi = int(np.searchsorted(self._s, s_now + 3.0 * self.settings.lookahead_m + 5.0))
+        lo = max(self._i - 1, 0)
+        hi = min(max(hi, self._i + 2), self._seg.shape[0])
+        a = self.path[lo:hi]
+        d = self._seg[lo:hi]
+        ln = self._len[lo:hi]
+        px = x - a[:, 0]
+        py = y - a[:, 1]
+        t = np.clip((px * d[:, 0] + py * d[:, 1]) / (ln * ln), 0.0, 1.0)
+        ex = px - t * d[:, 0]
+        ey = py - t * d[:, 1]
+        j = int(np.argmin(ex * ex + ey * ey))
+        i = lo + j
+        self._i = i
+        ang = self._angle[i]
+        sa, ca = math.sin(ang), math.cos(ang)
+        self.path_angle = float(ang)
+        self.cross_track_m = float(-px[j] * sa + py[j] * ca)
+        self.progress_m = float(self._s[i] + t[j] * ln[j])
+        if self.progress_m >= self.length_m - self.settings.end_tolerance_m:
+            self.done = True
+
+    # -- control --------------------------------------------------------------------------
+    def update(
+        self,
+        x: float,
+        y: float,
+        psi: float,
+        r: float,
+        u_r: float,
+        vg_x: float,
+        vg_y: float,
+        dt: float,
+    ) -> tuple[float, float]:
+        """One control period.
+
+        Args:
+            x, y: position [m]; psi: heading [rad]; r: yaw rate [rad/s];
+            u_r: water-relative surge speed [m/s] (speed log / DVL water track);
+            vg_x, vg_y: velocity over ground [m/s] (for the crab angle); dt: period [s].
+
+        Returns:
+            (rudder command [rad], propeller command [rpm]).
+        """
+        st = self.settings
+        self._project(x, y)
+        ye = self.cross_track_m
+        delta_l = st.lookahead_m
+        pi_p = self.path_angle
+        if st.law == "los":
+            psi_d = pi_p - math.atan(ye / delta_l)
+        elif st.law == "ilos":
+            e = ye + st.ilos_kappa * self._y_int
+            psi_d = pi_p - math.atan(e / delta_l)
+            self._y_int += dt * delta_l * ye / (delta_l * delta_l + e * e)
+        elif st.law == "alos":
+            psi_d = pi_p - self._beta_hat - math.atan(ye / delta_l)
+            self._beta_hat += dt * st.alos_gamma * delta_l * ye / math.hypot(delta_l, ye)
+        else:  # "clos"
+            if math.hypot(vg_x, vg_y) > st.crab_min_speed_mps:
+                crab = wrap_angle(math.atan2(vg_y, vg_x) - psi)
+                self._crab += (1.0 - math.exp(-dt / st.crab_filter_s)) * wrap_angle(
+                    crab - self._crab
+                )
+            psi_d = pi_p - math.atan(ye / delta_l) - self._crab
+
+        # Rate-limited heading reference (the R_min cap).
+        if self.heading_ref is None:
+            self.heading_ref = psi
+        r_max = st.yaw_rate_max
+        step = min(max(wrap_angle(psi_d - self.heading_ref), -r_max * dt), r_max * dt)
+        self.heading_ref = self.heading_ref + step
+        self.yaw_rate_ref = step / dt
+
+        # Heading autopilot (PID with yaw-rate feedback and a Nomoto feedforward).
+        e_psi = wrap_angle(psi - self.heading_ref)
+        rud = (
+            self.yaw_rate_ref / st.nomoto_k_per_s
+            - st.kp * e_psi
+            - st.kd * (r - self.yaw_rate_ref)
+            - st.ki * self._psi_int
+        )
+        if abs(rud) < st.rudder_max_rad:  # conditional integration = anti-windup
+            self._psi_int += e_psi * dt
+        rud = min(max(rud, -st.rudder_max_rad), st.rudder_max_rad)
+
+        # Speed loop on the water-relative surge speed.
+        e_u = st.speed_mps - u_r
+        rpm = st.rpm_per_mps * st.speed_mps + st.speed_kp * e_u + st.speed_ki * self._u_int
+        if abs(rpm) < st.rpm_max:
+            self._u_int += e_u * dt
+        rpm = min(max(rpm, -st.rpm_max), st.rpm_max)
+        return rud, rpm

@@ -1,0 +1,732 @@
+"""The TH-B050R stand-in hull in MuJoCo, pushed by a spatiotemporal current.
+
+The hull (``models/th_b050r/scene.xml``) sits on planar joints (slide x, slide y, hinge
+yaw) with MuJoCo's fluid model off. Each physics step the hydrodynamic forces of a
+Fossen-style 3-DOF model are computed on the velocity relative to the local current
+V_c(x, y, t) of any :class:`planner.currents.CurrentField` and written into
+``qfrc_applied`` as *compensated effort*,
+
+    qfrc_applied = M_mj q̈_fossen + qfrc_bias         (qfrc_bias = 0 for this model)
+
+so that MuJoCo, which only knows the rigid-body mass, produces exactly the acceleration of
+the model with added mass (``reference/hydrodynamics.md`` §2-3 explain why MuJoCo's own
+fluid model cannot be used). The model (:func:`auvsim.hydro_kernels.hull_acceleration`):
+
+    ν_r = ν - ν_c,   M ν̇_r + C(ν_r) ν_r + D(ν_r) ν_r = τ_rudder + τ_propeller,
+    ν̇ = ν̇_c + M⁻¹(τ - C ν_r - D ν_r)
+
+with M = M_RB + M_A (surge, sway, yaw), C the rigid-body + added-mass Coriolis matrix (the
+Munk moment dropped as in Fossen's REMUS model), D linear (fading with speed) + quadratic
+axial + strip-theory cross-flow drag, rudder lift and induced drag, and propeller thrust and
+torque with first-order rudder (0.1 s) and rpm (1 s) lags (MuJoCo ``filterexact``
+actuators). ν̇_c is the fluid acceleration ∂V/∂t + (V·∇)V at the hull in body axes (a
+deliberate choice over the local ∂V/∂t alone: a neutrally buoyant body released in any
+flow then moves with the water). Energy is ∫ max(2π n Q, 0) dt [J] (no regeneration).
+
+Force timing (``force_hold``):
+
+* ``"per_step"``: forces evaluated at every physics step (reference, Python per step).
+* ``"interval_mean"`` (default): a numba routine integrates the same per-step forces over
+  the control interval exactly as MuJoCo integrates (semi-implicit Euler, filterexact
+  lags), and the interval mean of q̈ is held for ``mj_step(m, d, nsub)``. MuJoCo then ends
+  every control interval with the velocity per-step forces give; positions differ by
+  second-order terms (``benchmarks/bench_vehicle.py`` measures the difference against
+  ``"per_step"``).
+* ``"zoh"``: the force of the interval's first step held (measured for comparison only).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from auvsim import hydro_kernels as hk
+from auvsim.guidance import GuidanceSettings, PathFollower, wrap_angle
+from planner.currents import (
+    CurrentField,
+    MovingVortexField,
+    SumCurrent,
+    UniformCurrent,
+    ZeroCurrent,
+)
+
+__all__ = [
+    "MODEL_DIR",
+    "NAMED_ELEMENTS",
+    "HullParams",
+    "SimulationDiverged",
+    "Trajectory",
+    "VehicleSimulator",
+    "fly_path",
+    "lamb_added_mass",
+    "load_physics",
+]
+
+MODEL_DIR = Path(__file__).resolve().parents[1] / "models" / "th_b050r"
+
+#: Every named MJCF element this module relies on, by kind (tests check they exist).
+NAMED_ELEMENTS = {
+    "body": ("hull",),
+    "joint": ("surge_x", "sway_y", "yaw"),
+    "actuator": ("rudder", "propeller"),
+    "site": ("hull_centre", "nose", "rudder", "propeller", "dvl"),
+    "sensor": ("hull_pos", "hull_vel", "hull_gyro", "rudder_angle"),
+}
+
+FORCE_HOLDS = ("per_step", "interval_mean", "zoh")
+
+
+class SimulationDiverged(RuntimeError):
+    """The hull state became NaN/inf or ran away (speed or yaw rate beyond physical bounds)."""
+
+
+def lamb_added_mass(a: float, b: float, mass: float, iz: float) -> tuple[float, float, float]:
+    """Added mass of a prolate spheroid (semi-axes a > b) from Lamb's k-factors.
+
+    Returns (X_u̇, Y_v̇, N_ṙ) magnitudes [kg, kg, kg m²] = (k1 m, k2 m, k' Iz) with
+    e = sqrt(1 - b²/a²), α0 = 2(1 - e²)/e³ (½ ln((1+e)/(1-e)) - e),
+    β0 = 1/e² - (1 - e²)/(2e³) ln((1+e)/(1-e)), k1 = α0/(2 - α0), k2 = β0/(2 - β0),
+    k' = e⁴(β0 - α0) / ((2 - e²)(2e² - (2 - e²)(β0 - α0))).
+    """
+    e = math.sqrt(1.0 - (b / a) ** 2)
+    lg = math.log((1.0 + e) / (1.0 - e))
+    alpha0 = 2.0 * (1.0 - e * e) / e**3 * (0.5 * lg - e)
+    beta0 = 1.0 / e**2 - (1.0 - e * e) / (2.0 * e**3) * lg
+    k1 = alpha0 / (2.0 - alpha0)
+    k2 = beta0 / (2.0 - beta0)
+    db = beta0 - alpha0
+    kp = e**4 * db / ((2.0 - e * e) * (2.0 * e * e - (2.0 - e * e) * db))
+    return k1 * mass, k2 * mass, kp * iz
+
+
+@dataclass(frozen=True)
+class HullParams:
+    """Parameters of the 3-DOF hull model (SI units). Sources: ``models/th_b050r/README.md``.
+
+    Attributes:
+        rho: water density [kg/m³].
+        length_m, diameter_m: hull length L and diameter D (spheroid a = L/2, b = D/2) [m].
+        mass_kg: m = (4/3) π ρ a b² (neutrally buoyant) [kg].
+        iz_kgm2: I_z = m (a² + b²)/5 [kg m²].
+        added_mass: (X_u̇, Y_v̇, N_ṙ) magnitudes [kg, kg, kg m²] (Lamb's k-factors).
+        cd_axial: axial drag coefficient on the frontal area π b² [-].
+        cd_crossflow: 2-D cross-flow drag coefficient of the circular section (Hoerner) [-].
+        n_strips: strips for the cross-flow integral over the hull length [-].
+        t_surge_s, t_sway_s, t_yaw_s: linear-damping time constants, D_lin = M_ii / T [s].
+        lin_damping_fade_spm: surge/sway linear damping scaled by exp(-fade U_r) [s/m].
+        rudder_area_m2: total rudder area (two fins) [m²]; rudder_cl: CL_δ [1/rad].
+        rudder_x_m: rudder position on the body x axis [m].
+        rudder_max_rad: rudder limit [rad]; rudder_tau_s: rudder servo time constant [s].
+        prop_diameter_m, thrust_deduction, wake_fraction: propeller geometry and hull
+            interaction [m, -, -].
+        kt0, kq0, kt_max, kq_max, j_max: Wageningen B-series fit (thrust/torque
+            coefficients at J = 0 and at J_max) [-].
+        rpm_max: shaft-speed limit [rpm]; rpm_tau_s: shaft-speed time constant [s].
+        munk_moment: keep the destabilising Munk moment (False as in Fossen's REMUS).
+        max_speed_mps, max_yaw_rate: divergence bounds [m/s, rad/s].
+    """
+
+    rho: float = 1026.0
+    length_m: float = 1.6
+    diameter_m: float = 0.19
+    mass_kg: float = 31.03
+    iz_kgm2: float = 4.028
+    added_mass: tuple[float, float, float] = (0.839, 29.438, 3.426)
+    cd_axial: float = 0.42
+    cd_crossflow: float = 1.198
+    n_strips: int = 20
+    t_surge_s: float = 20.0
+    t_sway_s: float = 20.0
+    t_yaw_s: float = 1.0
+    lin_damping_fade_spm: float = 3.0
+    rudder_area_m2: float = 2 * 0.00665
+    rudder_cl: float = 0.5
+    rudder_x_m: float = -0.8
+    rudder_max_rad: float = math.radians(30.0)
+    rudder_tau_s: float = 0.1
+    prop_diameter_m: float = 0.14
+    thrust_deduction: float = 0.1
+    wake_fraction: float = 0.056
+    kt0: float = 0.4566
+    kq0: float = 0.0700
+    kt_max: float = 0.1798
+    kq_max: float = 0.0312
+    j_max: float = 0.6632
+    rpm_max: float = 1525.0
+    rpm_tau_s: float = 1.0
+    munk_moment: bool = False
+    max_speed_mps: float = 20.0
+    max_yaw_rate: float = 10.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            val = getattr(self, f.name)
+            if f.name in ("added_mass", "munk_moment"):
+                continue
+            if not (isinstance(val, (int, float)) and math.isfinite(val)):
+                raise ValueError(f"HullParams.{f.name} must be a finite number; got {val!r}")
+        positive = (
+            "rho length_m diameter_m mass_kg iz_kgm2 t_surge_s t_sway_s t_yaw_s rudder_tau_s "
+            "prop_diameter_m rpm_tau_s j_max n_strips rudder_max_rad rpm_max"
+        ).split()
+        for name in positive:
+            if getattr(self, name) <= 0:
+                raise ValueError(f"HullParams.{name} must be > 0; got {getattr(self, name)}")
+        if len(self.added_mass) != 3 or min(self.added_mass) < 0:
+            raise ValueError(f"HullParams.added_mass must be 3 values >= 0; got {self.added_mass}")
+
+    @classmethod
+    def remus100(cls) -> HullParams:
+        """REMUS-100-class stand-in for the TH-B050R (Fossen's PythonVehicleSimulator)."""
+        a, b, rho = 0.8, 0.095, 1026.0
+        m = 4.0 / 3.0 * math.pi * rho * a * b * b
+        iz = m * (a * a + b * b) / 5.0
+        return cls(
+            rho=rho,
+            length_m=2 * a,
+            diameter_m=2 * b,
+            mass_kg=m,
+            iz_kgm2=iz,
+            added_mass=lamb_added_mass(a, b, m, iz),
+        )
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        """diag(M_RB + M_A) for (surge, sway, yaw) [kg, kg, kg m²], shape (3,)."""
+        xa, ya, na = self.added_mass
+        return np.array([self.mass_kg + xa, self.mass_kg + ya, self.iz_kgm2 + na])
+
+    def kernel_vector(self) -> np.ndarray:
+        """The flat parameter vector of :mod:`auvsim.hydro_kernels` (N_KERNEL_PARAMS,)."""
+        mm = self.mass_matrix
+        b = 0.5 * self.diameter_m
+        p = np.zeros(hk.N_KERNEL_PARAMS)
+        p[hk.P_RHO] = self.rho
+        p[hk.P_M11], p[hk.P_M22], p[hk.P_M33] = mm
+        p[hk.P_XUU] = 0.5 * self.rho * math.pi * b * b * self.cd_axial
+        p[hk.P_D11] = mm[0] / self.t_surge_s
+        p[hk.P_D22] = mm[1] / self.t_sway_s
+        p[hk.P_D33] = mm[2] / self.t_yaw_s
+        p[hk.P_FADE] = self.lin_damping_fade_spm
+        p[hk.P_CF] = 0.5 * self.rho * self.diameter_m * self.cd_crossflow
+        p[hk.P_L] = self.length_m
+        p[hk.P_NSTRIP] = self.n_strips
+        p[hk.P_RUD] = 0.5 * self.rho * self.rudder_area_m2 * self.rudder_cl
+        p[hk.P_XR] = self.rudder_x_m
+        p[hk.P_DPROP] = self.prop_diameter_m
+        p[hk.P_TDED] = self.thrust_deduction
+        p[hk.P_WAKE] = self.wake_fraction
+        p[hk.P_KT0] = self.kt0
+        p[hk.P_KQ0] = self.kq0
+        p[hk.P_KTMAX] = self.kt_max
+        p[hk.P_KQMAX] = self.kq_max
+        p[hk.P_JMAX] = self.j_max
+        p[hk.P_MUNK] = 1.0 if self.munk_moment else 0.0
+        p[hk.P_TAU_RUD] = self.rudder_tau_s
+        p[hk.P_TAU_RPM] = self.rpm_tau_s
+        return p
+
+
+def load_physics(params: HullParams | None = None, physics_dt_s: float = 0.01):
+    """Load ``scene.xml`` with dm_control's ``mjcf`` and return a ``mjcf.Physics``.
+
+    The MJCF inertial and actuator settings are overwritten from ``params`` (so the XML and
+    the Python model cannot disagree) and the timestep set to ``physics_dt_s``.
+    """
+    os.environ.setdefault("MUJOCO_GL", "egl")  # dm_control's import probes a GL backend
+    from dm_control import mjcf
+
+    params = params or HullParams.remus100()
+    root = mjcf.from_path(str(MODEL_DIR / "scene.xml"))
+    root.option.timestep = physics_dt_s
+    hull = root.find("body", "hull")
+    a = 0.5 * params.length_m
+    b = 0.5 * params.diameter_m
+    ixx = 0.4 * params.mass_kg * b * b
+    hull.inertial.mass = params.mass_kg
+    hull.inertial.diaginertia = [ixx, params.iz_kgm2, params.iz_kgm2]
+    shell = root.find("geom", "hull_shell")
+    shell.size = [a, b, b]
+    rud = root.find("actuator", "rudder")
+    rud.dynprm = [params.rudder_tau_s]
+    rud.ctrlrange = rud.actrange = [-params.rudder_max_rad, params.rudder_max_rad]
+    prop = root.find("actuator", "propeller")
+    prop.dynprm = [params.rpm_tau_s]
+    prop.ctrlrange = prop.actrange = [-params.rpm_max, params.rpm_max]
+    return mjcf.Physics.from_mjcf_model(root)
+
+
+@dataclass
+class Trajectory:
+    """A flown trajectory, one row per control step, recorded at the end of the step.
+
+    Attributes (n rows): t_s [s]; x, y [m]; psi [rad] (unwrapped hinge angle); u, v [m/s]
+    body-frame velocity over ground; r [rad/s]; vg (n, 2) ground velocity [m/s];
+    current (n, 2) current at the hull [m/s]; u_r (n,) water-relative surge [m/s];
+    cross_track_m [m]; energy_j cumulative shaft energy [J]; rpm (actual); rudder_rad
+    (actual); progress_m [m] arc length along the path; reached_end: path end detected.
+    """
+
+    t_s: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    psi: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    r: np.ndarray
+    vg: np.ndarray
+    current: np.ndarray
+    u_r: np.ndarray
+    cross_track_m: np.ndarray
+    energy_j: np.ndarray
+    rpm: np.ndarray
+    rudder_rad: np.ndarray
+    progress_m: np.ndarray
+    reached_end: bool = False
+
+    _ARRAYS = (
+        "t_s x y psi u v r vg current u_r cross_track_m energy_j rpm rudder_rad progress_m"
+    ).split()
+
+    def __len__(self) -> int:
+        return int(self.t_s.shape[0])
+
+    @property
+    def xy(self) -> np.ndarray:
+        """Positions (n, 2) [m]."""
+        return np.stack((self.x, self.y), axis=-1)
+
+    @classmethod
+    def empty(cls) -> Trajectory:
+        z = np.zeros(0)
+        z2 = np.zeros((0, 2))
+        kw = {k: (z2 if k in ("vg", "current") else z) for k in cls._ARRAYS}
+        return cls(**kw)
+
+    @classmethod
+    def concatenate(cls, parts) -> Trajectory:
+        """Join trajectories in time order; ``reached_end`` is that of the last part."""
+        parts = list(parts)
+        if not parts:
+            return cls.empty()
+        kw = {k: np.concatenate([getattr(p, k) for p in parts]) for k in cls._ARRAYS}
+        return cls(**kw, reached_end=parts[-1].reached_end)
+
+
+class _CurrentAdapter:
+    """Turns any CurrentField into the kernels' representation for one control interval.
+
+    MovingVortexField (and SumCurrent of vortex fields and uniform/zero currents) becomes
+    exact vortex states at every physics-step time (one vectorised ``states_at`` call per
+    control interval); UniformCurrent/ZeroCurrent a constant; anything else a first-order
+    Taylor expansion (velocity, gradient and ∂/∂t by central differences, one vectorised
+    ``velocity`` call per expansion).
+    """
+
+    def __init__(self, current: CurrentField) -> None:
+        if not hasattr(current, "velocity"):
+            raise ValueError(f"current must be a CurrentField; got {type(current).__name__}")
+        self.field = current
+        self.uniform = np.zeros(2)
+        self.vortex_fields: list[MovingVortexField] = []
+        self.taylor = np.zeros(11)
+        self.nodes = np.zeros((1, 1, 6))
+        self.nodes[..., 5] = 1.0
+        flat = self._flatten(current)
+        if flat is None:
+            self.kind = hk.CURRENT_TAYLOR
+        elif self.vortex_fields:
+            self.kind = hk.CURRENT_VORTEX
+        else:
+            self.kind = hk.CURRENT_UNIFORM
+
+    def _flatten(self, f) -> bool | None:
+        if isinstance(f, ZeroCurrent):
+            return True
+        if isinstance(f, UniformCurrent):
+            self.uniform = self.uniform + np.asarray(f.velocity_mps, dtype=float)
+            return True
+        if isinstance(f, MovingVortexField):
+            self.vortex_fields.append(f)
+            return True
+        if isinstance(f, SumCurrent):
+            for g in f.fields:
+                if self._flatten(g) is None:
+                    self.uniform = np.zeros(2)
+                    self.vortex_fields = []
+                    return None
+            return True
+        return None
+
+    def prepare(self, t_s: float, offsets_s: np.ndarray) -> None:
+        """Vortex states at the physics-step times ``t_s + offsets_s`` (K + 1,)."""
+        if self.kind == hk.CURRENT_VORTEX:
+            parts = [self._states(vf, t_s, offsets_s) for vf in self.vortex_fields]
+            self.nodes = parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
+
+    @staticmethod
+    def _states(vf: MovingVortexField, t_s: float, offsets_s: np.ndarray) -> np.ndarray:
+        if vf.times_s.shape[0] == 1:
+            # Constant-velocity field: exact, and avoids states_at's array-time path, which
+            # fails to broadcast for a single sample (planner.currents, reported).
+            s0 = vf.states_at(t_s)
+            out = np.repeat(s0[None], offsets_s.shape[0], axis=0)
+            out[..., 0] += offsets_s[:, None] * s0[None, :, 2]
+            out[..., 1] += offsets_s[:, None] * s0[None, :, 3]
+            return out
+        return vf.states_at(t_s + offsets_s)
+
+    def expand(self, x: float, y: float, t_s: float, h_m: float = 0.5, h_s: float = 0.5) -> None:
+        """First-order Taylor expansion of a generic field about (x, y, t_s)."""
+        pts = np.array([[x, y], [x + h_m, y], [x - h_m, y], [x, y + h_m], [x, y - h_m]] * 1)
+        pts = np.concatenate([pts, [[x, y], [x, y]]])
+        tt = np.array([t_s] * 5 + [t_s + h_s, t_s - h_s])
+        v = np.asarray(self.field.velocity(pts, tt), dtype=float)
+        tay = self.taylor
+        tay[0:2] = v[0]
+        tay[2] = (v[1, 0] - v[2, 0]) / (2 * h_m)
+        tay[3] = (v[3, 0] - v[4, 0]) / (2 * h_m)
+        tay[4] = (v[1, 1] - v[2, 1]) / (2 * h_m)
+        tay[5] = (v[3, 1] - v[4, 1]) / (2 * h_m)
+        tay[6:8] = (v[5] - v[6]) / (2 * h_s)
+        tay[8], tay[9], tay[10] = x, y, t_s
+
+
+class VehicleSimulator:
+    """The hull in MuJoCo flying sampled paths through a current field.
+
+    Args:
+        current: any CurrentField, evaluated at absolute time t0_s + elapsed.
+        start_xy: initial position (2,) [m]; start_heading_rad: initial heading [rad].
+        t0_s: absolute start time [s].
+        params: hull parameters; guidance: guidance settings.
+        physics_dt_s: MuJoCo timestep [s]; control_dt_s: guidance period [s] (a multiple).
+        start_speed_mps: initial surge speed through the water [m/s] (shaft speed set to
+            the matching cruise rpm so the hull starts in equilibrium).
+        force_hold: "interval_mean" (default), "per_step" or "zoh" (module docstring).
+    """
+
+    def __init__(
+        self,
+        current: CurrentField,
+        start_xy,
+        start_heading_rad: float,
+        t0_s: float = 0.0,
+        *,
+        params: HullParams | None = None,
+        guidance: GuidanceSettings | None = None,
+        physics_dt_s: float = 0.01,
+        control_dt_s: float = 0.1,
+        start_speed_mps: float = 1.0,
+        force_hold: str = "interval_mean",
+    ) -> None:
+        start = np.asarray(start_xy, dtype=float)
+        if start.shape != (2,) or not np.all(np.isfinite(start)):
+            raise ValueError(f"start_xy must be a finite (2,) point; got {start_xy!r}")
+        if not physics_dt_s > 0 or not control_dt_s > 0:
+            raise ValueError(f"time steps must be > 0; got {physics_dt_s}, {control_dt_s}")
+        nsub = round(control_dt_s / physics_dt_s)
+        if nsub < 1 or abs(nsub * physics_dt_s - control_dt_s) > 1e-9 * control_dt_s:
+            raise ValueError(
+                f"control_dt_s={control_dt_s} must be a whole multiple of physics_dt_s="
+                f"{physics_dt_s}"
+            )
+        if force_hold not in FORCE_HOLDS:
+            raise ValueError(f"force_hold must be one of {FORCE_HOLDS}; got {force_hold!r}")
+        if not math.isfinite(start_heading_rad) or not math.isfinite(t0_s):
+            raise ValueError(f"bad start heading/time: {start_heading_rad}, {t0_s}")
+        import mujoco
+
+        self._mj = mujoco
+        self.params = params or HullParams.remus100()
+        self.guidance = guidance or GuidanceSettings()
+        self.physics = load_physics(self.params, physics_dt_s)
+        self.model = self.physics.model.ptr
+        self.data = self.physics.data.ptr
+        self.physics_dt_s = float(physics_dt_s)
+        self.control_dt_s = float(control_dt_s)
+        self.nsub = int(nsub)
+        self.force_hold = force_hold
+        self._hold_code = 1 if force_hold == "zoh" else 0
+        self.t0_s = float(t0_s)
+        self._k = 0  # physics steps since t0 (time = t0 + k dt, no drift)
+        self._p = self.params.kernel_vector()
+        self._cur = _CurrentAdapter(current)
+        self._offsets = self.physics_dt_s * np.arange(self.nsub + 1)
+
+        named = self.physics.named
+        mujoco.mj_forward(self.model, self.data)
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, full)
+        if not np.allclose(full, np.diag(np.diag(full)), atol=1e-12):
+            raise ValueError(f"hull mass matrix must be diagonal (CoM on the yaw axis); got {full}")
+        self._mdiag = np.ascontiguousarray(np.diag(full))
+        # Index of each joint/actuator, looked up by name once.
+        self._iq = [int(named.model.jnt_qposadr[j]) for j in ("surge_x", "sway_y", "yaw")]
+        if self._iq != [0, 1, 2]:
+            raise ValueError(f"unexpected joint layout {self._iq}")
+        self._ia_rud = self.model.actuator("rudder").id
+        self._ia_rpm = self.model.actuator("propeller").id
+        if (self._ia_rud, self._ia_rpm) != (0, 1):
+            raise ValueError("actuator order must be (rudder, propeller)")
+
+        psi0 = float(start_heading_rad)
+        rpm0 = self.guidance.rpm_per_mps * start_speed_mps
+        self.data.qpos[:] = (start[0], start[1], psi0)
+        # Start moving with the water plus start_speed_mps of surge through it.
+        c0 = self._current_now(start[0], start[1], self.t0_s)
+        self.data.qvel[:] = (
+            c0[0] + start_speed_mps * math.cos(psi0),
+            c0[1] + start_speed_mps * math.sin(psi0),
+            0.0,
+        )
+        self.data.act[:] = (0.0, rpm0)
+        self.data.ctrl[:] = (0.0, rpm0)
+        mujoco.mj_forward(self.model, self.data)
+        # Views into MjData (the arena does not move), reused in the hot loop.
+        self._qpos = self.data.qpos
+        self._qvel = self.data.qvel
+        self._act = self.data.act
+        self._ctrl = self.data.ctrl
+        self._qfrc = self.data.qfrc_applied
+        self._aux = np.zeros(hk.N_AUX)
+        self._aux[hk.A_CX], self._aux[hk.A_CY] = c0
+        self._aux[hk.A_UR] = start_speed_mps
+        self._acc = np.zeros(3)
+        self._curbuf = np.zeros(8)
+        self.follower: PathFollower | None = None
+
+    # -- state ----------------------------------------------------------------------------
+    @property
+    def t_s(self) -> float:
+        """Absolute time [s]."""
+        return self.t0_s + self._k * self.physics_dt_s
+
+    @property
+    def position(self) -> np.ndarray:
+        return np.array(self._qpos[:2])
+
+    @property
+    def heading_rad(self) -> float:
+        """Heading wrapped to [-π, π) [rad]."""
+        return wrap_angle(float(self._qpos[2]))
+
+    @property
+    def ground_velocity(self) -> np.ndarray:
+        return np.array(self._qvel[:2])
+
+    @property
+    def yaw_rate(self) -> float:
+        return float(self._qvel[2])
+
+    @property
+    def water_speed_mps(self) -> float:
+        """Water-relative surge u_r at the last evaluation [m/s]."""
+        return float(self._aux[hk.A_UR])
+
+    @property
+    def energy_j(self) -> float:
+        return float(self._aux[hk.A_ENERGY])
+
+    @property
+    def rudder_rad(self) -> float:
+        return float(self._act[0])
+
+    @property
+    def rpm(self) -> float:
+        return float(self._act[1])
+
+    @property
+    def path_done(self) -> bool:
+        return self.follower is not None and self.follower.done
+
+    @property
+    def cross_track_m(self) -> float:
+        return 0.0 if self.follower is None else self.follower.cross_track_m
+
+    @property
+    def progress_m(self) -> float:
+        return 0.0 if self.follower is None else self.follower.progress_m
+
+    def _current_now(self, x: float, y: float, t: float) -> np.ndarray:
+        return np.asarray(self._cur.field.velocity(np.array([x, y]), t), dtype=float)
+
+    # -- control --------------------------------------------------------------------------
+    def set_path(self, path_xy: np.ndarray, guidance: GuidanceSettings | None = None) -> None:
+        """Follow a new sampled path (n, 2) [m]; resets path progress and guidance state.
+
+        The heading reference restarts from the present heading, so a swap never jumps.
+        """
+        if guidance is not None:
+            self.guidance = guidance
+        self.follower = PathFollower(path_xy, self.guidance)
+
+    def advance(self, duration_s: float) -> Trajectory:
+        """Fly the current path for ``duration_s`` (rounded to whole control periods).
+
+        Stops early when the path end is reached. Returns the rows of this call only.
+        """
+        if self.follower is None:
+            raise ValueError("set_path(...) must be called before advance()")
+        if not duration_s >= 0 or not math.isfinite(duration_s):
+            raise ValueError(f"duration_s must be finite and >= 0; got {duration_s}")
+        n = int(round(duration_s / self.control_dt_s))
+        return self._run(n, self._guidance_commands)
+
+    def advance_open_loop(self, duration_s: float, rudder_rad: float, rpm: float) -> Trajectory:
+        """Hold fixed actuator commands (no guidance) for ``duration_s`` [s] (tests, trials)."""
+        n = int(round(duration_s / self.control_dt_s))
+        cmd = (float(rudder_rad), float(rpm))
+        return self._run(n, lambda: cmd, stop_at_end=False)
+
+    def _guidance_commands(self) -> tuple[float, float]:
+        q = self._qpos
+        v = self._qvel
+        return self.follower.update(
+            q[0], q[1], q[2], v[2], self._aux[hk.A_UR], v[0], v[1], self.control_dt_s
+        )
+
+    def _run(self, n: int, commands, stop_at_end: bool = True) -> Trajectory:
+        mj = self._mj
+        m, d = self.model, self.data
+        dt = self.physics_dt_s
+        nsub = self.nsub
+        qpos, qvel, act, ctrl, qfrc, aux = (
+            self._qpos,
+            self._qvel,
+            self._act,
+            self._ctrl,
+            self._qfrc,
+            self._aux,
+        )
+        cur = self._cur
+        kind = cur.kind
+        p = self._p
+        mdiag = self._mdiag
+        acc = self._acc
+        curbuf = self._curbuf
+        rows = np.empty((n, 18))
+        hold = self._hold_code
+        per_step = self.force_hold == "per_step"
+        generic = kind == hk.CURRENT_TAYLOR
+        count = 0
+        for _ in range(n):
+            if stop_at_end and self.follower is not None and self.follower.done:
+                break
+            rud, rpm = commands()
+            ctrl[0] = rud
+            ctrl[1] = rpm
+            t_start = self.t0_s + self._k * dt
+            if kind == hk.CURRENT_VORTEX:
+                cur.prepare(t_start, self._offsets)
+            if per_step:
+                for k in range(nsub):
+                    if generic:
+                        cur.expand(qpos[0], qpos[1], t_start + k * dt)
+                        kk = 0
+                    else:
+                        kk = k
+                    hk.step_force(
+                        qpos, qvel, act, kk, dt, kind, cur.nodes, cur.uniform, cur.taylor, p,
+                        mdiag, qfrc, aux,
+                    )  # fmt: skip
+                    mj.mj_step(m, d)
+            else:
+                if generic:
+                    cur.expand(qpos[0], qpos[1], t_start)
+                hk.predict_interval(
+                    qpos, qvel, act, ctrl, nsub, dt, kind, cur.nodes, cur.uniform, cur.taylor,
+                    p, hold, acc, aux,
+                )  # fmt: skip
+                qfrc[0] = mdiag[0] * acc[0]
+                qfrc[1] = mdiag[1] * acc[1]
+                qfrc[2] = mdiag[2] * acc[2]
+                mj.mj_step(m, d, nsub)
+            self._k += nsub
+            # Current and water speed at the hull at the end of the interval.
+            if generic:
+                cur.expand(qpos[0], qpos[1], self.t0_s + self._k * dt)
+                hk.current_at(qpos[0], qpos[1], 0, 0.0, dt, kind, cur.nodes, cur.uniform,
+                              cur.taylor, curbuf)  # fmt: skip
+            else:
+                hk.current_at(qpos[0], qpos[1], nsub - 1, 1.0, dt, kind, cur.nodes,
+                              cur.uniform, cur.taylor, curbuf)  # fmt: skip
+            x, y, psi = qpos[0], qpos[1], qpos[2]
+            vx, vy, r = qvel[0], qvel[1], qvel[2]
+            if not (
+                math.isfinite(x + y + psi + vx + vy + r)
+                and vx * vx + vy * vy < self.params.max_speed_mps**2
+                and abs(r) < self.params.max_yaw_rate
+            ):
+                raise SimulationDiverged(
+                    f"hull state diverged at t = {self.t_s:.2f} s: pos ({x}, {y}), psi {psi}, "
+                    f"ground velocity ({vx}, {vy}), yaw rate {r}"
+                )
+            c, s = math.cos(psi), math.sin(psi)
+            cx, cy = curbuf[0], curbuf[1]
+            aux[hk.A_CX] = cx
+            aux[hk.A_CY] = cy
+            aux[hk.A_UR] = c * (vx - cx) + s * (vy - cy)
+            fol = self.follower
+            rows[count] = (
+                self.t_s, x, y, psi, c * vx + s * vy, -s * vx + c * vy, r, vx, vy, cx, cy,
+                aux[hk.A_UR],
+                0.0 if fol is None else fol.cross_track_m,
+                aux[hk.A_ENERGY], act[1], act[0],
+                0.0 if fol is None else fol.progress_m, 0.0,
+            )  # fmt: skip
+            count += 1
+        rows = rows[:count]
+        done = self.follower is not None and self.follower.done
+        return Trajectory(
+            t_s=rows[:, 0].copy(),
+            x=rows[:, 1].copy(),
+            y=rows[:, 2].copy(),
+            psi=rows[:, 3].copy(),
+            u=rows[:, 4].copy(),
+            v=rows[:, 5].copy(),
+            r=rows[:, 6].copy(),
+            vg=rows[:, 7:9].copy(),
+            current=rows[:, 9:11].copy(),
+            u_r=rows[:, 11].copy(),
+            cross_track_m=rows[:, 12].copy(),
+            energy_j=rows[:, 13].copy(),
+            rpm=rows[:, 14].copy(),
+            rudder_rad=rows[:, 15].copy(),
+            progress_m=rows[:, 16].copy(),
+            reached_end=done,
+        )
+
+
+def fly_path(
+    path_xy: np.ndarray,
+    current: CurrentField,
+    *,
+    t0_s: float = 0.0,
+    max_time_s: float | None = None,
+    start_xy=None,
+    start_heading_rad: float | None = None,
+    **kwargs,
+) -> Trajectory:
+    """Fly ``path_xy`` (n, 2) [m] through ``current`` from its first point, heading along it.
+
+    ``max_time_s`` defaults to 3 × (path length / commanded speed) + 60 s. Other keyword
+    arguments go to :class:`VehicleSimulator`.
+    """
+    path = np.asarray(path_xy, dtype=float)
+    if path.ndim != 2 or path.shape[0] < 2 or path.shape[1] != 2:
+        raise ValueError(f"path_xy must have shape (n >= 2, 2); got {path.shape}")
+    d0 = path[1] - path[0]
+    heading = math.atan2(d0[1], d0[0]) if start_heading_rad is None else start_heading_rad
+    sim = VehicleSimulator(
+        current, path[0] if start_xy is None else start_xy, heading, t0_s, **kwargs
+    )
+    sim.set_path(path)
+    if max_time_s is None:
+        length = float(np.hypot(*np.diff(path, axis=0).T).sum())
+        max_time_s = 3.0 * length / sim.guidance.speed_mps + 60.0
+    return sim.advance(max_time_s)
