@@ -178,7 +178,7 @@ class MovingVortexField:
         t = np.asarray(t_s, dtype=float)
         times, states = self.times_s, self.states
         if times.shape[0] == 1:
-            base = states[0]
+            base = np.broadcast_to(states[0], t.shape + states[0].shape)
             dt = (t - times[0])[..., None]
         else:
             # Index of the sample interval for each t (clipped to the ends).

@@ -201,17 +201,6 @@ def test_vectorised_time_agrees_with_loop_sampled_field():
     np.testing.assert_allclose(many, [f.velocity(xy[0], float(tk)) for tk in t], rtol=1e-13)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ValueError,
-    reason=(
-        "BUG in planner/currents.py MovingVortexField.states_at: for a single-sample field "
-        "(constant_velocity) with an array t, `out = copy(states[0])` has shape (V, 6) and "
-        "`out[..., 0] += out[..., 2] * dt` with dt (..., 1) cannot broadcast into it "
-        "('non-broadcastable output operand'). Fix: broadcast base to t.shape + (V, 6) "
-        "before the copy."
-    ),
-)
 def test_vectorised_time_agrees_with_loop_constant_velocity_field():
     f = MovingVortexField.constant_velocity(STATES)
     rng = np.random.default_rng(4)
