@@ -503,7 +503,7 @@ def minimum_time_level_set(
     start: Any,
     goal: Any,
     speed: float,
-    bounds: tuple[tuple[float, float], tuple[float, float]],
+    bounds: Any,
     *,
     t_max_s: float,
     dt_s: float = 2.0,
@@ -537,8 +537,8 @@ def minimum_time_level_set(
             field is tabulated on the grid at the output times.
         start, goal: (2,) points [m].
         speed: F, vehicle speed through the water [m/s].
-        bounds: ((x_min, x_max), (y_min, y_max)) of the computational box [m]; it should
-            contain the optimal path with some margin.
+        bounds: ((x_min, y_min), (x_max, y_max)) of the computational box [m], the
+            convention of ``Chart.bounds``; it should contain the optimal path.
         t_max_s: horizon after departure [s] (rounded up to a whole chunk).
         dt_s: spacing of the stored value functions [s] (the solver's internal step is set
             by the CFL condition, not by this).
@@ -564,9 +564,13 @@ def minimum_time_level_set(
     start_xy = _as_point(start, "start")
     goal_xy = _as_point(goal, "goal")
     f = _check_speed(speed)
-    (x_lo, x_hi), (y_lo, y_hi) = (tuple(map(float, b)) for b in bounds)
+    bad_bounds = f"bounds must be ((x_min, y_min), (x_max, y_max)); got {bounds!r}"
+    try:
+        (x_lo, y_lo), (x_hi, y_hi) = (tuple(map(float, b)) for b in bounds)
+    except (TypeError, ValueError):
+        raise ValueError(bad_bounds) from None
     if not (x_hi > x_lo and y_hi > y_lo):
-        raise ValueError(f"bounds must be ((x_min, x_max), (y_min, y_max)); got {bounds!r}")
+        raise ValueError(bad_bounds)
     for name, p in (("start", start_xy), ("goal", goal_xy)):
         if not (x_lo <= p[0] <= x_hi and y_lo <= p[1] <= y_hi):
             raise ValueError(f"{name} {p.tolist()} lies outside the bounds {bounds!r}")
