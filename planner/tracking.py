@@ -228,12 +228,13 @@ class TrackerSettings:
     def vortices(cls) -> TrackerSettings:
         """Vortex tracker for the paper's H-ADCP noise (variances 1, 0.5, 0.5; Section 5.1).
 
-        The H-ADCP has no clutter model, so the clutter density is a tiny floor (it only
+        Process noise matches the truth model of ``auvsim.world`` (centre 5e-4 m/s^1.5,
+        Γ 0.05 m²/s^1.5, δ 0.01 m/s^0.5). The H-ADCP has no clutter model, so the clutter density is a tiny floor (it only
         keeps the assignment normalisation finite); a vortex is confirmed on 2 of 3 scans.
         """
         return cls(
-            q=0.001,
-            random_walk_q=(0.01, 0.01),
+            q=5e-4,
+            random_walk_q=(0.05, 0.01),
             measurement_std=(1.0, 1.0, 0.5**0.5, 0.5**0.5),
             p_detect=0.95,
             clutter_density=1e-12,
@@ -261,6 +262,7 @@ class Track:
         confirmed: passed M-of-N.
         hits: scans with an assigned measurement; misses: consecutive misses now.
         n_scans: scans since birth (birth included).
+        q, random_walk_q: the track's process-noise model (Eq. 7), for predictions.
     """
 
     id: int
@@ -271,6 +273,8 @@ class Track:
     hits: int
     misses: int
     n_scans: int
+    q: float = 0.0
+    random_walk_q: tuple[float, ...] = ()
 
     @property
     def position(self) -> np.ndarray:
@@ -450,6 +454,8 @@ class PMHTTracker:
             hits=int(sum(tr.hits)),
             misses=tr.misses,
             n_scans=len(tr.hits),
+            q=self.settings.q,
+            random_walk_q=self.settings.random_walk_q,
         )
 
     def _birth(self, t_s: float, serial: int, z: np.ndarray) -> _TrackState:
