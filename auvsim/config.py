@@ -139,7 +139,9 @@ class HADCPConfig:
     """H-ADCP as a vortex-parameter sensor; noise as variances (paper 5.1: N(0,1), (0,0.5))."""
 
     range_m: float = 300.0  # look-ahead beam length
-    influence_factor: float = 2.0  # a vortex is sensed when its centre is within this x δ of the beam
+    influence_factor: float = (
+        2.0  # a vortex is sensed when its centre is within this x δ of the beam
+    )
     p_detect: float = 1.0
     centre_var_m2: float = 1.0
     gamma_var: float = 0.5
@@ -164,6 +166,7 @@ class ScenarioConfig:
     region: list[float] = field(default_factory=lambda: [500.0, 500.0])  # width, height (m)
     chart: str | None = None  # None, "luxi", or a path to .geojson/.png/.npy
     chart_resolution_m: float = 5.0
+    chart_origin_lonlat: list[float] | None = None  # (lon, lat) of the SW corner, GeoJSON charts
     start: list[float] = field(default_factory=lambda: [50.0, 50.0])
     goal: list[float] = field(default_factory=lambda: [450.0, 400.0])
     speed_mps: float = 1.0  # water-referenced cruise speed V_a

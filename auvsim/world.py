@@ -190,7 +190,7 @@ class TruthWorld:
         times = np.arange(n_v + 1) * dt_v
         vortex0 = np.zeros((0, 6))
         if cur.kind == "vortices":
-            vortex0 = _initial_vortices(cur, w, h, layout)
+            vortex0 = _initial_vortices(cur, w, h, layout, chart)
         if len(vortex0):
             kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
             steps = noise.standard_normal((n_v, len(vortex0), 2)) * np.sqrt(dt_v)
@@ -256,7 +256,13 @@ def build_chart(scenario) -> Chart:
     else:
         from auvsim.charts import load_chart
 
-        chart = load_chart(str(scenario.chart), width_m=w, height_m=h, resolution_m=res)
+        origin = scenario.get("chart_origin_lonlat", None)
+        chart = load_chart(
+            str(scenario.chart),
+            resolution_m=res,
+            size_m=(w, h),
+            origin_lonlat=tuple(origin) if origin else None,
+        )
     zones = list(scenario.static_zones or [])
     if zones:
         chart = chart.with_disks(
@@ -265,13 +271,20 @@ def build_chart(scenario) -> Chart:
     return chart
 
 
-def _initial_vortices(cur, w: float, h: float, rng: np.random.Generator) -> np.ndarray:
+def _initial_vortices(
+    cur, w: float, h: float, rng: np.random.Generator, chart: Chart
+) -> np.ndarray:
     if cur.vortices:
         return np.array([[v.x, v.y, v.vx, v.vy, v.gamma, v.delta] for v in cur.vortices], float)
     g = cur.random
     n = int(g.count)
     m = float(g.margin_m)
     xy = rng.uniform([m, m], [w - m, h - m], size=(n, 2))
+    for i in range(n):  # vortex centres over water (redraw those that fall on land)
+        for _ in range(1000):
+            if bool(chart.is_free(xy[i])):
+                break
+            xy[i] = rng.uniform([m, m], [w - m, h - m])
     heading = rng.uniform(0.0, 2.0 * np.pi, size=n)
     vel = float(g.drift_speed_mps) * np.stack((np.cos(heading), np.sin(heading)), axis=-1)
     sign = rng.choice([-1.0, 1.0], size=n)
