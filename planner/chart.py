@@ -83,6 +83,8 @@ def lonlat_to_local(lonlat: np.ndarray, origin_lonlat: tuple[float, float]) -> n
     metre (about 0.1 m at the corners of the 1.5 km × 1.2 km Luxi region).
     """
     ll = np.asarray(lonlat, dtype=float)
+    if ll.shape[-1:] != (2,):
+        raise ValueError(f"lon/lat points must have shape (..., 2); got {ll.shape}")
     lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
     m, n = radii_of_curvature(lat0)
     x = n * np.cos(np.radians(lat0)) * np.radians(ll[..., 0] - lon0)
@@ -93,6 +95,8 @@ def lonlat_to_local(lonlat: np.ndarray, origin_lonlat: tuple[float, float]) -> n
 def local_to_lonlat(xy: np.ndarray, origin_lonlat: tuple[float, float]) -> np.ndarray:
     """Inverse of :func:`lonlat_to_local`: local (x, y) [m] (..., 2) -> (lon, lat) [deg]."""
     p = np.asarray(xy, dtype=float)
+    if p.shape[-1:] != (2,):
+        raise ValueError(f"points must have shape (..., 2); got {p.shape}")
     lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
     m, n = radii_of_curvature(lat0)
     lon = lon0 + np.degrees(p[..., 0] / (n * np.cos(np.radians(lat0))))
