@@ -58,6 +58,11 @@ import numpy as np
 from planner.currents import MovingVortexField, SumCurrent, UniformCurrent, ZeroCurrent
 from planner.environment import ForecastMaps
 
+try:
+    from planner.chart import Chart
+except ImportError:  # pragma: no cover - the chart module is part of the package
+    Chart = None
+
 __all__ = [
     "EvaluatorSettings",
     "PathEvaluation",
@@ -197,24 +202,6 @@ def _current_by_map(forecast: ForecastMaps, q: np.ndarray, key: np.ndarray) -> n
     return out
 
 
-def _array_time_safe(field):
-    """Work around ``MovingVortexField.states_at`` failing for a single-sample (pure CV) field
-    and an array of times (it broadcasts ``states[0]`` (V, 6) in place against ``t``).
-
-    A CV field sampled at t0 equals the two-sample field (t0, t0 + 1 s) whose second sample is
-    the first advanced by one second of drift: between the samples it interpolates the same
-    straight-line motion, outside them it extrapolates it. Remove once currents.py handles it.
-    """
-    if isinstance(field, MovingVortexField) and field.times_s.shape[0] == 1:
-        s0 = field.states[0]
-        s1 = s0.copy()
-        s1[:, 0:2] += s0[:, 2:4]
-        return MovingVortexField(field.times_s[0] + np.array([0.0, 1.0]), np.stack((s0, s1)))
-    if isinstance(field, SumCurrent):
-        return SumCurrent(tuple(_array_time_safe(f) for f in field.fields))
-    return field
-
-
 try:  # numba compiles the per-path loop of Algorithm 1 (declared dependency; optional here)
     import numba
 
@@ -254,10 +241,72 @@ def _vortex_table(field) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     return np.ascontiguousarray(times), np.ascontiguousarray(states), uniform
 
 
+def _cell_is_water(water, i, j):
+    ny, nx = water.shape
+    i = 0 if i < 0 else (nx - 1 if i > nx - 1 else i)
+    j = 0 if j < 0 else (ny - 1 if j > ny - 1 else j)
+    return water[j, i]
+
+
+def _point_cells_water(water, u, v):
+    """All closed cells containing grid point (u, v) are water (``Chart`` semantics)."""
+    ilo, ihi = int(np.ceil(u)) - 1, int(np.floor(u))
+    jlo, jhi = int(np.ceil(v)) - 1, int(np.floor(v))
+    return (
+        _cell_is_water(water, ilo, jlo)
+        and _cell_is_water(water, ilo, jhi)
+        and _cell_is_water(water, ihi, jlo)
+        and _cell_is_water(water, ihi, jhi)
+    )
+
+
+def _grid_segment_free(water, u0, v0, u1, v1):
+    """``Chart.segment_free`` for one segment in grid units, with an early exit.
+
+    The same supercover as ``planner.chart``: the closed cells met are those containing an
+    end point or a crossing of a grid line (the crossed coordinate set to the integer).
+    """
+    ny, nx = water.shape
+    if not (0.0 <= u0 <= nx and 0.0 <= v0 <= ny and 0.0 <= u1 <= nx and 0.0 <= v1 <= ny):
+        return False
+    if not (_point_cells_water(water, u0, v0) and _point_cells_water(water, u1, v1)):
+        return False
+    for axis in range(2):
+        if axis == 0:
+            a0, a1, b0, b1 = u0, u1, v0, v1
+        else:
+            a0, a1, b0, b1 = v0, v1, u0, u1
+        lo = a0 if a0 < a1 else a1
+        hi = a1 if a0 < a1 else a0
+        first = int(np.floor(lo)) + 1
+        last = int(np.ceil(hi)) - 1
+        for k in range(first, last + 1):
+            t = (k - a0) / (a1 - a0)
+            b = b0 + t * (b1 - b0)
+            blo, bhi = int(np.ceil(b)) - 1, int(np.floor(b))
+            if axis == 0:
+                ok = (
+                    _cell_is_water(water, k - 1, blo)
+                    and _cell_is_water(water, k - 1, bhi)
+                    and _cell_is_water(water, k, blo)
+                    and _cell_is_water(water, k, bhi)
+                )
+            else:
+                ok = (
+                    _cell_is_water(water, blo, k - 1)
+                    and _cell_is_water(water, bhi, k - 1)
+                    and _cell_is_water(water, blo, k)
+                    and _cell_is_water(water, bhi, k)
+                )
+            if not ok:
+                return False
+    return True
+
+
 def _algorithm1_loop(
     px, py, t0, va, piecewise, midpoint, map_t0, map_dt, n_maps,
-    v_times, v_states, uniform, seg_free, check_no_fly, obs_xy, obs_v, obs_r,
-    out_time, out_viol, out_seg_t, out_entry, out_ok,
+    v_times, v_states, uniform, seg_free, use_grid, water, grid_x0, grid_y0, grid_res,
+    check_no_fly, obs_xy, obs_v, obs_r, out_time, out_viol, out_seg_t, out_entry, out_ok,
 ):  # fmt: skip
     """Algorithm 1 for each row of (P, n) coordinates: the reference loop, compiled.
 
@@ -339,7 +388,16 @@ def _algorithm1_loop(
                     t_i = length / va
                 else:
                     t_i = length / vg
-            if not seg_free[p, i]:
+            if use_grid:
+                if not _grid_segment_free(
+                    water,
+                    (ax - grid_x0) / grid_res,
+                    (ay - grid_y0) / grid_res,
+                    (px[p, i + 1] - grid_x0) / grid_res,
+                    (py[p, i + 1] - grid_y0) / grid_res,
+                ):
+                    ok = False
+            elif not seg_free[p, i]:
                 ok = False
             if check_no_fly:
                 for k in range(n_obs):
@@ -372,7 +430,11 @@ def _algorithm1_loop(
 
 
 if _HAVE_NUMBA:
-    _algorithm1_compiled = numba.njit(cache=True, fastmath=False, nogil=True)(_algorithm1_loop)
+    _jit = numba.njit(cache=True, nogil=True)
+    _cell_is_water = _jit(_cell_is_water)
+    _point_cells_water = _jit(_point_cells_water)
+    _grid_segment_free = _jit(_grid_segment_free)
+    _algorithm1_compiled = _jit(_algorithm1_loop)
 
 
 def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluation:
@@ -380,10 +442,17 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
     m = n_pts - 1
     px = np.ascontiguousarray(p[..., 0])
     py = np.ascontiguousarray(p[..., 1])
-    if chart is not None:
+    # A planner.chart.Chart is tested inside the loop (same supercover, early exit); any
+    # other chart object is asked for all segments at once.
+    use_grid = Chart is not None and isinstance(chart, Chart)
+    if chart is not None and not use_grid:
         seg_free = np.ascontiguousarray(chart.segment_free(p[:, :-1], p[:, 1:]), dtype=np.bool_)
     else:
-        seg_free = np.ones((n_paths, m), dtype=np.bool_)
+        seg_free = np.ones((1, 1), dtype=np.bool_)
+    if use_grid:
+        water, (gx0, gy0), gres = chart.water, chart.origin_xy, chart.resolution_m
+    else:
+        water, gx0, gy0, gres = np.ones((1, 1), dtype=np.bool_), 0.0, 0.0, 1.0
     times, states, uniform = table
     out_time = np.empty(n_paths)
     out_viol = np.empty(n_paths)
@@ -394,6 +463,7 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
         px, py, float(t0), float(settings.speed_mps), settings.piecewise,
         settings.current_sample == "midpoint", float(forecast.start_time_s),
         float(forecast.interval_s), int(forecast.n_maps), times, states, uniform, seg_free,
+        use_grid, water, float(gx0), float(gy0), float(gres),
         bool(settings.check_no_fly and forecast.n_obstacles > 0),
         forecast.obstacle_xy, forecast.obstacle_v, forecast.no_fly_radius,
         out_time, out_viol, out_seg_t, out_entry, out_ok,
@@ -472,8 +542,7 @@ def _evaluate_numpy(
         key = forecast.map_index(entry)
         c = _current_by_map(forecast, q, key)
     else:
-        field = _array_time_safe(forecast.current)
-        c = field.velocity(q, entry)
+        c = forecast.current.velocity(q, entry)
     max_sweeps = p.shape[1] + 1
     sweeps = 1
     while True:
@@ -493,7 +562,7 @@ def _evaluate_numpy(
         if piecewise:
             c[idx] = _current_by_map(forecast, q[idx], key[idx])
         else:
-            c[idx] = field.velocity(q[idx], entry[idx])
+            c[idx] = forecast.current.velocity(q[idx], entry[idx])
         sweeps += 1
 
     if chart is not None:

@@ -107,6 +107,14 @@ def basis_matrices(n_ctrl: int, degree: int, n_dense: int) -> tuple[np.ndarray, 
     return tuple(out)
 
 
+@lru_cache(maxsize=32)
+def _stacked_basis(n_ctrl: int, degree: int, n_dense: int) -> np.ndarray:
+    """``[B0 | B1 | B2]`` transposed and contiguous -> (n_ctrl, 3 n_dense), for one GEMM."""
+    out = np.ascontiguousarray(np.concatenate(basis_matrices(n_ctrl, degree, n_dense)).T)
+    out.setflags(write=False)
+    return out
+
+
 @dataclass(frozen=True)
 class SampledPaths:
     """A population of B-spline paths sampled for evaluation.
@@ -167,6 +175,55 @@ def _resample_by_arc_length(x: np.ndarray, y: np.ndarray, n: int) -> tuple[np.nd
     return pts, total
 
 
+def _curvature_and_resample_loop(x, y, x1, y1, x2, y2, n, r_min, du, pts, kmax, excess):
+    """Per row: peak curvature, excess turning and arc-length resampling (compiled).
+
+    The same arithmetic as the numpy path of :func:`sample_paths`, as one pass per row
+    (a merge of the sorted cumulative lengths with the sorted target lengths).
+    """
+    n_rows, m = x.shape
+    s = np.empty(m)
+    for p in range(n_rows):
+        peak = 0.0
+        acc = 0.0
+        for i in range(m):
+            cr = abs(x1[p, i] * y2[p, i] - y1[p, i] * x2[p, i])
+            sp = np.sqrt(x1[p, i] * x1[p, i] + y1[p, i] * y1[p, i])
+            sp = sp if sp > 1e-12 else 1e-12
+            kap = cr / (sp * sp * sp)
+            peak = kap if kap > peak else peak
+            f = cr / (sp * sp) - sp / r_min
+            if f > 0.0:
+                acc += 0.5 * f if (i == 0 or i == m - 1) else f
+        kmax[p] = peak
+        excess[p] = du * acc
+        s[0] = 0.0
+        for i in range(1, m):
+            ddx, ddy = x[p, i] - x[p, i - 1], y[p, i] - y[p, i - 1]
+            s[i] = s[i - 1] + np.sqrt(ddx * ddx + ddy * ddy)
+        total = s[m - 1]
+        k = 0
+        for j in range(n):
+            want = total * (j / (n - 1))
+            while k < m - 2 and s[k + 1] <= want:
+                k += 1
+            seg = s[k + 1] - s[k]
+            fr = (want - s[k]) / seg if seg > 0.0 else 0.0
+            fr = 0.0 if fr < 0.0 else (1.0 if fr > 1.0 else fr)
+            pts[p, j, 0] = x[p, k] + fr * (x[p, k + 1] - x[p, k])
+            pts[p, j, 1] = y[p, k] + fr * (y[p, k + 1] - y[p, k])
+        pts[p, 0, 0], pts[p, 0, 1] = x[p, 0], y[p, 0]
+        pts[p, n - 1, 0], pts[p, n - 1, 1] = x[p, m - 1], y[p, m - 1]
+
+
+try:  # numba: a declared dependency; the numpy path stays as the fallback and test reference
+    import numba
+
+    _curvature_and_resample = numba.njit(cache=True, nogil=True)(_curvature_and_resample_loop)
+except ImportError:  # pragma: no cover
+    _curvature_and_resample = None
+
+
 def sample_paths(
     start_xy,
     goal_xy,
@@ -175,6 +232,7 @@ def sample_paths(
     degree: int = 3,
     oversampling: int = 4,
     r_min_m: float = 15.0,
+    backend: str = "auto",
 ) -> SampledPaths:
     """Clamped B-spline paths from ``start`` through control points to ``goal`` (Section 3.1.3).
 
@@ -188,6 +246,8 @@ def sample_paths(
         oversampling: dense parameter samples per output segment, used for the arc-length
             table and the curvature check.
         r_min_m: minimum turning radius [m] for the excess-turning measure (paper: 15 m).
+        backend: ``"numpy"``, ``"compiled"`` (numba) or ``"auto"`` (compiled if available);
+            both give the same numbers to round-off.
 
     Returns:
         :class:`SampledPaths` with points (P, n, 2) (P = 1 for a single (r, 2) input).
@@ -215,20 +275,30 @@ def sample_paths(
     cx[:, -1], cy[:, -1] = b
     cx[:, 1:-1], cy[:, 1:-1] = cp[..., 0], cp[..., 1]
     n_dense = (n_samples - 1) * oversampling + 1
-    b0, b1, b2 = basis_matrices(n_ctrl, k, n_dense)
-    x, y = cx @ b0.T, cy @ b0.T  # (P, m) curve
-    x1, y1 = cx @ b1.T, cy @ b1.T  # dr/du
-    x2, y2 = cx @ b2.T, cy @ b2.T  # d2r/du2
-
-    cross = np.abs(x1 * y2 - y1 * x2)  # (P, m)
-    speed = np.maximum(np.hypot(x1, y1), 1e-12)  # |dr/du| [m per unit u]
-    kappa = cross / (speed * speed * speed)
-    # ∫ max(0, κ - κmax) ds with ds = |r'| du: the integrand |cross|/|r'|² - κmax |r'| stays
-    # bounded where |r'| is small but nonzero; a true cusp shows up as a huge value.
-    integrand = np.maximum(0.0, cross / (speed * speed) - speed / r_min_m)
+    stacked = _stacked_basis(n_ctrl, k, n_dense)  # (n_ctrl, 3 m): [B0 | B1 | B2] transposed
+    out = np.concatenate((cx, cy)) @ stacked  # one GEMM for curve and both derivatives
+    m = n_dense
+    x, y = out[:p_count, :m], out[p_count:, :m]  # (P, m) curve
+    x1, y1 = out[:p_count, m : 2 * m], out[p_count:, m : 2 * m]  # dr/du
+    x2, y2 = out[:p_count, 2 * m :], out[p_count:, 2 * m :]  # d2r/du2
     du = 1.0 / (n_dense - 1)
-    excess = du * (integrand.sum(axis=1) - 0.5 * (integrand[:, 0] + integrand[:, -1]))
-
-    pts, _ = _resample_by_arc_length(x, y, n_samples)
+    if backend not in ("auto", "numpy", "compiled"):
+        raise ValueError(f"backend must be 'auto', 'numpy' or 'compiled'; got {backend!r}")
+    if backend != "numpy" and _curvature_and_resample is not None:
+        pts = np.empty((p_count, n_samples, 2))
+        kmax = np.empty(p_count)
+        excess = np.empty(p_count)
+        _curvature_and_resample(
+            x, y, x1, y1, x2, y2, n_samples, float(r_min_m), du, pts, kmax, excess
+        )
+    else:
+        cross = np.abs(x1 * y2 - y1 * x2)  # (P, m)
+        speed = np.maximum(np.hypot(x1, y1), 1e-12)  # |dr/du| [m per unit u]
+        kmax = (cross / (speed * speed * speed)).max(axis=1)
+        # ∫ max(0, κ - κmax) ds with ds = |r'| du: the integrand |cross|/|r'|² - κmax |r'|
+        # stays bounded where |r'| is small but nonzero; a true cusp shows up as a huge value.
+        integrand = np.maximum(0.0, cross / (speed * speed) - speed / r_min_m)
+        excess = du * (integrand.sum(axis=1) - 0.5 * (integrand[:, 0] + integrand[:, -1]))
+        pts, _ = _resample_by_arc_length(x, y, n_samples)
     length = np.hypot(np.diff(pts[..., 0], axis=1), np.diff(pts[..., 1], axis=1)).sum(axis=1)
-    return SampledPaths(pts, length, kappa.max(axis=1), excess)
+    return SampledPaths(pts, length, kmax, excess)

@@ -1,0 +1,233 @@
+"""Differential evolution as in the paper (Section 3.1.2, Eq. 13-15; Table 1) and its warm
+start for re-planning (Section 4.2, Eq. 34).
+
+One generation, for the whole population at once (the paper updates generation by
+generation, so every trial vector of generation t is built from generation t):
+
+* mutation (Eq. 13): ``v_i = c_i + F (c_p - c_q)`` with p, q two different individuals,
+  both different from i. The base vector is the individual itself (the paper's operator,
+  ``strategy="paper"``); ``strategy="rand1"`` uses a third random individual ``c_r`` as base
+  (the classic DE/rand/1, as scipy's ``rand1bin``), for ablations.
+* binomial crossover (Eq. 14) with rate K: gene j comes from the donor when
+  ``rand_ij < K``. As in Storn and Price's DE one randomly chosen gene always comes from the
+  donor (Eq. 14 omits this; without it a trial equals its parent with probability
+  ``(1-K)^D`` = 1e-4 for D = 10, a wasted evaluation).
+* bounds: the paper does not say how a gene leaving the mission region is handled. A gene
+  that leaves [lower, upper] is "bounced back" to a uniformly random point between its
+  parent's gene and the violated bound (Price, Storn and Lampinen 2005), which keeps the
+  search inside the region without piling individuals up on the border.
+* selection (Eq. 15): the trial replaces its parent when strictly better, ``J(u) < J(c)``.
+
+The objective receives the whole population (P, D) and returns (P,) costs; NaN counts as
+inf. Infeasibility is the objective's business (see :mod:`planner.planners`: feasibility
+rules through a graded penalty), so the DE itself only compares numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["DEResult", "DESettings", "differential_evolution", "warm_start_population"]
+
+_STRATEGIES = ("paper", "rand1")
+
+
+@dataclass(frozen=True)
+class DESettings:
+    """DE parameters (Table 1 defaults) and the re-planning reuse rate λ (Eq. 34).
+
+    Attributes:
+        population: population size n (Table 1: 50).
+        iterations: generations G after the initial one (Table 1: 100).
+        scale_f: scaling factor F of Eq. 13 (Table 1: 0.5).
+        crossover: crossover rate K of Eq. 14 (Table 1: 0.6).
+        control_points: control points r per path, 2r genes (Table 1: 5; used by the planner).
+        reuse_rate: λ of Eq. 34, fraction of the previous population kept on re-planning.
+        strategy: ``"paper"`` (base vector c_i, Eq. 13) or ``"rand1"`` (base c_r).
+    """
+
+    population: int = 50
+    iterations: int = 100
+    scale_f: float = 0.5
+    crossover: float = 0.6
+    control_points: int = 5
+    reuse_rate: float = 0.3
+    strategy: str = "paper"
+
+    def __post_init__(self) -> None:
+        need = 4 if self.strategy == "rand1" else 3
+        if self.strategy not in _STRATEGIES:
+            raise ValueError(f"strategy must be one of {_STRATEGIES}; got {self.strategy!r}")
+        if int(self.population) != self.population or self.population < need:
+            raise ValueError(
+                f"population must be an integer >= {need} for strategy {self.strategy!r}; "
+                f"got {self.population}"
+            )
+        if int(self.iterations) != self.iterations or self.iterations < 0:
+            raise ValueError(f"iterations must be an integer >= 0; got {self.iterations}")
+        if not 0.0 < self.scale_f <= 2.0:
+            raise ValueError(f"scale_f (F) must be in (0, 2]; got {self.scale_f}")
+        if not 0.0 <= self.crossover <= 1.0:
+            raise ValueError(f"crossover (K) must be in [0, 1]; got {self.crossover}")
+        if int(self.control_points) != self.control_points or self.control_points < 1:
+            raise ValueError(f"control_points must be an integer >= 1; got {self.control_points}")
+        if not 0.0 <= self.reuse_rate < 1.0:
+            raise ValueError(f"reuse_rate (lambda) must be in [0, 1); got {self.reuse_rate}")
+
+    @classmethod
+    def paper(cls) -> DESettings:
+        """Table 1: n = 50, 100 iterations, F = 0.5, K = 0.6, 5 control points."""
+        return cls()
+
+    @property
+    def n_reused(self) -> int:
+        """⌊λ n⌋ individuals kept by a warm start (Eq. 34)."""
+        return int(math.floor(self.reuse_rate * self.population + 1e-9))
+
+
+@dataclass(frozen=True)
+class DEResult:
+    """Outcome of :func:`differential_evolution`.
+
+    Attributes:
+        best_x: (D,) best individual.
+        best_cost: its cost.
+        population: (P, D) final population.
+        costs: (P,) final costs.
+        n_evaluations: objective evaluations (individuals, not calls).
+        history: (G + 1,) best cost after each generation (index 0 = initial population).
+    """
+
+    best_x: np.ndarray
+    best_cost: float
+    population: np.ndarray
+    costs: np.ndarray
+    n_evaluations: int
+    history: np.ndarray
+
+
+def _bounds(lower, upper) -> tuple[np.ndarray, np.ndarray]:
+    lo = np.asarray(lower, dtype=float).ravel()
+    hi = np.asarray(upper, dtype=float).ravel()
+    if lo.shape != hi.shape or lo.size == 0:
+        raise ValueError(f"lower, upper must be equal-length vectors; got {lo.shape}, {hi.shape}")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
+        raise ValueError(f"need finite bounds with lower < upper; got {lo} and {hi}")
+    return lo, hi
+
+
+def _costs(objective, x: np.ndarray) -> np.ndarray:
+    c = np.asarray(objective(x), dtype=float).reshape(-1)
+    if c.shape != (x.shape[0],):
+        raise ValueError(f"objective must return ({x.shape[0]},) costs; got {c.shape}")
+    return np.where(np.isnan(c), np.inf, c)
+
+
+def differential_evolution(
+    objective: Callable[[np.ndarray], np.ndarray],
+    lower,
+    upper,
+    settings: DESettings,
+    rng: np.random.Generator,
+    initial_population: np.ndarray | None = None,
+) -> DEResult:
+    """Minimise ``objective`` over the box [lower, upper] with the paper's DE (Eq. 13-15).
+
+    Args:
+        objective: (P, D) -> (P,) costs (vectorised over the population).
+        lower, upper: (D,) box bounds (for the planner: the mission region, Eq. 12 layout).
+        settings: :class:`DESettings`.
+        rng: the random stream (the only source of randomness).
+        initial_population: (P, D) start (e.g. :func:`warm_start_population`); default:
+            uniform in the box (Section 3.1.2, "Initialization"). Clipped into the box.
+
+    Returns:
+        :class:`DEResult`.
+    """
+    lo, hi = _bounds(lower, upper)
+    dim = lo.size
+    n = int(settings.population)
+    if initial_population is None:
+        pop = rng.uniform(lo, hi, size=(n, dim))
+    else:
+        pop = np.array(initial_population, dtype=float)
+        if pop.shape != (n, dim):
+            raise ValueError(f"initial_population must be ({n}, {dim}); got {pop.shape}")
+        pop = np.clip(pop, lo, hi)
+    costs = _costs(objective, pop)
+    n_eval = n
+    history = np.empty(int(settings.iterations) + 1)
+    history[0] = costs.min()
+    f, k = float(settings.scale_f), float(settings.crossover)
+    rows = np.arange(n)
+    for g in range(int(settings.iterations)):
+        # Indices: p, q distinct and both != i (offsets from i, the second skips the first).
+        k1 = rng.integers(1, n, size=n)
+        k2 = rng.integers(1, n - 1, size=n)
+        k2 = k2 + (k2 >= k1)
+        if settings.strategy == "rand1":
+            k3 = rng.integers(1, n - 2, size=n)
+            lo_k, hi_k = np.minimum(k1, k2), np.maximum(k1, k2)
+            k3 = k3 + (k3 >= lo_k)
+            k3 = k3 + (k3 >= hi_k)
+            base = pop[(rows + k3) % n]
+        else:
+            base = pop
+        donor = base + f * (pop[(rows + k1) % n] - pop[(rows + k2) % n])  # Eq. 13
+        take = rng.random((n, dim)) < k  # Eq. 14
+        take[rows, rng.integers(0, dim, size=n)] = True
+        trial = np.where(take, donor, pop)
+        below, above = trial < lo, trial > hi
+        if below.any() or above.any():
+            u = rng.random((n, dim))
+            trial = np.where(below, lo + u * (pop - lo), trial)
+            trial = np.where(above, hi - u * (hi - pop), trial)
+        trial_costs = _costs(objective, trial)
+        n_eval += n
+        better = trial_costs < costs  # Eq. 15
+        pop[better] = trial[better]
+        costs[better] = trial_costs[better]
+        history[g + 1] = costs.min()
+    best = int(np.argmin(costs))
+    return DEResult(pop[best].copy(), float(costs[best]), pop, costs, n_eval, history)
+
+
+def warm_start_population(
+    previous_population: np.ndarray,
+    previous_costs: np.ndarray,
+    settings: DESettings,
+    lower,
+    upper,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """First generation of a re-plan (Eq. 34): the best ⌊λn⌋ previous individuals + new ones.
+
+    Args:
+        previous_population: (P', D) final population of the previous plan.
+        previous_costs: (P',) its costs (lower is better; NaN/inf rank last).
+        settings: gives n (population) and λ (reuse_rate).
+        lower, upper: (D,) bounds; kept individuals are clipped into them, new ones are
+            uniform in them (Section 3.1.1).
+        rng: random stream for the new individuals.
+
+    Returns:
+        (n, D): rows 0..⌊λn⌋-1 are the kept individuals, best first; the rest are new.
+    """
+    lo, hi = _bounds(lower, upper)
+    prev = np.asarray(previous_population, dtype=float)
+    prev_c = np.asarray(previous_costs, dtype=float).ravel()
+    if prev.ndim != 2 or prev.shape[1] != lo.size or prev_c.shape != (prev.shape[0],):
+        raise ValueError(
+            f"previous population (P, {lo.size}) and costs (P,) expected; "
+            f"got {prev.shape} and {prev_c.shape}"
+        )
+    n = int(settings.population)
+    keep = min(settings.n_reused, prev.shape[0])
+    order = np.argsort(np.where(np.isnan(prev_c), np.inf, prev_c), kind="stable")
+    kept = np.clip(prev[order[:keep]], lo, hi)
+    fresh = rng.uniform(lo, hi, size=(n - keep, lo.size))
+    return np.concatenate((kept, fresh), axis=0)

@@ -1,0 +1,313 @@
+"""The planner modes of the paper: OCIP, SCP/SEP and FCP/FEP (Section 5.1-5.2; Fig. 4).
+
+All three are the same DE-over-B-splines planner (:func:`plan_path`); they differ only in the
+model of the environment the paths are evaluated on:
+
+* ``ocip`` (ocean-current-ignored planner): ``plan_path(..., ignore_current=True)``. The
+  current is taken as zero in the evaluation; the chart and the moving no-fly disks of the
+  maps it is given are still respected.
+* ``scp`` (static-current planner; ``sep`` when obstacles are present, "static environment
+  planner"): the caller passes a *frozen snapshot* of the environment as sensed at
+  departure (``planner.forecast``'s static maps: the current field and the obstacles held
+  at their sensed state).
+* ``fcp`` (forecast-current planner; ``fep``, "forecast environment planner"): the caller
+  passes the Kalman forecast maps M_1..M_N.
+
+So :func:`plan_path` is mode-agnostic: the mode is the caller's choice of
+:class:`~planner.environment.ForecastMaps` plus the ``ignore_current`` flag
+(:func:`ignores_current` tells which). The expected time it reports is the travel time
+under that mode's own model (as Table 2's "expected time cost").
+
+Infeasible individuals: feasibility rules (Deb 2000) through one scalar cost. A feasible
+path costs its travel time J [s]; an infeasible one costs ``infeasible_offset_s`` plus its
+violation, the metres of path in violation (segments crossing land or a no-fly disk, or
+facing a current the vehicle cannot beat; :attr:`PathEvaluation.violation_m`) plus
+``R_min`` times the excess turning beyond the minimum turning radius [rad] (so both are in
+metres). Hence any feasible path beats any infeasible one, and infeasible paths are ranked
+by how much of them is infeasible, which gives DE a gradient out of the infeasible region
+when most of the first population is infeasible (a flat ``inf`` would leave it blind). The
+returned ``expected_time_s`` of an infeasible best path is ``inf`` and ``feasible`` is False.
+
+Kinematic constraint (Eq. 5, R_min = 15 m for the TH-B050R): *enforced*, as a constraint of
+the feasibility rules: a path whose spline curvature exceeds 1/R_min anywhere (at the dense
+samples) is infeasible (``enforce_turn_radius=False`` turns it off). The guidance also caps
+the yaw rate at U/R_min, so the constraint keeps planned paths flyable.
+
+A straight start-goal individual is seeded into the first generation
+(``seed_straight_line``); the paper initialises at random. It is the optimum in still water
+and in uniform current (Zermelo) and is harmless otherwise: DE's greedy selection only
+keeps it while nothing better is found.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from planner.currents import ZeroCurrent
+from planner.de import DESettings, differential_evolution, warm_start_population
+from planner.environment import ForecastMaps
+from planner.evaluate import EvaluatorSettings, SegmentChecker, evaluate_paths
+from planner.spline import (
+    chromosome_to_control_points,
+    control_points_to_chromosome,
+    sample_paths,
+    straight_line_control_points,
+)
+
+__all__ = [
+    "PLANNER_ALIASES",
+    "PLANNER_NAMES",
+    "PlanResult",
+    "PlannerSettings",
+    "canonical_planner",
+    "chromosome_bounds",
+    "ignores_current",
+    "make_objective",
+    "plan_path",
+]
+
+PLANNER_NAMES = ("ocip", "scp", "fcp")
+#: The paper's names of scp/fcp when obstacles are present (Section 5.2).
+PLANNER_ALIASES = {"sep": "scp", "fep": "fcp"}
+
+
+def canonical_planner(name: str) -> str:
+    """``"ocip" | "scp" | "fcp"`` for a planner name or alias (case-insensitive)."""
+    key = str(name).strip().lower()
+    key = PLANNER_ALIASES.get(key, key)
+    if key not in PLANNER_NAMES:
+        accepted = ", ".join(PLANNER_NAMES + tuple(PLANNER_ALIASES))
+        raise ValueError(f"unknown planner {name!r}; accepted names: {accepted}")
+    return key
+
+
+def ignores_current(name: str) -> bool:
+    """True for the mode whose evaluation ignores the current (OCIP)."""
+    return canonical_planner(name) == "ocip"
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Settings of :func:`plan_path`.
+
+    Attributes:
+        de: DE parameters (Table 1) including r = ``de.control_points``.
+        evaluator: Algorithm 1 settings (speed V_a, piecewise/continuous maps).
+        n_path_samples: points per sampled path (n - 1 segments evaluated by Algorithm 1).
+        spline_degree: B-spline degree (3 = cubic).
+        oversampling: dense spline samples per path segment (arc-length table, curvature).
+        r_min_m: minimum turning radius [m] (paper: 15 m).
+        enforce_turn_radius: treat a tighter turn as infeasible (see module docstring).
+        seed_straight_line: put the straight start-goal path into the first generation.
+        infeasible_offset_s: cost offset of infeasible paths [s]; must exceed any feasible
+            travel time (1e9 s is 30 years).
+    """
+
+    de: DESettings = field(default_factory=DESettings)
+    evaluator: EvaluatorSettings = field(default_factory=EvaluatorSettings)
+    n_path_samples: int = 101
+    spline_degree: int = 3
+    oversampling: int = 4
+    r_min_m: float = 15.0
+    enforce_turn_radius: bool = True
+    seed_straight_line: bool = True
+    infeasible_offset_s: float = 1e9
+
+    def __post_init__(self) -> None:
+        if int(self.n_path_samples) != self.n_path_samples or self.n_path_samples < 2:
+            raise ValueError(f"n_path_samples must be an integer >= 2; got {self.n_path_samples}")
+        if self.spline_degree < 1:
+            raise ValueError(f"spline_degree must be >= 1; got {self.spline_degree}")
+        if self.oversampling < 1:
+            raise ValueError(f"oversampling must be >= 1; got {self.oversampling}")
+        if not self.r_min_m > 0:
+            raise ValueError(f"r_min_m must be > 0; got {self.r_min_m}")
+        if not self.infeasible_offset_s > 0:
+            raise ValueError(f"infeasible_offset_s must be > 0; got {self.infeasible_offset_s}")
+
+    @classmethod
+    def paper(cls) -> PlannerSettings:
+        """Table 1 DE, 1 m/s, piecewise maps, R_min = 15 m."""
+        return cls(de=DESettings.paper(), evaluator=EvaluatorSettings.paper())
+
+
+@dataclass
+class PlanResult:
+    """Outcome of :func:`plan_path`.
+
+    Attributes:
+        path: (n, 2) planned path [m], start to goal (arc-length samples of the spline).
+        control_points: (r, 2) free control points of the best individual [m].
+        expected_time_s: travel time under the planner's own model [s]; inf if infeasible.
+        feasible: whether the best path satisfies every constraint.
+        population: (P, 2r) final DE population (for a warm start, Eq. 34).
+        costs: (P,) its penalised costs (for a warm start's ranking).
+        cpu_s: CPU time of the plan [s] (process time).
+        n_evaluations: paths evaluated.
+        message: one line for logs; says why when no feasible path was found.
+        violation_m: the best path's violation in metres (0 when feasible).
+        min_radius_m: the best path's tightest turning radius [m].
+        history: (G + 1,) best penalised cost per generation.
+    """
+
+    path: np.ndarray
+    control_points: np.ndarray
+    expected_time_s: float
+    feasible: bool
+    population: np.ndarray
+    costs: np.ndarray
+    cpu_s: float
+    n_evaluations: int
+    message: str
+    violation_m: float = 0.0
+    min_radius_m: float = np.inf
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def chromosome_bounds(bounds, r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gene bounds (2r,) in the Eq. 12 layout from the region ((xmin, ymin), (xmax, ymax))."""
+    b = np.asarray(bounds, dtype=float)
+    if b.shape != (2, 2) or not np.all(np.isfinite(b)) or not np.all(b[0] < b[1]):
+        raise ValueError(
+            f"bounds must be ((xmin, ymin), (xmax, ymax)) with min < max; got {bounds}"
+        )
+    lower = np.concatenate((np.full(r, b[0, 0]), np.full(r, b[0, 1])))
+    upper = np.concatenate((np.full(r, b[1, 0]), np.full(r, b[1, 1])))
+    return lower, upper
+
+
+def make_objective(
+    start_xy,
+    goal_xy,
+    t_start_s: float,
+    forecast: ForecastMaps,
+    chart: SegmentChecker | None,
+    settings: PlannerSettings,
+):
+    """The penalised DE cost (P, 2r) -> (P,) [s] of :func:`plan_path` (feasibility rules).
+
+    Returns ``(objective, detail)`` where ``detail(chromosomes)`` gives the sampled paths and
+    the evaluation, for reporting the chosen individual.
+    """
+
+    def detail(chromosomes: np.ndarray):
+        cps = chromosome_to_control_points(np.atleast_2d(chromosomes))
+        sp = sample_paths(
+            start_xy,
+            goal_xy,
+            cps,
+            n_samples=settings.n_path_samples,
+            degree=settings.spline_degree,
+            oversampling=settings.oversampling,
+            r_min_m=settings.r_min_m,
+        )
+        ev = evaluate_paths(sp.points, t_start_s, forecast, chart, settings.evaluator)
+        violation = ev.violation_m
+        if settings.enforce_turn_radius:
+            violation = violation + settings.r_min_m * sp.excess_turn_rad
+        return sp, ev, violation
+
+    def objective(chromosomes: np.ndarray) -> np.ndarray:
+        _, ev, violation = detail(chromosomes)
+        return np.where(violation > 0, settings.infeasible_offset_s + violation, ev.time_s)
+
+    return objective, detail
+
+
+def plan_path(
+    start_xy,
+    goal_xy,
+    t_start_s: float,
+    forecast: ForecastMaps,
+    chart: SegmentChecker | None,
+    bounds,
+    settings: PlannerSettings,
+    rng: np.random.Generator,
+    warm_start: tuple[np.ndarray, np.ndarray] | None = None,
+    ignore_current: bool = False,
+) -> PlanResult:
+    """Plan a minimum-time path with DE over B-splines on the forecast maps (Fig. 4).
+
+    Args:
+        start_xy: (2,) start A [m] (the vehicle's position when re-planning).
+        goal_xy: (2,) goal B [m].
+        t_start_s: absolute mission time of departure from A [s] (selects the maps, Eq. 28).
+        forecast: the maps to plan on (the mode: Kalman forecast for FCP, static snapshot for
+            SCP; any for OCIP).
+        chart: static obstacles (land, cages) or None.
+        bounds: mission region ((xmin, ymin), (xmax, ymax)) [m]: the genes' bounds.
+        settings: :class:`PlannerSettings`.
+        rng: DE's random stream.
+        warm_start: (population, costs) of a previous plan: its best ⌊λn⌋ individuals seed
+            the first generation (Eq. 34).
+        ignore_current: evaluate with zero current (OCIP).
+
+    Returns:
+        :class:`PlanResult`; a plan without a feasible path has ``feasible=False``,
+        ``expected_time_s=inf`` and a message saying why (no exception).
+    """
+    cpu0 = time.process_time()
+    a = np.asarray(start_xy, dtype=float).reshape(-1)
+    b = np.asarray(goal_xy, dtype=float).reshape(-1)
+    if (
+        a.shape != (2,)
+        or b.shape != (2,)
+        or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)))
+    ):
+        raise ValueError(
+            f"start_xy and goal_xy must be finite (2,) points; got {start_xy}, {goal_xy}"
+        )
+    if not np.isfinite(t_start_s):
+        raise ValueError(f"t_start_s must be finite; got {t_start_s}")
+    r = int(settings.de.control_points)
+    lower, upper = chromosome_bounds(bounds, r)
+    if ignore_current:
+        forecast = replace(forecast, current=ZeroCurrent(), kind=f"{forecast.kind}+no-current")
+    objective, detail = make_objective(a, b, t_start_s, forecast, chart, settings)
+
+    n = int(settings.de.population)
+    if warm_start is not None:
+        init = warm_start_population(warm_start[0], warm_start[1], settings.de, lower, upper, rng)
+    else:
+        init = rng.uniform(lower, upper, size=(n, 2 * r))
+    if settings.seed_straight_line:
+        # Replace the last (random) individual; warm-started survivors stay untouched.
+        straight = straight_line_control_points(a, b, r)
+        init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
+    result = differential_evolution(objective, lower, upper, settings.de, rng, init)
+
+    sp, ev, violation = detail(result.best_x)
+    feasible = bool(violation[0] == 0 and np.isfinite(ev.time_s[0]))
+    expected = float(ev.time_s[0]) if feasible else np.inf
+    min_radius = float(sp.min_radius_m[0])
+    if feasible:
+        message = f"feasible path: expected {expected:.1f} s, {sp.length_m[0]:.1f} m"
+    else:
+        reasons = []
+        if ev.violation_m[0] > 0:
+            reasons.append(
+                f"{ev.violation_m[0]:.1f} m of path crosses land or a no-fly disk, or faces a "
+                "current faster than the vehicle"
+            )
+        if settings.enforce_turn_radius and sp.excess_turn_rad[0] > 0:
+            reasons.append(
+                f"turns tighter than R_min = {settings.r_min_m:g} m (min radius {min_radius:.1f} m)"
+            )
+        message = "no feasible path found; best candidate: " + "; ".join(reasons or ["infeasible"])
+    return PlanResult(
+        path=sp.points[0],
+        control_points=chromosome_to_control_points(result.best_x),
+        expected_time_s=expected,
+        feasible=feasible,
+        population=result.population,
+        costs=result.costs,
+        cpu_s=time.process_time() - cpu0,
+        n_evaluations=result.n_evaluations,
+        message=message,
+        violation_m=float(violation[0]),
+        min_radius_m=min_radius,
+        history=result.history,
+    )
