@@ -24,11 +24,7 @@ N_LOOP = 10_000
 
 
 def make_field(rng: np.random.Generator) -> MovingVortexField:
-    """Four vortices in a 500 m box (paper Section 5), sampled at two times 600 s apart.
-
-    Two samples rather than ``constant_velocity``: the single-sample field cannot take an
-    array of times (see tests/planner/test_currents.py, the xfail).
-    """
+    """Four vortices in a 500 m box (paper Section 5), sampled at two times 600 s apart."""
     s0 = np.column_stack(
         (
             rng.uniform(0, 500, 4),
@@ -57,6 +53,7 @@ def main() -> None:
 
     rng = np.random.default_rng(20240601)
     field = make_field(rng)
+    cv_field = MovingVortexField.constant_velocity(field.states[0])  # one sample, Eq. 11
     xy = rng.uniform(0, 500, size=(N_VECTOR, 2))
     t = rng.uniform(0, 600, size=N_VECTOR)
     xy_loop, t_loop = xy[:N_LOOP], t[:N_LOOP]
@@ -70,9 +67,10 @@ def main() -> None:
     ref = np.stack([field.velocity(xy_loop[k], float(t_loop[k])) for k in range(200)])
     max_diff = float(np.abs(vec[:200] - ref).max())
 
-    vec_array_t, vec_scalar_t, py_loop = [], [], []
-    for _ in range(args.repeats):  # interleaved, so load changes hit all three alike
+    vec_array_t, vec_scalar_t, cv_array_t, py_loop = [], [], [], []
+    for _ in range(args.repeats):  # interleaved, so load changes hit all alike
         vec_array_t.append(timed(lambda: field.velocity(xy, t)))
+        cv_array_t.append(timed(lambda: cv_field.velocity(xy, t)))
         vec_scalar_t.append(timed(lambda: field.velocity(xy, 300.0)))
         py_loop.append(timed(loop))
 
@@ -86,6 +84,7 @@ def main() -> None:
         "repeats": args.repeats,
         "vectorised_array_t_s": best_a,
         "vectorised_scalar_t_s": best_s,
+        "vectorised_cv_field_array_t_s": min(cv_array_t),
         "python_loop_s": best_l,
         "per_point_vectorised_ns": per_point_vec * 1e9,
         "per_point_loop_us": per_point_loop * 1e6,

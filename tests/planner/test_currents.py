@@ -302,7 +302,7 @@ def test_shapes(lead):
         v = f.velocity(xy, 30.0)
         assert v.shape == lead + (2,), type(f).__name__
         assert np.all(np.isfinite(v))
-    # An array of times of the leading shape (sampled field: see the xfail above for CV).
+    # An array of times of the leading shape.
     t = rng.uniform(0, 100, size=lead)
-    for f in (fields[1], fields[3], fields[4]):
+    for f in fields:
         assert f.velocity(xy, t).shape == lead + (2,), type(f).__name__
