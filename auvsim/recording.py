@@ -1,0 +1,715 @@
+"""Rerun recording of a mission (issue 6 item 3): what a person watches after a run.
+
+:class:`MissionRecorder` writes one ``recording.rrd`` per mission on a ``sim_time``
+timeline (a *duration* timeline in seconds of simulated mission time, not wall time), with
+a default blueprint that puts the map (a 2-D view in world metres) beside the time series
+and the event log. It owns a dedicated :class:`rerun.RecordingStream` (never the global
+one), so several missions in one process (experiments, tests) never mix their data.
+
+What is logged where (the keys of :data:`ENTITY_PATHS`):
+
+* static (``log_setup``): the chart as an RGB image placed in world metres by a
+  ``Transform3D`` (translation = chart origin, scale = cell size) plus the coastline as line
+  strips (the 0.5 contour of the water mask), the region outline, start and goal;
+* ``world/current/truth``: the true current as arrows on a grid (Eq. 10-11);
+* ``plan/{i}/forecast/current`` and ``plan/{i}/forecast/no_fly``: forecast maps M_1..M_N
+  (Section 3.2-3.3) of plan ``i``, each at its own map time ``t_j = t_0 + j T_s``, so
+  scrubbing the timeline shows the map in force (Eq. 28); a newer plan's forecast clears
+  the older ones from its start time on;
+* ``world/vortices/*``: true vortex centres and the estimates with 2-sigma covariance
+  ellipses (the Kalman filter of Eq. 25);
+* ``world/obstacles/*``: true obstacle disks, tracks with 2-sigma ellipses, no-fly circles
+  (radius already including R_eta of Eq. 8);
+* ``plan/{i}/path``: every planned path, one entity per plan (they stay visible);
+* ``vehicle/trajectory`` (one 2-D point per 10 Hz row, shown from mission start to the
+  time cursor via a per-entity visible time range in the blueprint), ``vehicle/pose``
+  (an arrow along the heading at the last row);
+* ``metrics/*`` scalars and the ``events`` text log.
+
+Frames and the north-up map: data are stored in the ENU world frame (x east, y north,
+metres), so what :func:`read_trajectory` returns is what was logged. Rerun draws 2-D views
+with y pointing *down* (rerun-io/rerun#1387 is still open), so each spatial root
+(``world``, ``plan``, ``vehicle``) carries a static ``Transform3D(scale=(1, -1, 1))``
+that mirrors the display to north-up. If a viewer ignored that mirror the map would only
+appear upside down; the data stay correct.
+
+Reading back: rerun-sdk 0.41 no longer has ``rerun.dataframe`` (``load_recording`` /
+``view`` / ``select().read_all()``); its successor for files is ``rerun.chunk.RrdReader``
+(chunks as Arrow record batches; the DataFusion ``ChunkStore.reader`` needs the optional
+``datafusion`` package, which is not installed). :func:`read_trajectory` and
+:func:`entity_paths` use ``RrdReader``.
+"""
+
+from __future__ import annotations
+
+import pathlib
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = [
+    "ENTITY_PATHS",
+    "TIMELINE",
+    "MissionRecorder",
+    "covariance_ellipses",
+    "entity_paths",
+    "plan_indices",
+    "read_entity_rows",
+    "read_trajectory",
+]
+
+#: Name of the simulated-time timeline (a duration timeline; values in seconds).
+TIMELINE = "sim_time"
+
+#: Every entity the recorder writes; ``{i}`` is the plan index.
+ENTITY_PATHS: dict[str, str] = {
+    "chart_image": "world/chart/image",
+    "chart_coast": "world/chart/coast",
+    "region": "world/region",
+    "start": "world/start",
+    "goal": "world/goal",
+    "current_truth": "world/current/truth",
+    "vortices_truth": "world/vortices/truth",
+    "vortices_estimate": "world/vortices/estimate",
+    "vortices_estimate_cov": "world/vortices/estimate_cov",
+    "obstacles_truth": "world/obstacles/truth",
+    "obstacles_tracks": "world/obstacles/tracks",
+    "obstacles_track_cov": "world/obstacles/track_cov",
+    "obstacles_no_fly": "world/obstacles/no_fly",
+    "plan_path": "plan/{i}/path",
+    "forecast_current": "plan/{i}/forecast/current",
+    "forecast_no_fly": "plan/{i}/forecast/no_fly",
+    "trajectory": "vehicle/trajectory",
+    "pose": "vehicle/pose",
+    "speed": "metrics/speed_mps",
+    "cross_track": "metrics/cross_track_m",
+    "energy": "metrics/energy_j",
+    "planning_cpu": "metrics/planning_cpu_s",
+    "plan_expected_time": "metrics/plan_expected_time_s",
+    "events": "events",
+}
+
+#: Spatial roots that get the north-up mirror.
+_SPATIAL_ROOTS = ("world", "plan", "vehicle")
+
+#: Points on a drawn ellipse or circle outline (closed: first point repeated).
+_ELLIPSE_POINTS = 33
+
+#: 2-sigma covariance ellipses (Mahalanobis distance 2).
+_N_SIGMA = 2.0
+
+# Colours (RGB).
+_WATER_RGB = (205, 228, 245)
+_LAND_RGB = (196, 178, 128)
+_COAST_RGB = (110, 90, 50)
+_TRUTH_CURRENT_RGB = (70, 110, 200)
+_FORECAST_CURRENT_RGB = (235, 140, 40)
+_TRUTH_RGB = (200, 30, 30)
+_ESTIMATE_RGB = (30, 150, 60)
+_NO_FLY_RGB = (230, 60, 200)
+_VEHICLE_RGB = (20, 20, 20)
+_PLAN_PALETTE = (
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+)
+_LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
+
+Bounds = tuple[tuple[float, float], tuple[float, float]]
+
+
+def _path_for(key: str, i: int | None = None) -> str:
+    p = ENTITY_PATHS[key]
+    return p.format(i=i) if i is not None else p
+
+
+def covariance_ellipses(
+    means: np.ndarray, covs: np.ndarray, n_sigma: float = _N_SIGMA, n_points: int = _ELLIPSE_POINTS
+) -> np.ndarray:
+    """Outlines of the ``n_sigma`` covariance ellipses: (M, 2), (M, 2, 2) -> (M, n_points, 2).
+
+    A point ``p`` on the outline satisfies ``(p - m)^T P^{-1} (p - m) = n_sigma²``: with
+    ``P = V diag(λ) V^T``, ``p = m + n_sigma V diag(√λ) (cos θ, sin θ)``. Eigenvalues are
+    clipped at 0 so a singular (or slightly indefinite from round-off) P still draws.
+    The outline is closed (last point = first).
+    """
+    m = np.asarray(means, float).reshape(-1, 2)
+    p = np.asarray(covs, float).reshape(-1, 2, 2)
+    if p.shape[0] != m.shape[0]:
+        raise ValueError(
+            f"covariance ellipses need means (M, 2) and covs (M, 2, 2); got {np.shape(means)} "
+            f"and {np.shape(covs)}"
+        )
+    lam, vec = np.linalg.eigh(0.5 * (p + np.swapaxes(p, -1, -2)))
+    axes = vec * (n_sigma * np.sqrt(np.clip(lam, 0.0, None)))[:, None, :]  # (M, 2, 2) columns
+    theta = np.linspace(0.0, 2.0 * np.pi, n_points)
+    unit = np.stack((np.cos(theta), np.sin(theta)), axis=0)  # (2, n)
+    return m[:, None, :] + np.swapaxes(axes @ unit, -1, -2)
+
+
+def _grid_points(bounds: Bounds, grid_n: int) -> np.ndarray:
+    """Centres of a ``grid_n`` × ``grid_n`` subdivision of ``bounds`` -> (grid_n², 2) [m]."""
+    (x0, y0), (x1, y1) = ((float(a), float(b)) for a, b in bounds)
+    if not (x1 > x0 and y1 > y0):
+        raise ValueError(
+            f"bounds must be ((xmin, ymin), (xmax, ymax)) with max > min; got {bounds}"
+        )
+    if grid_n < 1:
+        raise ValueError(f"grid_n must be >= 1; got {grid_n}")
+    k = (np.arange(grid_n) + 0.5) / grid_n
+    gx, gy = np.meshgrid(x0 + k * (x1 - x0), y0 + k * (y1 - y0))
+    return np.column_stack((gx.ravel(), gy.ravel()))
+
+
+def _as_rows(a: np.ndarray, cols: int, what: str) -> np.ndarray:
+    arr = np.asarray(a, float)
+    if arr.size == 0:
+        return np.zeros((0, cols))
+    if arr.ndim != 2 or arr.shape[1] != cols:
+        raise ValueError(f"{what} must have shape (n, {cols}); got {arr.shape}")
+    return arr
+
+
+class MissionRecorder:
+    """Rerun recording of one mission (see the module docstring for the entity layout).
+
+    Args:
+        path: the ``.rrd`` file to write, or ``None`` for no file.
+        recording_name: human-readable name of the recording shown by the viewer
+            (the application id is always ``"auvsim"``, so every mission shares one
+            blueprint family).
+        spawn_viewer: also start a Rerun viewer and stream to it (never in tests/CI).
+        vehicle_flush_rows: vehicle rows buffered before they are sent (default 1000 =
+            100 s at 10 Hz to a file, 50 when a viewer watches live); see :meth:`log_vehicle`.
+
+    With ``path=None`` and ``spawn_viewer=False`` recording is off: no stream is created
+    and every method returns at once (experiments use this).
+    """
+
+    def __init__(
+        self,
+        path: pathlib.Path | None,
+        *,
+        recording_name: str = "auvsim",
+        spawn_viewer: bool = False,
+        vehicle_flush_rows: int | None = None,
+    ) -> None:
+        self.path = None if path is None else pathlib.Path(path)
+        self.enabled = self.path is not None or spawn_viewer
+        self._rec = None
+        self._closed = False
+        self._chart = None
+        self._arrow_scale_s: float | None = None  # display seconds per (m/s), fixed at first use
+        self._pose_len_m = 10.0
+        self._forecast_times: dict[int, np.ndarray] = {}
+        # Vehicle rows wait here and go out as one chunk per entity (see log_vehicle).
+        if vehicle_flush_rows is None:
+            vehicle_flush_rows = 50 if spawn_viewer else 1000
+        if vehicle_flush_rows < 1:
+            raise ValueError(f"vehicle_flush_rows must be >= 1; got {vehicle_flush_rows}")
+        self._flush_rows = int(vehicle_flush_rows)
+        self._vehicle_buf: list[tuple[np.ndarray, ...]] = []
+        self._vehicle_rows = 0
+        if not self.enabled:
+            return
+        import uuid
+
+        import rerun as rr
+
+        self._rr = rr
+        # Every chunk costs about 1 kB of Arrow schema in the file, so when nobody watches
+        # live the batcher may hold rows for longer and merge more of them per chunk.
+        batcher = (
+            rr.ChunkBatcherConfig.DEFAULT()
+            if spawn_viewer
+            else rr.ChunkBatcherConfig(flush_tick=10.0, flush_num_bytes=8 << 20)
+        )
+        rec = rr.RecordingStream("auvsim", recording_id=uuid.uuid4(), batcher_config=batcher)
+        # Only the simulated clock matters; wall-clock timelines would just add bytes.
+        rec.set_log_time_enabled(False)
+        rec.set_log_tick_enabled(False)
+        sinks = []
+        if spawn_viewer:
+            rec.spawn(connect=False)
+            sinks.append(rr.GrpcSink())
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            sinks.append(rr.FileSink(str(self.path)))
+        rec.set_sinks(*sinks)
+        rec.send_recording_name(recording_name)
+        for root in _SPATIAL_ROOTS:
+            rec.log(root, rr.Transform3D(scale=(1.0, -1.0, 1.0)), static=True)
+        self._rec = rec
+
+    # ------------------------------------------------------------------ helpers
+    def _at(self, t_s: float) -> None:
+        t = float(t_s)
+        if not np.isfinite(t):
+            raise ValueError(f"recording time t_s must be finite; got {t_s}")
+        self._rec.set_time(TIMELINE, duration=t)
+
+    def _arrows(
+        self, field, bounds: Bounds, t_s: float, grid_n: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Grid origins and display vectors of a current field at ``t_s`` (land cells dropped)."""
+        pts = _grid_points(bounds, grid_n)
+        if self._chart is not None:
+            pts = pts[self._chart.is_free(pts)]
+        vel = np.asarray(field.velocity(pts, float(t_s)), float).reshape(-1, 2)
+        if self._arrow_scale_s is None:
+            vmax = float(np.max(np.hypot(vel[:, 0], vel[:, 1]), initial=0.0))
+            if vmax > 0.0:
+                (x0, y0), (x1, y1) = bounds
+                spacing = min(x1 - x0, y1 - y0) / grid_n
+                # The fastest arrow of the first field logged spans 80 % of a grid cell;
+                # the scale is then kept, so arrow lengths compare across time and maps.
+                self._arrow_scale_s = 0.8 * spacing / vmax
+        scale = 1.0 if self._arrow_scale_s is None else self._arrow_scale_s
+        return pts, vel * scale
+
+    # ------------------------------------------------------------------ static scene
+    def log_setup(self, chart, start_xy, goal_xy) -> None:
+        """Chart (image + coastline), region outline, start/goal; sends the default blueprint.
+
+        The chart image is ``chart.water`` in chart order (row 0 = south) as RGB
+        (water light blue, land tan) at ``world/chart/image``, placed in world metres by a
+        static ``Transform3D(translation=(x0, y0, 0), scale=(res, res, 1))``: image pixel
+        (column i, row j) then covers exactly the cell [x0 + i res, x0 + (i+1) res] ×
+        [y0 + j res, y0 + (j+1) res] of :class:`planner.chart.Chart`.
+        """
+        if self._rec is None:
+            return
+        rr = self._rr
+        rec = self._rec
+        self._chart = chart
+        water = np.asarray(chart.water, bool)
+        (x0, y0), (x1, y1) = chart.bounds
+        res = float(chart.resolution_m)
+        self._pose_len_m = 0.03 * float(np.hypot(x1 - x0, y1 - y0))
+
+        img = np.where(
+            water[..., None], np.array(_WATER_RGB, np.uint8), np.array(_LAND_RGB, np.uint8)
+        )
+        rec.log(
+            _path_for("chart_image"),
+            rr.Transform3D(translation=(x0, y0, 0.0), scale=(res, res, 1.0)),
+            static=True,
+        )
+        rec.log(
+            _path_for("chart_image"),
+            rr.Image(img, color_model="RGB", draw_order=-10.0, magnification_filter="Nearest"),
+            static=True,
+        )
+        rec.log(
+            _path_for("chart_coast"),
+            rr.LineStrips2D(self._coastline(chart), colors=_COAST_RGB),
+            static=True,
+        )
+        rec.log(
+            _path_for("region"),
+            rr.LineStrips2D([[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], colors=(0, 0, 0)),
+            static=True,
+        )
+        s = np.asarray(start_xy, float).reshape(2)
+        g = np.asarray(goal_xy, float).reshape(2)
+        marker = 0.01 * float(np.hypot(x1 - x0, y1 - y0))
+        rec.log(
+            _path_for("start"),
+            rr.Points2D([s], radii=marker, colors=(0, 160, 0), labels=["start"]),
+            static=True,
+        )
+        rec.log(
+            _path_for("goal"),
+            rr.Points2D([g], radii=marker, colors=(200, 0, 0), labels=["goal"]),
+            static=True,
+        )
+        rec.send_blueprint(self.blueprint(chart.bounds), make_active=True, make_default=True)
+
+    @staticmethod
+    def _coastline(chart) -> list[np.ndarray]:
+        """0.5 contour of the water mask sampled at cell centres -> list of (n, 2) strips [m]."""
+        water = np.asarray(chart.water, float)
+        if water.min() == water.max():
+            return []
+        import contourpy  # a dependency of matplotlib
+
+        ny, nx = water.shape
+        x0, y0 = chart.origin_xy
+        res = float(chart.resolution_m)
+        xs = x0 + (np.arange(nx) + 0.5) * res
+        ys = y0 + (np.arange(ny) + 0.5) * res
+        return [ln for ln in contourpy.contour_generator(xs, ys, water).lines(0.5) if len(ln) > 1]
+
+    def blueprint(self, bounds: Bounds | None = None):
+        """The default layout: the map (2-D, world metres) beside metrics and events."""
+        import rerun.blueprint as rrb
+
+        rr = self._rr
+        trail = rrb.VisibleTimeRanges(
+            rr.VisibleTimeRange(
+                TIMELINE,
+                start=rrb.TimeRangeBoundary.infinite(),
+                end=rrb.TimeRangeBoundary.cursor_relative(),
+            )
+        )
+        map_kwargs = {}
+        if bounds is not None:
+            (x0, y0), (x1, y1) = bounds
+            # Display coordinates are mirrored in y (north-up), hence the negated range.
+            map_kwargs["visual_bounds"] = rrb.VisualBounds2D(x_range=[x0, x1], y_range=[-y1, -y0])
+        map_view = rrb.Spatial2DView(
+            origin="/",
+            contents=[f"/{r}/**" for r in _SPATIAL_ROOTS],
+            name="map (ENU, m, north up)",
+            overrides={"/" + ENTITY_PATHS["trajectory"]: trail},
+            **map_kwargs,
+        )
+        series = [
+            rrb.TimeSeriesView(origin="/" + ENTITY_PATHS[k], name=ENTITY_PATHS[k].split("/")[-1])
+            for k in ("speed", "cross_track", "energy", "planning_cpu")
+        ]
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                map_view,
+                rrb.Vertical(*series, rrb.TextLogView(origin="/events", name="events")),
+                column_shares=[3, 2],
+            ),
+            collapse_panels=True,
+        )
+
+    # ------------------------------------------------------------------ environment
+    def log_current(
+        self,
+        t_s: float,
+        field,
+        bounds: Bounds,
+        entity: str = "world/current/truth",
+        grid_n: int = 15,
+    ) -> None:
+        """A current field (any ``CurrentField``) at ``t_s`` as arrows on a grid.
+
+        ``bounds`` is ``((xmin, ymin), (xmax, ymax))`` [m] as :attr:`Chart.bounds`. Arrow
+        length = speed × a display scale fixed at the first call (not metres).
+        """
+        if self._rec is None:
+            return
+        pts, vec = self._arrows(field, bounds, t_s, grid_n)
+        self._at(t_s)
+        self._rec.log(
+            entity, self._rr.Arrows2D(origins=pts, vectors=vec, colors=_TRUTH_CURRENT_RGB)
+        )
+
+    def log_forecast(
+        self, plan_index: int, forecast, bounds: Bounds, grid_n: int = 12, max_maps: int = 10
+    ) -> None:
+        """The first ``max_maps`` forecast maps of plan ``plan_index``, each at its map time.
+
+        Map ``j`` is logged at ``t_j = start_time_s + j T_s`` (Section 3.3): current arrows
+        of the predicted field at ``t_j`` under ``plan/{i}/forecast/current`` and the no-fly
+        disks of map ``j`` under ``plan/{i}/forecast/no_fly``. Forecasts of other plans are
+        cleared from ``start_time_s`` on (at that time and at each of their own later map
+        times, so only the newest forecast is ever shown).
+        """
+        if self._rec is None:
+            return
+        rr = self._rr
+        rec = self._rec
+        n = int(min(forecast.n_maps, max_maps))
+        t0 = float(forecast.start_time_s)
+        times = t0 + np.arange(n) * float(forecast.interval_s)
+        for k, old_times in list(self._forecast_times.items()):
+            if k == plan_index:
+                continue
+            for t in np.concatenate(([t0], old_times[old_times > t0])):
+                self._at(t)
+                rec.log(f"plan/{k}/forecast", rr.Clear(recursive=True))
+            del self._forecast_times[k]
+        self._forecast_times[plan_index] = times
+        cur = _path_for("forecast_current", plan_index)
+        nf = _path_for("forecast_no_fly", plan_index)
+        for j, t in enumerate(times):
+            pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
+            self._at(t)
+            rec.log(cur, rr.Arrows2D(origins=pts, vectors=vec, colors=_FORECAST_CURRENT_RGB))
+            r = forecast.no_fly_radius[j]
+            rec.log(
+                nf,
+                rr.Ellipses2D(
+                    centers=forecast.obstacle_xy[j],
+                    half_sizes=np.column_stack((r, r)),
+                    colors=_NO_FLY_RGB,
+                ),
+            )
+
+    def log_vortices(self, t_s: float, truth_states, est_means, est_covs) -> None:
+        """True vortex centres and estimates with their 2-sigma ellipses.
+
+        Args:
+            truth_states: (V, 6) rows of ``planner.currents.VORTEX_STATE``.
+            est_means: (M, 2) estimated centres [m]; est_covs: (M, 2, 2) their covariance [m²].
+        """
+        if self._rec is None:
+            return
+        rr = self._rr
+        truth = _as_rows(truth_states, 6, "truth_states")
+        means = _as_rows(est_means, 2, "est_means")
+        covs = np.asarray(est_covs, float).reshape(-1, 2, 2)
+        self._at(t_s)
+        self._rec.log(
+            _path_for("vortices_truth"),
+            rr.Points2D(
+                truth[:, :2],
+                colors=_TRUTH_RGB,
+                radii=-4.0,
+                labels=[f"Γ={g:.3g}" for g in truth[:, 4]],
+            ),
+        )
+        self._rec.log(
+            _path_for("vortices_estimate"), rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-4.0)
+        )
+        self._rec.log(
+            _path_for("vortices_estimate_cov"),
+            rr.LineStrips2D(covariance_ellipses(means, covs), colors=_ESTIMATE_RGB),
+        )
+
+    def log_obstacles(
+        self,
+        t_s: float,
+        truth_states,
+        radii,
+        track_ids,
+        track_means,
+        track_covs,
+        no_fly_centres,
+        no_fly_radii,
+    ) -> None:
+        """True obstacle disks (K, 4 rows x, y, vx, vy; radii (K,)), tracks (M,) with 2-sigma
+        ellipses, and the no-fly circles (J, 2), (J,) in force."""
+        if self._rec is None:
+            return
+        rr = self._rr
+        truth = _as_rows(truth_states, 4, "truth_states")
+        r = np.asarray(radii, float).reshape(-1)
+        means = _as_rows(track_means, 2, "track_means")
+        ids = np.asarray(track_ids).reshape(-1)
+        nfc = _as_rows(no_fly_centres, 2, "no_fly_centres")
+        nfr = np.asarray(no_fly_radii, float).reshape(-1)
+        if (
+            r.shape[0] != truth.shape[0]
+            or ids.shape[0] != means.shape[0]
+            or nfr.shape[0] != nfc.shape[0]
+        ):
+            raise ValueError(
+                f"log_obstacles: sizes disagree: truth {truth.shape} vs radii {r.shape}, "
+                f"track_ids {ids.shape} vs track_means {means.shape}, "
+                f"no_fly_centres {nfc.shape} vs radii {nfr.shape}"
+            )
+        self._at(t_s)
+        rec = self._rec
+        rec.log(
+            _path_for("obstacles_truth"),
+            rr.Ellipses2D(
+                centers=truth[:, :2], half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB
+            ),
+        )
+        rec.log(
+            _path_for("obstacles_tracks"),
+            rr.Points2D(
+                means, colors=_ESTIMATE_RGB, radii=-3.0, labels=[f"track {int(i)}" for i in ids]
+            ),
+        )
+        rec.log(
+            _path_for("obstacles_track_cov"),
+            rr.LineStrips2D(covariance_ellipses(means, track_covs), colors=_ESTIMATE_RGB),
+        )
+        rec.log(
+            _path_for("obstacles_no_fly"),
+            rr.Ellipses2D(centers=nfc, half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB),
+        )
+
+    # ------------------------------------------------------------------ plans and vehicle
+    def log_plan(
+        self, t_s: float, plan_index: int, path, trigger: str, expected_time_s: float
+    ) -> None:
+        """Plan ``plan_index`` (an (n, 2) polyline [m]) at ``plan/{i}/path``, plus an event and
+        its expected time as the scalar ``metrics/plan_expected_time_s``."""
+        if self._rec is None:
+            return
+        rr = self._rr
+        p = _as_rows(path, 2, "path")
+        colour = _PLAN_PALETTE[int(plan_index) % len(_PLAN_PALETTE)]
+        self._at(t_s)
+        self._rec.log(
+            _path_for("plan_path", plan_index),
+            rr.LineStrips2D([p], colors=colour, labels=[f"plan {plan_index} ({trigger})"]),
+        )
+        self._rec.log(_path_for("plan_expected_time"), rr.Scalars(float(expected_time_s)))
+        self._rec.log(
+            _path_for("events"),
+            rr.TextLog(
+                f"plan {plan_index}: trigger {trigger}, expected time "
+                f"{expected_time_s:.1f} s, {len(p)} points",
+                level="INFO",
+            ),
+        )
+
+    def log_vehicle(self, t_s, xy, psi, speed_mps, cross_track_m, energy_j) -> None:
+        """A chunk of executed trajectory rows: times (n,) [s], positions (n, 2) [m], yaw (n,)
+        [rad, CCW from east], speed (n,) [m/s], cross-track error (n,) [m], energy (n,) [J].
+
+        Rows are buffered and sent with ``send_columns`` once ``vehicle_flush_rows`` rows
+        have gathered (and at :meth:`close`): one Arrow chunk per entity per flush instead
+        of one per call, because each chunk costs about 1 kB of schema in the file. The
+        pose arrow is the last row of each call (one pose per call).
+        """
+        if self._rec is None:
+            return
+        t = np.asarray(t_s, float).reshape(-1)
+        n = t.shape[0]
+        p = np.asarray(xy, float).reshape(-1, 2)
+        yaw = np.asarray(psi, float).reshape(-1)
+        cols = [np.asarray(c, float).reshape(-1) for c in (speed_mps, cross_track_m, energy_j)]
+        if p.shape[0] != n or yaw.shape[0] != n or any(c.shape[0] != n for c in cols):
+            raise ValueError(
+                f"log_vehicle: every column needs {n} rows (len(t_s)); got xy {p.shape}, psi "
+                f"{yaw.shape}, speed/cross-track/energy {[c.shape for c in cols]}"
+            )
+        if n == 0:
+            return
+        if not np.all(np.isfinite(t)):
+            raise ValueError("log_vehicle: t_s must be finite")
+        heading = self._pose_len_m * np.array([np.cos(yaw[-1]), np.sin(yaw[-1])])
+        self._vehicle_buf.append((t, p, *cols, t[-1:], p[-1:], heading[None]))
+        self._vehicle_rows += n
+        if self._vehicle_rows >= self._flush_rows:
+            self._flush_vehicle()
+
+    def _flush_vehicle(self) -> None:
+        if not self._vehicle_buf:
+            return
+        rr = self._rr
+        rec = self._rec
+        t, p, speed, xte, energy, pose_t, pose_xy, pose_v = (
+            np.concatenate(c) for c in zip(*self._vehicle_buf, strict=True)
+        )
+        self._vehicle_buf.clear()
+        self._vehicle_rows = 0
+        index = [rr.TimeColumn(TIMELINE, duration=t)]
+        rec.send_columns(
+            _path_for("trajectory"), indexes=index, columns=rr.Points2D.columns(positions=p)
+        )
+        for key, c in (("speed", speed), ("cross_track", xte), ("energy", energy)):
+            rec.send_columns(_path_for(key), indexes=index, columns=rr.Scalars.columns(scalars=c))
+        rec.send_columns(
+            _path_for("pose"),
+            indexes=[rr.TimeColumn(TIMELINE, duration=pose_t)],
+            columns=rr.Arrows2D.columns(
+                origins=pose_xy, vectors=pose_v, colors=np.tile(_VEHICLE_RGB, (len(pose_t), 1))
+            ),
+        )
+
+    def log_planning_time(self, t_s: float, cpu_s: float) -> None:
+        """CPU time of one (re-)plan [s] as the scalar ``metrics/planning_cpu_s`` at ``t_s``."""
+        if self._rec is None:
+            return
+        self._at(t_s)
+        self._rec.log(_path_for("planning_cpu"), self._rr.Scalars(float(cpu_s)))
+
+    def log_event(self, t_s: float, text: str, level: str = "INFO") -> None:
+        """A line in the ``events`` text log (level: TRACE, DEBUG, INFO, WARN, ERROR, CRITICAL)."""
+        if self._rec is None:
+            return
+        lvl = str(level).upper()
+        if lvl not in _LEVELS:
+            raise ValueError(f"log_event level must be one of {sorted(_LEVELS)}; got {level!r}")
+        self._at(t_s)
+        self._rec.log(_path_for("events"), self._rr.TextLog(str(text), level=lvl))
+
+    def close(self) -> None:
+        """Flush and finalise the file (footer written); idempotent; later calls are no-ops."""
+        if self._rec is None or self._closed:
+            return
+        self._closed = True
+        self._flush_vehicle()
+        self._rec.flush()
+        self._rec.disconnect()
+        self._rec = None
+
+    def __enter__(self) -> MissionRecorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# ---------------------------------------------------------------------------------- reading
+
+
+def read_entity_rows(path, entity: str, component: str) -> tuple[np.ndarray, list]:
+    """Rows of one component of one entity in a saved recording, sorted by ``sim_time``.
+
+    Returns ``(t_s (n,), values)`` where ``values[k]`` is the Python value of row k (e.g. a
+    list of [x, y] for ``Points2D:positions``). Static rows have time NaN. Rows where the
+    component is null (e.g. cleared) are skipped.
+    """
+    from rerun.chunk import RrdReader
+
+    want = "/" + entity.lstrip("/")
+    times: list[np.ndarray] = []
+    values: list = []
+    for chunk in RrdReader(str(path)).stream().filter(content=want):
+        if chunk.entity_path != want:
+            continue
+        batch = chunk.to_record_batch()
+        if component not in batch.schema.names:
+            continue
+        col = batch.column(component)
+        if TIMELINE in batch.schema.names:
+            t = batch.column(TIMELINE).cast("int64").to_numpy(zero_copy_only=False) * 1e-9
+        else:
+            t = np.full(batch.num_rows, np.nan)
+        keep = ~np.asarray(col.is_null().to_numpy(zero_copy_only=False), bool)
+        times.append(np.asarray(t, float)[keep])
+        values.extend(v for v, k in zip(col.to_pylist(), keep, strict=True) if k)
+    if not times:
+        return np.zeros(0), []
+    t = np.concatenate(times)
+    order = np.argsort(t, kind="stable")
+    return t[order], [values[k] for k in order]
+
+
+def read_trajectory(path) -> np.ndarray:
+    """The executed trajectory of a saved recording -> (n, 3) [t_s, x, y] sorted by time.
+
+    Positions are float32 in the file (Rerun's Vec2D), times exact to the nanosecond.
+    """
+    t, rows = read_entity_rows(path, ENTITY_PATHS["trajectory"], "Points2D:positions")
+    if not rows:
+        return np.zeros((0, 3))
+    xy = np.array([r[-1] for r in rows], dtype=float)  # one point per row
+    return np.column_stack((t, xy))
+
+
+def entity_paths(path) -> set[str]:
+    """Entity paths (without the leading ``/``, recording properties excluded) in a recording."""
+    from rerun.chunk import RrdReader
+
+    names = RrdReader(str(path)).store().schema().entity_paths()
+    return {p.lstrip("/") for p in names if not p.startswith("/__")}
+
+
+def plan_indices(paths: Sequence[str] | set[str]) -> list[int]:
+    """Plan indices ``i`` of the ``plan/{i}/path`` entities among ``paths``, sorted."""
+    out = []
+    for p in paths:
+        parts = p.strip("/").split("/")
+        if len(parts) == 3 and parts[0] == "plan" and parts[2] == "path" and parts[1].isdigit():
+            out.append(int(parts[1]))
+    return sorted(out)
