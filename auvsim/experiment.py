@@ -46,7 +46,7 @@ import os
 import sys
 import time
 import zlib
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -731,44 +731,63 @@ def _restore_env(saved: Mapping[str, str | None]) -> None:
 
 
 def _run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
-    """Process pool; a pool broken by a dying worker is rebuilt, and a run that was in flight
-    at two breaks is recorded as an error instead of being retried forever."""
+    """Process pool with at most ``workers`` runs submitted at a time.
+
+    Keeping the window to the number of processes means a pool broken by a dying worker
+    (a segfault, ``os._exit``) implicates only the runs in flight; those are retried one at a
+    time in a pool of their own, where a second death is attributable and recorded as an error
+    row, and the sweep goes on.
+    """
     ctx = multiprocessing.get_context(mp_start)
-    pending = list(todo)
-    breaks: Counter[str] = Counter()
+    queue = deque(todo)
+    suspects: list[RunTask] = []
     saved = _single_thread_env()
     try:
-        while pending:
-            pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx)
-            broken: list[RunTask] = []
+        while queue or suspects:
+            if suspects:
+                t = suspects.pop(0)
+                solo = ProcessPoolExecutor(max_workers=1, mp_context=ctx)
+                try:
+                    f = solo.submit(execute_task, run_fn, t, run_dir(t))
+                    exc = f.exception()  # waits; KeyboardInterrupt here propagates
+                    if isinstance(exc, BrokenProcessPool):
+                        record(_error_record(t, "BrokenProcessPool: the worker process died"))
+                    elif exc is not None:
+                        raise exc
+                    else:
+                        record(f.result())
+                finally:
+                    solo.shutdown(wait=True, cancel_futures=True)
+                continue
+            pool = ProcessPoolExecutor(max_workers=min(workers, len(queue)), mp_context=ctx)
+            inflight: dict = {}
             try:
-                futs = {pool.submit(execute_task, run_fn, t, run_dir(t)): t for t in pending}
-                remaining = set(futs)
-                while remaining:
-                    finished, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+                while queue or inflight:
+                    while queue and len(inflight) < workers:
+                        t = queue.popleft()
+                        inflight[pool.submit(execute_task, run_fn, t, run_dir(t))] = t
+                    finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                    if any(isinstance(f.exception(), BrokenProcessPool) for f in finished):
+                        finished, _ = wait(inflight)  # the others fail (or finished) at once
                     stop: BaseException | None = None
                     for f in finished:
+                        t = inflight.pop(f)
                         exc = f.exception()
                         if isinstance(exc, BrokenProcessPool):
-                            broken.append(futs[f])
+                            suspects.append(t)
                         elif exc is not None:
                             stop = exc  # an interrupt: store the other finished runs first
                         else:
                             record(f.result())
                     if stop is not None:
                         raise stop
+                    if suspects:
+                        break
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
                 _terminate_pool(pool)
                 raise
             pool.shutdown(wait=True)
-            pending = []
-            for t in broken:
-                breaks[t.run_id] += 1
-                if breaks[t.run_id] >= 2:
-                    record(_error_record(t, "BrokenProcessPool: the worker process died"))
-                else:
-                    pending.append(t)
     finally:
         _restore_env(saved)
 

@@ -144,7 +144,10 @@ def wilson_interval(k: int, n: int, level: float = 0.95) -> Proportion:
     den = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / den
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return Proportion(k, n, p, max(0.0, centre - half), min(1.0, centre + half))
+    # At k = 0 or k = n the bound on that side is exactly 0 or 1 (rounding would miss it).
+    lo = 0.0 if k == 0 else max(0.0, float(centre - half))
+    hi = 1.0 if k == n else min(1.0, float(centre + half))
+    return Proportion(k, n, p, lo, hi)
 
 
 def safety_rate(min_clearance_m, distances_m) -> tuple[np.ndarray, np.ndarray]:
