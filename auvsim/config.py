@@ -356,11 +356,13 @@ def validate(cfg: DictConfig) -> None:
             _check(g.count >= 0, "scenario.current.random.count must be >= 0")
             _check(
                 len(g.gamma_range) == 2 and 0 < g.gamma_range[0] <= g.gamma_range[1],
-                f"scenario.current.random.gamma_range must be 0 < lo <= hi; got {list(g.gamma_range)}",
+                "scenario.current.random.gamma_range must be 0 < lo <= hi; "
+                f"got {list(g.gamma_range)}",
             )
             _check(
                 len(g.delta_range) == 2 and 0 < g.delta_range[0] <= g.delta_range[1],
-                f"scenario.current.random.delta_range must be 0 < lo <= hi; got {list(g.delta_range)}",
+                "scenario.current.random.delta_range must be 0 < lo <= hi; "
+                f"got {list(g.delta_range)}",
             )
             _check(g.speed_cap_mps > 0, "scenario.current.random.speed_cap_mps must be > 0")
     for i, z in enumerate(sc.static_zones):
@@ -395,7 +397,8 @@ def validate(cfg: DictConfig) -> None:
     ms = cfg.mission
     _check(
         ms.replan.mode in REPLAN_MODES + ("auto",),
-        f"mission.replan.mode {ms.replan.mode!r} unknown; accepted: auto, {', '.join(REPLAN_MODES)}",
+        f"mission.replan.mode {ms.replan.mode!r} unknown; "
+        f"accepted: auto, {', '.join(REPLAN_MODES)}",
     )
     _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
     _check(0 < ms.physics_dt_s <= ms.control_dt_s, "mission needs 0 < physics_dt_s <= control_dt_s")

@@ -67,7 +67,8 @@ def summary_lines(cfg, world) -> list[str]:
     ]
     for i, v in enumerate(world.vortex_states(0.0)):
         lines.append(
-            f"  vortex {i}  centre ({v[0]:7.1f}, {v[1]:7.1f}) m  drift ({v[2]:+.3f}, {v[3]:+.3f}) m/s"
+            f"  vortex {i}  centre ({v[0]:7.1f}, {v[1]:7.1f}) m"
+            f"  drift ({v[2]:+.3f}, {v[3]:+.3f}) m/s"
             f"  gamma {v[4]:+7.1f} m2/s  delta {v[5]:5.1f} m"
         )
     lines.append(f"obstacles  {world.n_obstacles} moving, {len(sc.static_zones)} static zones")

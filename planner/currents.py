@@ -84,8 +84,10 @@ def lamb_oseen_velocity(
     dx = d[..., 0]
     dy = d[..., 1]
     r2 = dx * dx + dy * dy
-    k = np.asarray(gamma, dtype=float) / (2.0 * np.pi) * _regular_core_factor(
-        r2, np.asarray(delta, dtype=float)
+    k = (
+        np.asarray(gamma, dtype=float)
+        / (2.0 * np.pi)
+        * _regular_core_factor(r2, np.asarray(delta, dtype=float))
     )
     return np.stack((-k * dy, k * dx), axis=-1)
 

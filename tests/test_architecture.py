@@ -1,8 +1,8 @@
 """Architecture rules: `planner` is onboard code and never sees the simulator or the truth."""
 
-from pathlib import Path
 import subprocess
 import sys
+from pathlib import Path
 
 import planner
 

@@ -32,7 +32,9 @@ def test_paper_values_of_the_scenarios():
     assert list(ow.region) == [500, 500] and list(ow.start) == [50, 50]
     assert list(ow.goal) == [450, 400] and ow.current.random.count == 4
     dyn = compose(["scenario=dynamic_obstacles"]).scenario
-    assert list(dyn.obstacles.random.speeds_mps) == [0.08, 0.08, 0.06] and len(dyn.static_zones) == 1
+    assert (
+        list(dyn.obstacles.random.speeds_mps) == [0.08, 0.08, 0.06] and len(dyn.static_zones) == 1
+    )
     lx = compose(["scenario=luxi"]).scenario
     assert len(lx.obstacles.random.speeds_mps) == 5 and list(lx.goal) == [850, 500]
 
@@ -63,9 +65,15 @@ BAD = [
     (["scenario=open_water", "scenario.start=[-5,20]"], "scenario.start [-5.0, 20.0] is outside"),
     (["scenario=open_water", "scenario.goal=[450,900]"], "scenario.goal [450.0, 900.0] is outside"),
     (["scenario=luxi", "scenario.start=[1400,1100]"], "scenario.start [1400.0, 1100.0] is on land"),
-    (["scenario=open_water", "scenario.chart=/no/such/chart.png"], "scenario.chart '/no/such/chart.png'"),
+    (
+        ["scenario=open_water", "scenario.chart=/no/such/chart.png"],
+        "scenario.chart '/no/such/chart.png'",
+    ),
     (["planner=astar"], "unknown planner 'astar'; known: fcp, fep, ocip, scp, sep"),
-    (["scenario=open_water", "scenario.current.kind=tidal"], "scenario.current.kind 'tidal' unknown"),
+    (
+        ["scenario=open_water", "scenario.current.kind=tidal"],
+        "scenario.current.kind 'tidal' unknown",
+    ),
 ]
 
 

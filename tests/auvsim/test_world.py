@@ -29,7 +29,9 @@ def test_centres_move_as_x0_plus_vt_without_noise():
         o = world.obstacle_states(t)[0]
         np.testing.assert_allclose(o[:2], [300 - 0.08 * t, 100 + 0.06 * t], atol=1e-9)
     # The field is the Lamb-Oseen vortex at the moved centre: zero at the centre.
-    np.testing.assert_allclose(world.current.velocity(np.array([160.0, 170.0]), 600.0), 0, atol=1e-12)
+    np.testing.assert_allclose(
+        world.current.velocity(np.array([160.0, 170.0]), 600.0), 0, atol=1e-12
+    )
 
 
 def test_process_noise_covariance_matches_eq7():
@@ -38,7 +40,9 @@ def test_process_noise_covariance_matches_eq7():
     rng = np.random.default_rng(0)
     x = simulate_cv(np.zeros((k, 4)), q, dt, n, rng)[-1]
     f, qm = cv_transition(dt), cv_process_noise(q, dt)
-    expected = sum(np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(n))
+    expected = sum(
+        np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(n)
+    )
     emp = np.cov(x.T)
     # Standard error of a variance estimate ~ sqrt(2/k) relative: 0.7 %; allow 4 %.
     np.testing.assert_allclose(np.diag(emp), np.diag(expected), rtol=0.04)
@@ -54,10 +58,16 @@ def test_world_noise_over_seeds_matches_eq7():
         "scenario.obstacles.q=0.01",
     )
     t = 50
-    pos = np.array([TruthWorld.generate(sc, s, horizon_s=t).obstacle_states(t)[0] for s in range(400)])
+    pos = np.array(
+        [TruthWorld.generate(sc, s, horizon_s=t).obstacle_states(t)[0] for s in range(400)]
+    )
     f, qm = cv_transition(1.0), cv_process_noise(0.01, 1.0)
-    expected = sum(np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(t))
-    np.testing.assert_allclose(pos[:, :2].mean(0), [250 + 0.05 * t, 250], atol=4 * np.sqrt(expected[0, 0] / 400))
+    expected = sum(
+        np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(t)
+    )
+    np.testing.assert_allclose(
+        pos[:, :2].mean(0), [250 + 0.05 * t, 250], atol=4 * np.sqrt(expected[0, 0] / 400)
+    )
     # 400 samples: relative standard error of a variance ~7 %; allow 25 %.
     np.testing.assert_allclose(pos[:, :2].var(0), [expected[0, 0], expected[1, 1]], rtol=0.25)
 
