@@ -28,10 +28,14 @@ numbers.
 
 Heading reference: ψ_ref moves toward ψ_d at most at r_max = U/R_min (U the commanded
 water speed, R_min = 15 m), so no commanded turn is tighter than R_min in still water.
-Autopilot: rudder δ = r_ref/K - K_p e_ψ - K_d (r - r_ref) - K_i ∫e_ψ with e_ψ = ψ - ψ_ref
-(positive rudder turns counter-clockwise), saturated at the rudder limit with a clamped
-integral. Speed: propeller rpm = k_ff U_d + K_p,u (U_d - u_r) + K_i,u ∫(U_d - u_r), holding the
-water-relative surge speed u_r.
+Autopilot (cascade): r_cmd = clip(r_ref - k_ψ e_ψ, ±r_max) with e_ψ = ψ - ψ_ref, then
+rudder δ = r_cmd/K + K_r (r_cmd - r) + K_ir ∫(r_cmd - r) (positive rudder turns
+counter-clockwise), saturated at the rudder limit with conditional integration. Clipping
+the total rate command (not only the reference) is what keeps the measured turning radius
+at or above R_min: a PID on heading alone overshoots the rate cap by about 20 % after a
+corner (measured 12.6 m radius). Speed: propeller
+rpm = k_ff U_d + K_p,u (U_d - u_r) + K_i,u ∫(U_d - u_r), holding the water-relative surge
+speed u_r.
 """
 
 from __future__ import annotations
@@ -64,8 +68,11 @@ class GuidanceSettings:
         alos_gamma: ALOS adaptation gain γ [1/s... rad/(m s) scaled by Δ/sqrt(Δ²+y_e²)].
         crab_filter_s: time constant of the crab-angle low-pass for "clos" [s].
         crab_min_speed_mps: below this speed over ground the crab angle is held [m/s].
-        kp, kd, ki: heading PID gains [rad/rad, rad/(rad/s), rad/(rad s)].
-        nomoto_k_per_s: Nomoto gain K used for the rudder feedforward r_ref/K [1/s].
+        heading_gain_per_s: heading loop gain, r_cmd = r_ref - k e_ψ [1/s].
+        rate_kp, rate_ki: yaw-rate PI gains [rad/(rad/s), rad/rad].
+        yaw_accel_max: slew limit of the yaw-rate command [rad/s²].
+        nomoto_k_per_s: Nomoto gain K of the rudder feedforward r_cmd/K [1/s] (the hull's
+            steady r/δ near the cap: 25° gives 0.062 rad/s, K ≈ 0.14-0.15 /s, measured).
         rudder_max_rad: rudder command limit [rad] (30°).
         rpm_per_mps: speed feedforward [rpm per m/s] (600 rpm -> 1.0 m/s, measured).
         speed_kp, speed_ki: speed loop gains [rpm/(m/s), rpm/m].
@@ -81,10 +88,11 @@ class GuidanceSettings:
     alos_gamma: float = 0.002
     crab_filter_s: float = 2.0
     crab_min_speed_mps: float = 0.2
-    kp: float = 1.2
-    kd: float = 1.3
-    ki: float = 0.03
-    nomoto_k_per_s: float = 0.2
+    heading_gain_per_s: float = 0.5
+    rate_kp: float = 3.0
+    rate_ki: float = 1.0
+    yaw_accel_max: float = 0.03
+    nomoto_k_per_s: float = 0.15
     rudder_max_rad: float = math.radians(30.0)
     rpm_per_mps: float = 600.0
     speed_kp: float = 800.0
@@ -152,7 +160,8 @@ class PathFollower:
         self._y_int = 0.0
         self._beta_hat = 0.0
         self._crab = 0.0
-        self._psi_int = 0.0
+        self._r_int = 0.0
+        self.yaw_rate_cmd = 0.0
         self._u_int = 0.0
 
     # -- geometry -------------------------------------------------------------------------
@@ -171,7 +180,10 @@ class PathFollower:
         t = np.clip((px * d[:, 0] + py * d[:, 1]) / (ln * ln), 0.0, 1.0)
         ex = px - t * d[:, 0]
         ey = py - t * d[:, 1]
-        j = int(np.argmin(ex * ex + ey * ey))
+        d2 = ex * ex + ey * ey
+        # Of (near-)equal distances take the latest segment: past a corner the end of one
+        # segment and the start of the next are equally near, and only the next one steers.
+        j = int(np.flatnonzero(d2 <= d2.min() + 1e-9)[-1])
         i = lo + j
         self._i = i
         ang = self._angle[i]
@@ -234,16 +246,20 @@ class PathFollower:
         self.heading_ref = self.heading_ref + step
         self.yaw_rate_ref = step / dt
 
-        # Heading autopilot (PID with yaw-rate feedback and a Nomoto feedforward).
+        # Heading autopilot, a cascade: the heading loop asks for a yaw rate that is clipped to
+        # the cap (so corrections never command a turn tighter than R_min either), and a PI
+        # yaw-rate loop with a Nomoto feedforward turns it into rudder.
         e_psi = wrap_angle(psi - self.heading_ref)
-        rud = (
-            self.yaw_rate_ref / st.nomoto_k_per_s
-            - st.kp * e_psi
-            - st.kd * (r - self.yaw_rate_ref)
-            - st.ki * self._psi_int
-        )
+        r_cmd = min(max(self.yaw_rate_ref - st.heading_gain_per_s * e_psi, -r_max), r_max)
+        # Slew-limit the rate command: the hull's first response to rudder is a fast yaw
+        # before the sway drift builds up, so a rate step overshoots the cap.
+        a = st.yaw_accel_max * dt
+        r_cmd = min(max(r_cmd, self.yaw_rate_cmd - a), self.yaw_rate_cmd + a)
+        self.yaw_rate_cmd = r_cmd
+        e_r = r_cmd - r
+        rud = r_cmd / st.nomoto_k_per_s + st.rate_kp * e_r + st.rate_ki * self._r_int
         if abs(rud) < st.rudder_max_rad:  # conditional integration = anti-windup
-            self._psi_int += e_psi * dt
+            self._r_int += e_r * dt
         rud = min(max(rud, -st.rudder_max_rad), st.rudder_max_rad)
 
         # Speed loop on the water-relative surge speed.

@@ -408,6 +408,9 @@ class VehicleSimulator:
         start_speed_mps: initial surge speed through the water [m/s] (shaft speed set to
             the matching cruise rpm so the hull starts in equilibrium).
         force_hold: "interval_mean" (default), "per_step" or "zoh" (module docstring).
+        start_ground_velocity: if given, the initial velocity over ground (2,) [m/s]
+            instead of "moving with the water plus start_speed_mps of surge" (e.g. a hull
+            released at rest in a current).
     """
 
     def __init__(
@@ -423,6 +426,7 @@ class VehicleSimulator:
         control_dt_s: float = 0.1,
         start_speed_mps: float = 1.0,
         force_hold: str = "interval_mean",
+        start_ground_velocity=None,
     ) -> None:
         start = np.asarray(start_xy, dtype=float)
         if start.shape != (2,) or not np.all(np.isfinite(start)):
@@ -479,11 +483,13 @@ class VehicleSimulator:
         self.data.qpos[:] = (start[0], start[1], psi0)
         # Start moving with the water plus start_speed_mps of surge through it.
         c0 = self._current_now(start[0], start[1], self.t0_s)
-        self.data.qvel[:] = (
-            c0[0] + start_speed_mps * math.cos(psi0),
-            c0[1] + start_speed_mps * math.sin(psi0),
-            0.0,
-        )
+        if start_ground_velocity is None:
+            vg0 = c0 + start_speed_mps * np.array([math.cos(psi0), math.sin(psi0)])
+        else:
+            vg0 = np.asarray(start_ground_velocity, dtype=float)
+            if vg0.shape != (2,) or not np.all(np.isfinite(vg0)):
+                raise ValueError(f"start_ground_velocity must be finite (2,); got {vg0!r}")
+        self.data.qvel[:] = (vg0[0], vg0[1], 0.0)
         self.data.act[:] = (0.0, rpm0)
         self.data.ctrl[:] = (0.0, rpm0)
         mujoco.mj_forward(self.model, self.data)
@@ -495,7 +501,7 @@ class VehicleSimulator:
         self._qfrc = self.data.qfrc_applied
         self._aux = np.zeros(hk.N_AUX)
         self._aux[hk.A_CX], self._aux[hk.A_CY] = c0
-        self._aux[hk.A_UR] = start_speed_mps
+        self._aux[hk.A_UR] = math.cos(psi0) * (vg0[0] - c0[0]) + math.sin(psi0) * (vg0[1] - c0[1])
         self._acc = np.zeros(3)
         self._curbuf = np.zeros(8)
         self.follower: PathFollower | None = None
@@ -618,6 +624,12 @@ class VehicleSimulator:
             if stop_at_end and self.follower is not None and self.follower.done:
                 break
             rud, rpm = commands()
+            if not (math.isfinite(rud) and math.isfinite(rpm)):
+                # MuJoCo would silently reset the state on a NaN control; fail loudly instead.
+                raise SimulationDiverged(
+                    f"non-finite actuator command at t = {self.t_s:.2f} s: rudder {rud}, rpm {rpm}"
+                    f" (current at the hull {aux[hk.A_CX]}, {aux[hk.A_CY]})"
+                )
             ctrl[0] = rud
             ctrl[1] = rpm
             t_start = self.t0_s + self._k * dt
@@ -658,7 +670,7 @@ class VehicleSimulator:
             x, y, psi = qpos[0], qpos[1], qpos[2]
             vx, vy, r = qvel[0], qvel[1], qvel[2]
             if not (
-                math.isfinite(x + y + psi + vx + vy + r)
+                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1])
                 and vx * vx + vy * vy < self.params.max_speed_mps**2
                 and abs(r) < self.params.max_yaw_rate
             ):
