@@ -45,6 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auvsim.hydro_kernels import project_on_path
+
 __all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "wrap_angle"]
 
 GUIDANCE_LAWS = ("los", "ilos", "alos", "clos")
@@ -151,6 +153,7 @@ class PathFollower:
         self._s = np.concatenate(([0.0], np.cumsum(self._len)))
         self.length_m = float(self._s[-1])
         self._i = 0
+        self._proj = np.zeros(3)
         self.cross_track_m = 0.0
         self.progress_m = 0.0
         self.path_angle = float(self._angle[0])
@@ -172,25 +175,13 @@ class PathFollower:
         hi = int(np.searchsorted(self._s, s_now + 3.0 * self.settings.lookahead_m + 5.0))
         lo = max(self._i - 1, 0)
         hi = min(max(hi, self._i + 2), self._seg.shape[0])
-        a = self.path[lo:hi]
-        d = self._seg[lo:hi]
-        ln = self._len[lo:hi]
-        px = x - a[:, 0]
-        py = y - a[:, 1]
-        t = np.clip((px * d[:, 0] + py * d[:, 1]) / (ln * ln), 0.0, 1.0)
-        ex = px - t * d[:, 0]
-        ey = py - t * d[:, 1]
-        d2 = ex * ex + ey * ey
-        # Of (near-)equal distances take the latest segment: past a corner the end of one
-        # segment and the start of the next are equally near, and only the next one steers.
-        j = int(np.flatnonzero(d2 <= d2.min() + 1e-9)[-1])
-        i = lo + j
+        out = self._proj
+        project_on_path(self.path, self._seg, self._len, lo, hi, x, y, out)
+        i = int(out[0])
         self._i = i
-        ang = self._angle[i]
-        sa, ca = math.sin(ang), math.cos(ang)
-        self.path_angle = float(ang)
-        self.cross_track_m = float(-px[j] * sa + py[j] * ca)
-        self.progress_m = float(self._s[i] + t[j] * ln[j])
+        self.path_angle = float(self._angle[i])
+        self.cross_track_m = float(out[2])
+        self.progress_m = float(self._s[i] + out[1] * self._len[i])
         if self.progress_m >= self.length_m - self.settings.end_tolerance_m:
             self.done = True
 

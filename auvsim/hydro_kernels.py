@@ -331,3 +331,55 @@ def predict_interval(
         acc_mean[0] = s0 / nsub
         acc_mean[1] = s1 / nsub
         acc_mean[2] = s2 / nsub
+
+
+@njit(cache=True)
+def cv_nodes(states0, t_rel, offsets, out):
+    """Constant-velocity vortex states at times t0 + t_rel + offsets -> ``out`` (K+1, V, 6).
+
+    Exact for a single-sample MovingVortexField (Eq. 11: centres x0 + v t, Γ, δ held).
+    """
+    for k in range(offsets.shape[0]):
+        tau = t_rel + offsets[k]
+        for j in range(states0.shape[0]):
+            for c in range(6):
+                out[k, j, c] = states0[j, c]
+            out[k, j, 0] += states0[j, 2] * tau
+            out[k, j, 1] += states0[j, 3] * tau
+
+
+@njit(cache=True)
+def project_on_path(path, seg, seg_len, lo, hi, x, y, out):
+    """Nearest point of (x, y) on path segments lo..hi-1 -> ``out`` = (index, t, ye).
+
+    Of (near-)equal distances the latest segment wins: past a corner the end of one segment
+    and the start of the next are equally near, and only the next one steers.
+    ye = -(x - x_k) sin π_p + (y - y_k) cos π_p (positive left of the path).
+    """
+    best = 1e300
+    bi = lo
+    bt = 0.0
+    bye = 0.0
+    for i in range(lo, hi):
+        px = x - path[i, 0]
+        py = y - path[i, 1]
+        dx = seg[i, 0]
+        dy = seg[i, 1]
+        ln = seg_len[i]
+        t = (px * dx + py * dy) / (ln * ln)
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        ex = px - t * dx
+        ey = py - t * dy
+        d2 = ex * ex + ey * ey
+        if d2 <= best + 1e-9:
+            if d2 < best:
+                best = d2
+            bi = i
+            bt = t
+            bye = (-px * dy + py * dx) / ln
+    out[0] = bi
+    out[1] = bt
+    out[2] = bye

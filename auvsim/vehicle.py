@@ -335,6 +335,7 @@ class _CurrentAdapter:
         self.vortex_fields: list[MovingVortexField] = []
         self.taylor = np.zeros(11)
         self.nodes = np.zeros((1, 1, 6))
+        self._cv_buf: dict[int, np.ndarray] = {}
         self.nodes[..., 5] = 1.0
         flat = self._flatten(current)
         if flat is None:
@@ -368,16 +369,18 @@ class _CurrentAdapter:
             parts = [self._states(vf, t_s, offsets_s) for vf in self.vortex_fields]
             self.nodes = parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
 
-    @staticmethod
-    def _states(vf: MovingVortexField, t_s: float, offsets_s: np.ndarray) -> np.ndarray:
+    def _states(self, vf: MovingVortexField, t_s: float, offsets_s: np.ndarray) -> np.ndarray:
         if vf.times_s.shape[0] == 1:
-            # Constant-velocity field: exact, and avoids states_at's array-time path, which
-            # fails to broadcast for a single sample (planner.currents, reported).
-            s0 = vf.states_at(t_s)
-            out = np.repeat(s0[None], offsets_s.shape[0], axis=0)
-            out[..., 0] += offsets_s[:, None] * s0[None, :, 2]
-            out[..., 1] += offsets_s[:, None] * s0[None, :, 3]
-            return out
+            # Constant-velocity field (Eq. 11), exact and compiled; this also avoids
+            # states_at's array-time path, which fails to broadcast for a single sample
+            # (planner.currents, reported to the lead).
+            key = id(vf)
+            buf = self._cv_buf.get(key)
+            if buf is None or buf.shape[0] != offsets_s.shape[0]:
+                buf = np.empty((offsets_s.shape[0], vf.n_vortices, 6))
+                self._cv_buf[key] = buf
+            hk.cv_nodes(vf.states[0], t_s - vf.times_s[0], offsets_s, buf)
+            return buf
         return vf.states_at(t_s + offsets_s)
 
     def expand(self, x: float, y: float, t_s: float, h_m: float = 0.5, h_s: float = 0.5) -> None:
