@@ -163,7 +163,13 @@ class TrackerSettings:
         p_detect: detection probability used by PMHT's assignment priors.
         clutter_density: false alarms per scan per unit measurement-space volume
             (sonar: clutter rate / covered area [1/m²]).
-        gate_prob: chi-square gate probability for a hard assignment (0.99 -> 9.21 in 2-D).
+        gate_prob: chi-square gate probability of a hard assignment and of the birth
+            suppression (0.9999 -> d² <= 18.4 in 2-D). Loose on purpose: PMHT's weights
+            already weigh a return against clutter; a tight gate (0.99) throws away 1 % of
+            true returns, biases NEES low and spawns duplicate tracks.
+        tentative_gate_prob: the tighter gate of a tentative track's hard assignment
+            (0.99 -> 9.21 in 2-D): halves the gate area per scan, so clutter confirms
+            about 4 times less often over an M-of-N window.
         confirm_m, confirm_n: a tentative track is confirmed with ``confirm_m`` hits in its
             first ``confirm_n`` scans (birth included), otherwise deleted.
         delete_misses: a confirmed track is deleted after this many consecutive missed
@@ -176,12 +182,13 @@ class TrackerSettings:
         pmht_iterations: EM iterations per scan.
     """
 
-    q: float = 0.02
+    q: float = 1e-3
     random_walk_q: tuple[float, ...] = ()
     measurement_std: tuple[float, ...] = (1.0, 1.0)
     p_detect: float = 0.9
     clutter_density: float = 5.0 / (np.pi * 300.0**2)
-    gate_prob: float = 0.99
+    gate_prob: float = 0.9999
+    tentative_gate_prob: float = 0.99
     confirm_m: int = 3
     confirm_n: int = 5
     delete_misses: int = 5
@@ -207,8 +214,11 @@ class TrackerSettings:
             raise ValueError(f"p_detect must be in (0, 1]; got {self.p_detect}")
         if not self.clutter_density > 0:
             raise ValueError(f"clutter_density must be > 0; got {self.clutter_density}")
-        if not 0 < self.gate_prob < 1:
-            raise ValueError(f"gate_prob must be in (0, 1); got {self.gate_prob}")
+        if not 0 < self.gate_prob < 1 or not 0 < self.tentative_gate_prob < 1:
+            raise ValueError(
+                f"gate probabilities must be in (0, 1); got {self.gate_prob}, "
+                f"{self.tentative_gate_prob}"
+            )
         if not 1 <= self.confirm_m <= self.confirm_n:
             raise ValueError(
                 f"need 1 <= confirm_m <= confirm_n; got {self.confirm_m}/{self.confirm_n}"
@@ -229,8 +239,9 @@ class TrackerSettings:
         """Vortex tracker for the paper's H-ADCP noise (variances 1, 0.5, 0.5; Section 5.1).
 
         Process noise matches the truth model of ``auvsim.world`` (centre 5e-4 m/s^1.5,
-        Γ 0.05 m²/s^1.5, δ 0.01 m/s^0.5). The H-ADCP has no clutter model, so the clutter density is a tiny floor (it only
-        keeps the assignment normalisation finite); a vortex is confirmed on 2 of 3 scans.
+        Γ 0.05 m²/s^1.5, δ 0.01 m/s^0.5). The H-ADCP has no clutter model, so the clutter
+        density is a tiny floor (it only keeps the assignment normalisation finite); a
+        vortex is confirmed on 2 of 3 scans.
         """
         return cls(
             q=5e-4,
@@ -248,6 +259,10 @@ class TrackerSettings:
     @property
     def gate(self) -> float:
         return float(chi2.ppf(self.gate_prob, len(self.measurement_std)))
+
+    @property
+    def tentative_gate(self) -> float:
+        return float(chi2.ppf(self.tentative_gate_prob, len(self.measurement_std)))
 
 
 @dataclass
@@ -323,7 +338,8 @@ class PMHTTracker:
         self._meas_idx = np.array(meas_idx)
         self.H = np.zeros((self.dz, self.n))
         self.H[np.arange(self.dz), meas_idx] = 1.0
-        self._gate = settings.gate  # chi-square quantile, computed once
+        self._gate = settings.gate  # chi-square quantiles, computed once
+        self._tentative_gate = settings.tentative_gate
         self.R = np.diag(np.square(settings.measurement_std))
         self._ids = itertools.count(1)
         self._tracks: list[_TrackState] = []
@@ -556,8 +572,13 @@ class PMHTTracker:
             zt = zsum / np.where(wsum > 0, wsum, 1.0)[..., None]
             eff = np.clip(wsum, 1e-12, 1.0)
             use = active & (wsum > 1e-6)
-            X, P = self._batch_smoother(ax, aP, anchor, Fs, Qs, zt, eff, use)
+            X, P, x_pred, P_pred = self._batch_smoother(ax, aP, anchor, Fs, Qs, zt, eff, use)
 
+        # The newest scan is scored with the EM's forward prediction (past scans only),
+        # not with the smoothed state: a young track with a free velocity would otherwise
+        # bend its smoothed trajectory through a return and "fit" it perfectly (PMHT's
+        # self-fitting at initiation), stealing it from an established track.
+        X[:, -1], P[:, -1] = x_pred, P_pred
         w = e_step(X, P)
         new = scan_of == W - 1
         w_new = w[:, new]  # (M, m_new)
@@ -568,13 +589,18 @@ class PMHTTracker:
         best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
         assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
         for m in range(M):
-            rows = np.flatnonzero((best == m) & (d2[m] <= self._gate))
+            g = self._gate if tracks[m].confirmed else self._tentative_gate
+            rows = np.flatnonzero((best == m) & (d2[m] <= g))
             if rows.size:
                 assigned[rows[np.argmax(w_new[m, rows])]] = m
         return assigned
 
     def _batch_smoother(self, ax, aP, anchor, Fs, Qs, zt, eff, use):
-        """Kalman filter + RTS smoother over the window, vectorised over tracks."""
+        """Kalman filter + RTS smoother over the window, vectorised over tracks.
+
+        Returns the smoothed states (M, W, n), covariances (M, W, n, n) and the forward
+        prediction at the newest scan (M, n), (M, n, n).
+        """
         M, W, n = zt.shape[0], len(Fs), self.n
         R, idx = self.R, self._meas_idx
         xf = np.zeros((M, W, n))
@@ -606,7 +632,7 @@ class PMHTTracker:
             Pk = Pf[:, k] + C @ (Ps[:, k + 1] - Pp[:, k + 1]) @ C.transpose(0, 2, 1)
             xs[:, k] = np.where(valid, xk, xs[:, k])
             Ps[:, k] = np.where(valid[..., None], Pk, Ps[:, k])
-        return xs, Ps
+        return xs, Ps, xp[:, -1], Pp[:, -1]
 
 
 class ObstacleTracker(PMHTTracker):
