@@ -447,8 +447,8 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
     use_grid = Chart is not None and isinstance(chart, Chart)
     if chart is not None and not use_grid:
         seg_free = np.ascontiguousarray(chart.segment_free(p[:, :-1], p[:, 1:]), dtype=np.bool_)
-    else:
-        seg_free = np.ones((1, 1), dtype=np.bool_)
+    else:  # unused by the loop (grid or open water), but indexed (P, m): keep it full size
+        seg_free = np.ones((n_paths, m), dtype=np.bool_)
     if use_grid:
         water, (gx0, gy0), gres = chart.water, chart.origin_xy, chart.resolution_m
     else:
@@ -606,9 +606,10 @@ def path_travel_times(
     forecast: ForecastMaps,
     chart: SegmentChecker | None = None,
     settings: EvaluatorSettings | None = None,
+    backend: str = "auto",
 ) -> np.ndarray:
     """Travel time J (Eq. 26, 31) of each path (P, n, 2) -> (P,) [s]; inf = infeasible."""
-    return evaluate_paths(paths, t_start_s, forecast, chart, settings).time_s
+    return evaluate_paths(paths, t_start_s, forecast, chart, settings, backend).time_s
 
 
 def path_travel_time_reference(
