@@ -1341,6 +1341,7 @@ def synthetic_run(
     *,
     interrupt_after: int | None = None,
     counter_dir: str | None = None,
+    fail_seeds: Sequence[int] = (),
 ) -> dict[str, Any]:
     """A deterministic stand-in for ``auvsim.mission.run_from_overrides`` (no physics).
 
@@ -1352,6 +1353,8 @@ def synthetic_run(
     (the process dies: ``os._exit``), ``synthetic.unreached_seeds`` (mission fails: timeout).
     ``interrupt_after``/``counter_dir``: count calls in files under ``counter_dir`` and raise
     ``KeyboardInterrupt`` once ``interrupt_after`` runs have started (a kill mid-sweep).
+    ``fail_seeds``: like ``synthetic.fail_seeds`` but outside the run's identity (overrides).
+    With a ``run_dir`` it writes ``metrics.json`` there, as the mission does.
     """
     if counter_dir is not None:
         cdir = Path(counter_dir)
@@ -1365,7 +1368,7 @@ def synthetic_run(
     planner = o.get("planner", "fcp")
     seed = int(o.get("seed", "0"))
     env_seed = int(o.get("env_seed", "-1"))
-    if seed in _int_set(o.get("synthetic.fail_seeds")):
+    if seed in _int_set(o.get("synthetic.fail_seeds")) | set(fail_seeds):
         raise ValueError(f"impossible world: seed {seed} puts the goal on land")
     if seed in _int_set(o.get("synthetic.crash_seeds")):
         os._exit(3)
@@ -1395,7 +1398,7 @@ def synthetic_run(
             for i in range(n_replans)
         ),
     ]
-    return {
+    metrics = {
         "scenario": scenario,
         "planner": planner,
         "seed": seed,
@@ -1417,6 +1420,9 @@ def synthetic_run(
         "wall_s": work_s,
         "sim_steps": int(execution / 0.01),
     }
+    if run_dir is not None:
+        (Path(run_dir) / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    return metrics
 
 
 # --------------------------------------------------------------------------------------------

@@ -338,6 +338,30 @@ def test_interrupted_sweep_resumes_only_the_missing_runs(tmp_path):
     assert f"{len(first)}/12 stored, running {12 - len(first)}" in log[2]
 
 
+def test_retry_errors_and_saved_run_dirs(tmp_path):
+    spec = small("table2", runs=2)
+    failing = functools.partial(SYN, fail_seeds=[1])
+    ex.run_sweep(spec, tmp_path, run_fn=failing, backend="serial", progress=False, figures=False)
+    assert [r["status"] for r in read_csv(tmp_path / "results.csv")] == ["ok"] * 3 + ["error"] * 3
+    # A plain resume keeps the stored errors (they are results) ...
+    res = ex.run_sweep(spec, tmp_path, run_fn=SYN, backend="serial", progress=False)
+    assert res.executed == ()
+    # ... retry_errors redoes exactly them, here with each mission's own run directory.
+    res = ex.run_sweep(
+        spec,
+        tmp_path,
+        run_fn=SYN,
+        backend="serial",
+        progress=False,
+        retry_errors=True,
+        save_runs=True,
+    )
+    assert sorted(res.executed) == [f"w0001-e00-{a}" for a in ("fcp", "ocip", "scp")]
+    assert all(r["status"] == "ok" for r in read_csv(tmp_path / "results.csv"))
+    m = json.loads((tmp_path / "runs" / "w0001-e00-scp" / "metrics.json").read_text())
+    assert (m["planner"], m["seed"]) == ("scp", 1)
+
+
 def test_out_dir_of_another_sweep_is_refused(tmp_path):
     ex.run_sweep(small("table2", 1), tmp_path, run_fn=SYN, backend="serial", progress=False)
     other = ex.load_experiment("table2").with_sizes(runs=1)

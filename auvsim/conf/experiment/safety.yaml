@@ -5,12 +5,15 @@ scenario: dynamic_obstacles
 runs: 100
 executions: 1
 base_seed: 0
-# The paper measures how reliable the *planned* path is, so nothing re-plans here.
-overrides: ["mission.replan.mode=none"]
+# The paper measures how reliable the *planned* path is: nothing re-plans, and the online
+# collision avoidance is off (safety_distance_m = 0 disables the emergency manoeuvre), so the
+# minimum clearance is that of the planned path as flown; a run is "threatened" at d when it
+# came within d of an obstacle (the manoeuvre the paper would then count).
+overrides: ["mission.replan.mode=none", "mission.safety_distance_m=0"]
 arms:
   - {name: sep, planner: sep}
   - {name: fep, planner: fep}
-metrics: [min_obstacle_clearance_m, emergency_maneuvers, execution_time_s]
+metrics: [min_obstacle_clearance_m, collisions, execution_time_s]
 # Every run counts for the clearance (a collision is the least safe outcome, not a missing value).
 reached_only: false
 comparisons:
