@@ -197,7 +197,8 @@ class ForecastSettings:
         n_maps: N, number of maps (30 × 50 s = 1500 s of horizon).
         eta: tolerable collision probability η of Eq. 8.
         radius_method: ``"exact"`` or ``"conservative"`` (see :func:`no_fly_radius`).
-        obstacle_radius_m: radius of a tracked obstacle (the sonar gives points) [m].
+        obstacle_radius_m: radius of a tracked obstacle (the sonar gives points) [m]
+            (5 m, as the truth world's default obstacles).
         safety_margin_m: AUV half-size + safety distance added to every disk [m]
             (the paper's Fig. 10 starts at a 2 m safety distance).
     """
@@ -206,7 +207,7 @@ class ForecastSettings:
     n_maps: int = 30
     eta: float = 0.01
     radius_method: str = "exact"
-    obstacle_radius_m: float = 10.0
+    obstacle_radius_m: float = 5.0
     safety_margin_m: float = 2.0
 
     def __post_init__(self) -> None:
