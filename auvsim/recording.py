@@ -11,7 +11,9 @@ What is logged where (the keys of :data:`ENTITY_PATHS`):
 * static (``log_setup``): the chart as an RGB image placed in world metres by a
   ``Transform3D`` (translation = chart origin, scale = cell size) plus the coastline as line
   strips (the 0.5 contour of the water mask), the region outline, start and goal;
-* ``world/current/truth``: the true current as arrows on a grid (Eq. 10-11);
+* ``world/current/truth``: the true current as arrows on a grid (Eq. 10-11); arrow
+  length is speed times a display scale (seconds) fixed by the first field logged, and
+  the grid origins are logged only when they change (latest-at joins them to later rows);
 * ``plan/{i}/forecast/current`` and ``plan/{i}/forecast/no_fly``: forecast maps M_1..M_N
   (Section 3.2-3.3) of plan ``i``, each at its own map time ``t_j = t_0 + j T_s``, so
   scrubbing the timeline shows the map in force (Eq. 28); a newer plan's forecast clears
@@ -209,6 +211,7 @@ class MissionRecorder:
         self._arrow_scale_s: float | None = None  # display seconds per (m/s), fixed at first use
         self._pose_len_m = 10.0
         self._forecast_times: dict[int, np.ndarray] = {}
+        self._arrow_origins: dict[str, np.ndarray] = {}  # last origins logged per entity
         # Vehicle rows wait here and go out as one chunk per entity (see log_vehicle).
         if vehicle_flush_rows is None:
             vehicle_flush_rows = 50 if spawn_viewer else 1000
@@ -273,6 +276,21 @@ class MissionRecorder:
                 self._arrow_scale_s = 0.8 * spacing / vmax
         scale = 1.0 if self._arrow_scale_s is None else self._arrow_scale_s
         return pts, vel * scale
+
+    def _log_arrows(self, entity: str, pts: np.ndarray, vec: np.ndarray, colour) -> None:
+        """Arrows at the current time; origins (and colour) only when the grid changed.
+
+        The grid is the same at every time, and Rerun joins components latest-at, so the
+        origins logged once serve every later row of vectors: that halves the bytes of the
+        largest entities of a recording.
+        """
+        rr = self._rr
+        last = self._arrow_origins.get(entity)
+        if last is not None and last.shape == pts.shape and np.array_equal(last, pts):
+            self._rec.log(entity, rr.Arrows2D.from_fields(vectors=vec))
+        else:
+            self._rec.log(entity, rr.Arrows2D(origins=pts, vectors=vec, colors=colour))
+            self._arrow_origins[entity] = pts
 
     # ------------------------------------------------------------------ static scene
     def log_setup(self, chart, start_xy, goal_xy) -> None:
@@ -402,9 +420,7 @@ class MissionRecorder:
             return
         pts, vec = self._arrows(field, bounds, t_s, grid_n)
         self._at(t_s)
-        self._rec.log(
-            entity, self._rr.Arrows2D(origins=pts, vectors=vec, colors=_TRUTH_CURRENT_RGB)
-        )
+        self._log_arrows(entity, pts, vec, _TRUTH_CURRENT_RGB)
 
     def log_forecast(
         self, plan_index: int, forecast, bounds: Bounds, grid_n: int = 12, max_maps: int = 10
@@ -431,13 +447,14 @@ class MissionRecorder:
                 self._at(t)
                 rec.log(f"plan/{k}/forecast", rr.Clear(recursive=True))
             del self._forecast_times[k]
+            self._arrow_origins.pop(_path_for("forecast_current", k), None)
         self._forecast_times[plan_index] = times
         cur = _path_for("forecast_current", plan_index)
         nf = _path_for("forecast_no_fly", plan_index)
         for j, t in enumerate(times):
             pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
             self._at(t)
-            rec.log(cur, rr.Arrows2D(origins=pts, vectors=vec, colors=_FORECAST_CURRENT_RGB))
+            self._log_arrows(cur, pts, vec, _FORECAST_CURRENT_RGB)
             r = forecast.no_fly_radius[j]
             rec.log(
                 nf,

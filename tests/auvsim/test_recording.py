@@ -224,6 +224,8 @@ def test_scalars_and_pose(recorded):
     np.testing.assert_allclose(times, t[last], atol=1e-9)
     ang = np.array([np.arctan2(v[0][1], v[0][0]) for v in vecs])
     np.testing.assert_allclose(ang, psi[last], atol=1e-6)
+    _, origins = read_entity_rows(path, ENTITY_PATHS["pose"], "Arrows2D:origins")
+    np.testing.assert_array_equal(np.array([o[0] for o in origins]), _f32(_trajectory()[1][last]))
     times, text = read_entity_rows(path, ENTITY_PATHS["events"], "TextLog:text")
     at_10 = [row for tt, row in zip(times, text, strict=True) if tt == 10.0]
     assert at_10 == [["chunk 2"]]
@@ -249,16 +251,27 @@ def test_chart_image_is_placed_in_world_metres(recorded):
         np.testing.assert_array_equal(mirror[0][0], [1.0, -1.0, 1.0])
 
 
-def test_truth_arrows_skip_land(recorded):
+def test_truth_arrows_skip_land_and_share_one_scale(recorded):
     path, chart = recorded
     _, origins = read_entity_rows(path, ENTITY_PATHS["current_truth"], "Arrows2D:origins")
+    times, vecs = read_entity_rows(path, ENTITY_PATHS["current_truth"], "Arrows2D:vectors")
     k = (np.arange(15) + 0.5) / 15
     gx, gy = np.meshgrid(600.0 * k, 400.0 * k)
     grid = np.column_stack((gx.ravel(), gy.ravel()))
     free = grid[chart.is_free(grid)]
     assert 0 < len(free) < 225
-    for o in origins:
-        np.testing.assert_array_equal(np.array(o), _f32(free))
+    # The grid is the same at every time: origins once, vectors at each of the 4 times.
+    assert len(origins) == 1
+    np.testing.assert_array_equal(np.array(origins[0]), _f32(free))
+    np.testing.assert_allclose(times, [0.0, 5.0, 10.0, 15.0], atol=1e-9)
+    # Display scale fixed by the first field logged (plan 0's forecast, 12 x 12 grid on
+    # 600 m x 400 m, uniform |v| = |(0.2, -0.1)|): 80 % of a 400/12 m cell per max speed.
+    scale = 0.8 * (400.0 / 12) / np.hypot(*FORECAST_V)
+    truth = MovingVortexField.constant_velocity(VORTEX)
+    for t, v in zip(times, vecs, strict=True):
+        np.testing.assert_allclose(
+            np.array(v), scale * truth.velocity(free, t), rtol=1e-5, atol=1e-6
+        )
 
 
 def test_blueprint_is_in_the_file(recorded):
@@ -373,3 +386,20 @@ def test_bad_inputs_raise(tmp_path):
         MissionRecorder(None, vehicle_flush_rows=0)
     rec.close()
     assert TIMELINE == "sim_time"
+
+
+def test_recording_off_does_not_even_import_rerun():
+    # Experiments turn recording off; they should not pay rerun's import (about a second).
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np\n"
+        "from auvsim.recording import MissionRecorder\n"
+        "r = MissionRecorder(None)\n"
+        "r.log_vehicle(np.zeros(3), np.zeros((3, 2)), *([np.zeros(3)] * 4))\n"
+        "r.log_event(0.0, 'x'); r.close()\n"
+        "print(int('rerun' in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "0"
