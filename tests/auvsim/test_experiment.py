@@ -138,6 +138,23 @@ def test_known_experiments_and_paired_seeds():
         assert ex.ExperimentSpec.from_mapping(json.loads(json.dumps(s.to_mapping()))) == s
 
 
+@pytest.mark.parametrize("name", ["table2", "safety", "replanning", "luxi"])
+def test_experiment_overrides_compose_under_the_app_schema(name):
+    """The arms' override keys (opaque strings to the harness) exist in auvsim's config."""
+    config = pytest.importorskip("auvsim.config")
+    spec = small(name, runs=1, executions=2)
+    for t in ex.plan_runs(spec)[: len(spec.arms)]:
+        cfg = config.compose(list(t.overrides))
+        assert cfg.scenario.name == spec.scenario
+        assert cfg.seed == 0 and cfg.env_seed == 0  # env_seed = 1000 * seed + execution
+        for o in t.overrides[4:]:
+            key, _, value = o.partition("=")
+            got = cfg
+            for part in key.split("."):
+                got = got[part]
+            assert str(got) == value or float(got) == float(value)
+
+
 def test_spec_validation_names_the_bad_value():
     base = ex.load_experiment("table2").to_mapping()
     with pytest.raises(ValueError, match="unknown keys \\['bogus'\\]"):
