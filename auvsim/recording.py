@@ -560,7 +560,8 @@ class MissionRecorder:
         if self._rec is None:
             return
         rr = self._rr
-        p = _as_rows(path, 2, "path")
+        # An infeasible plan may come without a path: log an empty strip (the event says so).
+        p = np.zeros((0, 2)) if path is None else _as_rows(path, 2, "path")
         colour = _PLAN_PALETTE[int(plan_index) % len(_PLAN_PALETTE)]
         self._at(t_s)
         self._rec.log(

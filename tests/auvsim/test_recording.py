@@ -382,6 +382,9 @@ def test_bad_inputs_raise(tmp_path):
         rec.log_current(0.0, UniformCurrent(), ((10.0, 0.0), (0.0, 10.0)))
     with pytest.raises(ValueError, match="finite"):
         rec.log_planning_time(float("nan"), 1.0)
+    with pytest.raises(ValueError, match=r"path must have shape \(n, 2\)"):
+        rec.log_plan(0.0, 0, np.zeros((3, 3)), "initial", 1.0)
+    rec.log_plan(0.0, 1, None, "infeasible", float("inf"))  # no path: allowed
     with pytest.raises(ValueError, match="vehicle_flush_rows"):
         MissionRecorder(None, vehicle_flush_rows=0)
     rec.close()
