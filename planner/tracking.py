@@ -179,7 +179,8 @@ class TrackerSettings:
         init_diffuse_std: prior standard deviation of the measured states of a new track
             (large: the first measurement sets them).
         pmht_window: scans in PMHT's sliding batch (1 = single-scan association).
-        pmht_iterations: EM iterations per scan.
+        pmht_iterations: maximum EM iterations per scan (stops early once no weight
+            moves by more than 1e-3).
     """
 
     q: float = 1e-3
@@ -374,9 +375,10 @@ class PMHTTracker:
         Args:
             t_s: scan time, strictly after the previous scan (any gap: coasting).
             measurements: (m, d) rows; a scan that detected nothing is a (0, d) array.
-            in_view: optional callable ``positions (M, 2) -> (M,) bool`` telling which
-                predicted track positions the sensor covered; a track out of view is
-                neither hit nor missed (e.g. behind a sonar sector).
+            in_view: optional callable ``predicted states (M, n) -> (M,) bool`` telling
+                which tracks the sensor covered; a track out of view is neither hit nor
+                missed (behind a sonar sector, off a swept H-ADCP beam; for the H-ADCP pass
+                ``lambda x: hadcp.senses(own_xy, heading, x)``, the state is a vortex row).
         """
         z = np.asarray(measurements, dtype=float)
         if z.size == 0:
@@ -407,8 +409,8 @@ class PMHTTracker:
 
         # 4. Kalman update with the single assigned measurement (full R), or a miss.
         if in_view is not None and self._tracks:
-            pos = np.array([tr.kf.x[:2] for tr in self._tracks])
-            visible = np.asarray(in_view(pos), dtype=bool).reshape(-1)
+            pred = np.array([tr.kf.x for tr in self._tracks])
+            visible = np.asarray(in_view(pred), dtype=bool).reshape(-1)
         else:
             visible = np.ones(len(self._tracks), dtype=bool)
         s = self.settings
@@ -564,8 +566,13 @@ class PMHTTracker:
             den = num.sum(axis=0) + np.exp(log_c - top)
             return num / den  # (M, L); clutter weight = 1 - column sum
 
+        w_prev = None
         for _ in range(s.pmht_iterations):
             w = e_step(X, P)
+            # EM has converged when the assignments stop moving (usually 1-2 iterations).
+            if w_prev is not None and (w.size == 0 or np.max(np.abs(w - w_prev)) < 1e-3):
+                break
+            w_prev = w
             # M-step: synthetic measurements per (track, scan), covariance capped.
             wsum = w @ onehot  # (M, W)
             zsum = np.einsum("ml,ld,lk->mkd", w, zall, onehot)

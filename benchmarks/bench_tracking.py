@@ -1,0 +1,99 @@
+"""Benchmark of the tracking chain: time per tracker scan and per 30-map forecast series.
+
+Scenario: 5 CV obstacles inside a 300 m sonar disk, Pd 0.9, 10 clutter points per scan,
+2 s scans; after a 50-scan warm-up the tracker is timed over 200 scans. The forecast
+series is 30 maps (T_s = 50 s) of the 5 confirmed obstacle tracks plus 4 vortex tracks,
+exact no-fly radius. The single-scan association (pmht_window = 1) is timed side by side
+in the same run, as the ratio ``scan_ms / scan_ms_window1``.
+
+    python benchmarks/bench_tracking.py
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from planner.forecast import ForecastSettings, kalman_forecast
+from planner.tracking import ObstacleTracker, Track, TrackerSettings
+
+
+def _scans(seed: int, n: int, dt: float = 2.0):
+    rng = np.random.default_rng(seed)
+    x0 = rng.uniform(-150, 150, (5, 2))
+    v = rng.normal(0, 0.5, (5, 2))
+    out = []
+    for k in range(n):
+        pos = x0 + v * k * dt
+        det = pos[rng.random(5) < 0.9]
+        det = det + rng.normal(size=det.shape)
+        c = rng.poisson(10)
+        ang, rad = rng.uniform(0, 2 * np.pi, c), 300 * np.sqrt(rng.random(c))
+        z = np.concatenate([det, np.c_[rad * np.cos(ang), rad * np.sin(ang)]])
+        out.append((k * dt, z[rng.permutation(len(z))]))
+    return out
+
+
+def time_scans(window: int, warm: int = 50, n: int = 200) -> tuple[float, int]:
+    s = TrackerSettings(clutter_density=10.0 / (np.pi * 300.0**2), pmht_window=window)
+    trk = ObstacleTracker(s)
+    scans = _scans(0, warm + n)
+    for t, z in scans[:warm]:
+        trk.step(t, z)
+    t0 = time.perf_counter()
+    for t, z in scans[warm:]:
+        trk.step(t, z)
+    return (time.perf_counter() - t0) / n * 1e3, len(trk.tracks)
+
+
+def time_forecast(reps: int = 200) -> float:
+    s = TrackerSettings(clutter_density=10.0 / (np.pi * 300.0**2))
+    trk = ObstacleTracker(s)
+    for t, z in _scans(1, 60):
+        trk.step(t, z)
+    obs = trk.tracks
+    vort = [
+        Track(
+            100 + i,
+            118.0,
+            np.array([100.0 * i, 50.0, 0.1, 0.0, 200.0, 50.0]),
+            np.eye(6),
+            True,
+            10,
+            0,
+            10,
+            5e-4,
+            (0.05, 0.01),
+        )
+        for i in range(4)
+    ]
+    fs = ForecastSettings(n_maps=30)
+    kalman_forecast(obs, vort, 120.0, fs)
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        kalman_forecast(obs, vort, 120.0, fs)
+    return (time.perf_counter() - t0) / reps * 1e3
+
+
+def main() -> None:
+    scan_ms, n_tracks = time_scans(window=4)
+    scan1_ms, _ = time_scans(window=1)
+    forecast_ms = time_forecast()
+    print(
+        json.dumps(
+            {
+                "scan_ms": round(scan_ms, 3),
+                "scan_ms_window1": round(scan1_ms, 3),
+                "window4_over_window1": round(scan_ms / scan1_ms, 2),
+                "forecast_ms": round(forecast_ms, 3),
+                "confirmed_tracks": n_tracks,
+                "targets": {"scan_ms": 5.0, "forecast_ms": 10.0},
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
