@@ -23,8 +23,11 @@ comparison, key ``guidance_laws``): on a straight path in a 0.3 m/s cross curren
 lawnmower through a four-vortex field it has the smallest cross-track error, because it
 cancels the current's drift as soon as it is measured instead of integrating the error
 first (ILOS/ALOS need tens of seconds to build their integral and lag every change of the
-current along a path through moving vortices). See the closing report of issue 3 for the
-numbers.
+current along a path through moving vortices). Measured (Δ = 15 m, 100 Hz physics):
+steady max |y_e| in a 0.3 m/s cross current LOS 4.72 m, ILOS 0.15 m, ALOS 0.10 m,
+course-LOS 0.0003 m; RMS |y_e| on a 4-lane lawnmower (25 m arcs) in four moving vortices
+LOS 5.12 m, ILOS 2.87 m, ALOS 2.56 m, course-LOS 0.20 m. Its cost: it needs the velocity
+over ground (DVL bottom lock or a navigation filter), which the simulator provides.
 
 Heading reference: ψ_ref moves toward ψ_d at most at r_max = U/R_min (U the commanded
 water speed, R_min = 15 m), so no commanded turn is tighter than R_min in still water.
