@@ -148,7 +148,7 @@ class HADCPConfig:
     delta_var: float = 0.5
     period_s: float = 10.0
     # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
-    presense_bearings: int = 8
+    presense_bearings: int = 36
 
 
 @dataclass
@@ -183,6 +183,10 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
+    # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
+    # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
+    forecast: str = "auto"
+    strategy: str = "paper"  # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
     population: int = 50
     iterations: int = 100
     scale_f: float = 0.5
@@ -209,8 +213,8 @@ class ReplanConfig:
 
 @dataclass
 class MissionConfig:
-    presense_s: float = 60.0  # pre-departure sensing (estimates converge)
-    goal_radius_m: float = 5.0
+    presense_s: float = 200.0  # pre-departure sensing: "several intervals" of T_s (Sec. 5.1)
+    goal_radius_m: float = 2.0
     max_time_s: float = 3000.0
     safety_distance_m: float = 2.0  # online collision avoidance threshold
     emergency_penalty_s: float = 30.0
@@ -377,6 +381,14 @@ def validate(cfg: DictConfig) -> None:
     _check(
         pl.name in PLANNER_ALIASES,
         f"planner.name {pl.name!r} unknown; accepted: {', '.join(PLANNER_ALIASES)}",
+    )
+    _check(
+        pl.forecast in ("auto", "kalman", "static", "oracle"),
+        f"planner.forecast {pl.forecast!r} unknown; accepted: auto, kalman, static, oracle",
+    )
+    _check(
+        pl.strategy in ("paper", "rand1"),
+        f"planner.strategy {pl.strategy!r} unknown; accepted: paper, rand1",
     )
     _check(pl.population >= 4, f"planner.population must be >= 4; got {pl.population}")
     _check(pl.iterations >= 1, f"planner.iterations must be >= 1; got {pl.iterations}")

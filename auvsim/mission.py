@@ -1,0 +1,708 @@
+"""The closed-loop mission: sense, forecast, plan, fly, re-plan, avoid (paper Fig. 1, Sec. 4-5).
+
+This is the one module that wires the onboard algorithms (``planner``) to the simulated world
+(``auvsim``). The loop in :meth:`Mission.run` reads like the paper's Fig. 1:
+
+1. pre-departure sensing (sonar + H-ADCP for ``mission.presense_s``) so the estimates converge;
+2. forecast (Kalman N-step prediction -> forecast maps M_1..M_N; or the static snapshot for
+   SCP/SEP; the current ignored for OCIP) and the first DE plan;
+3. fly the path with the MuJoCo hull and LOS guidance in the true, evolving world;
+4. sensing is duty-cycled (Sec. 4.1): off in flight until a re-plan is due; a re-plan is
+   triggered at a fixed interval or when trace P(k+i|k) > S (Eq. 35); the sensors then work for
+   ``replan.sensing_s``, the Kalman filters absorb the new scans (Eq. 32-33), and DE re-plans
+   from the current position with a warm start (Eq. 34);
+5. online collision avoidance (Sec. 5.2/5.4): an obstacle within the safety distance triggers an
+   emergency manoeuvre flown by the hull, the paper's 30 s penalty, then a re-plan;
+6. the goal is reached within ``mission.goal_radius_m``; or the run fails with a reason.
+
+Clocks (nested, explicit): physics step (``physics_dt_s``, inside the vehicle), control period
+(``control_dt_s``, inside the vehicle), the loop tick (``TICK_S`` = 1 s: sensing, threat checks,
+triggers), the forecast-map interval T_s (``planner.interval_s``).
+
+Metric definitions (``metrics.json``, SI units):
+
+* ``expected_time_s``: arrival time the planner expects, measured from departure: the start time
+  of the last plan plus its expected travel time (equal to the first plan's estimate when
+  there is no re-plan);
+* ``sim_time_s``: simulated time from departure to arrival (or to the end of the run);
+* ``execution_time_s``: ``sim_time_s + penalty_time_s`` (30 s per emergency manoeuvre);
+* clearances: vehicle position to obstacle surface (centre distance - obstacle radius), and to
+  the nearest land/no-go cell; ``null`` when there is nothing to clear;
+* ``energy_j``: shaft energy integrated by the hull model.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
+from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
+from auvsim.world import RandomStreams, TruthWorld
+from planner.chart import Chart
+from planner.de import DESettings
+from planner.environment import ForecastMaps
+from planner.evaluate import EvaluatorSettings
+from planner.forecast import (
+    ForecastSettings,
+    kalman_forecast,
+    oracle_forecast,
+    replan_trigger,
+    static_snapshot,
+)
+from planner.planners import PlannerSettings, PlanResult, canonical_planner, plan_path
+from planner.tracking import ObstacleTracker, TrackerSettings, VortexTracker
+
+__all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "run_mission"]
+
+TICK_S = 1.0
+#: Which forecast each planner plans against by default (planner.forecast=auto).
+FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
+METRIC_KEYS = (
+    "scenario",
+    "planner",
+    "seed",
+    "reached_goal",
+    "failure",
+    "expected_time_s",
+    "execution_time_s",
+    "sim_time_s",
+    "penalty_time_s",
+    "energy_j",
+    "path_length_m",
+    "min_obstacle_clearance_m",
+    "min_land_clearance_m",
+    "collisions",
+    "emergency_maneuvers",
+    "replans",
+    "planning_cpu_s",
+    "plans",
+    "wall_s",
+    "sim_steps",
+)
+TRAJECTORY_COLUMNS = (
+    "t_s",
+    "x",
+    "y",
+    "psi",
+    "u",
+    "v",
+    "r",
+    "vg_x",
+    "vg_y",
+    "current_x",
+    "current_y",
+    "cross_track_m",
+    "energy_j",
+    "rpm",
+    "rudder_rad",
+)
+
+
+@dataclass
+class PlanLog:
+    t_s: float
+    cpu_s: float
+    expected_time_s: float
+    trigger: str
+    feasible: bool
+    path: np.ndarray = field(repr=False)
+
+
+def _inflate(chart: Chart, margin_m: float) -> Chart:
+    """The chart with land grown by ``margin_m`` (the planner keeps this clear of land)."""
+    if margin_m <= 0:
+        return chart
+    centres = chart.cell_centres()
+    clear = chart.clearance(centres)
+    return Chart(chart.water & (clear > margin_m), chart.origin_xy, chart.resolution_m)
+
+
+class Mission:
+    """One run of the paper's strategy in the testbed. See the module docstring."""
+
+    def __init__(self, cfg, world: TruthWorld, recorder=None, progress: bool = False) -> None:
+        self.cfg = cfg
+        self.world = world
+        self.recorder = recorder
+        self.progress = progress
+        sc, pl, ms = cfg.scenario, cfg.planner, cfg.mission
+        streams = RandomStreams(int(cfg.seed), cfg.env_seed)
+        self.mode = canonical_planner(pl.name)
+        son = sc.sensors.sonar
+        self.sonar = Sonar(
+            SonarSettings(
+                range_m=son.range_m,
+                fov_deg=son.fov_deg,
+                p_detect=son.p_detect,
+                clutter_rate=son.clutter_rate,
+                sigma_m=son.sigma_m,
+                period_s=son.period_s,
+            ),
+            streams.generator("sonar"),
+        )
+        had = sc.sensors.hadcp
+        self.hadcp = HADCP(
+            HADCPSettings(
+                range_m=had.range_m,
+                influence_factor=had.influence_factor,
+                p_detect=had.p_detect,
+                centre_var_m2=had.centre_var_m2,
+                gamma_var=had.gamma_var,
+                delta_var=had.delta_var,
+                period_s=had.period_s,
+            ),
+            streams.generator("hadcp"),
+        )
+        # The trackers' models match the truth's (Eq. 7 intensities) and the sensors' noise.
+        self.obstacle_tracker = ObstacleTracker(
+            TrackerSettings(
+                q=float(sc.obstacles.q),
+                measurement_std=(float(son.sigma_m), float(son.sigma_m)),
+                p_detect=float(son.p_detect),
+                clutter_density=max(self.sonar.settings.clutter_density, 1e-12),
+            )
+        )
+        self.vortex_tracker = VortexTracker(
+            replace(
+                TrackerSettings.vortices(),
+                q=float(sc.current.q_centre),
+                random_walk_q=(float(sc.current.q_gamma), float(sc.current.q_delta)),
+                measurement_std=tuple(
+                    math.sqrt(max(v, 1e-12))
+                    for v in (had.centre_var_m2, had.centre_var_m2, had.gamma_var, had.delta_var)
+                ),
+            )
+        )
+        self.forecast_settings = ForecastSettings(
+            interval_s=float(pl.interval_s),
+            n_maps=int(pl.n_maps),
+            eta=float(pl.eta),
+            radius_method=str(pl.radius_method),
+            safety_margin_m=float(pl.safety_margin_m),
+            obstacle_radius_m=_typical_obstacle_radius(sc),
+        )
+        self.forecast_kind = pl.forecast if pl.forecast != "auto" else FORECAST_OF[self.mode]
+        self.planner_settings = PlannerSettings(
+            de=DESettings(
+                population=int(pl.population),
+                iterations=int(pl.iterations),
+                scale_f=float(pl.scale_f),
+                crossover=float(pl.crossover),
+                control_points=int(pl.control_points),
+                reuse_rate=float(pl.reuse_rate),
+                strategy=str(pl.strategy),
+            ),
+            evaluator=EvaluatorSettings(speed_mps=float(sc.speed_mps), time_mode=pl.time_mode),
+        )
+        self.planner_rng = streams.generator("planner")
+        self.planning_chart = _inflate(world.chart, float(pl.safety_margin_m))
+        self.replan_mode = ms.replan.mode
+        if self.replan_mode == "auto":
+            self.replan_mode = "trigger" if sc.replanning else "none"
+
+        start = np.asarray(sc.start, float)
+        goal = np.asarray(sc.goal, float)
+        heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
+        self.vehicle = VehicleSimulator(
+            world.current,
+            start,
+            heading,
+            t0_s=0.0,
+            physics_dt_s=float(ms.physics_dt_s),
+            control_dt_s=float(ms.control_dt_s),
+            start_speed_mps=float(sc.speed_mps),
+        )
+        self.start, self.goal = start, goal
+        self.plans: list[PlanLog] = []
+        self.trajectory: list[Trajectory] = []
+        self.events: list[tuple[float, str]] = []
+        self._last_plan: PlanResult | None = None
+        self._last_forecast: ForecastMaps | None = None
+        self._last_plan_t = 0.0
+
+    # ------------------------------------------------------------------ sensing
+    def _sense(self, t_s: float, xy: np.ndarray, heading: float) -> None:
+        """One tick of the sensors that are due (Sec. 3.2): scans go to the trackers."""
+        w = self.world
+        if self.sonar.due(t_s):
+            det = self.sonar.scan(xy, heading, w.obstacle_states(t_s)[:, :2])
+            self.obstacle_tracker.step(
+                t_s, det, in_view=lambda x: self.sonar.covers(xy, heading, x[:, :2])
+            )
+        if self.hadcp.due(t_s):
+            z = self.hadcp.measure(xy, heading, w.vortex_states(t_s))
+            self.vortex_tracker.step(t_s, z, in_view=lambda x: self.hadcp.senses(xy, heading, x))
+
+    def _set_sensing(self, on: bool) -> None:
+        """The duty cycle of Sec. 4.1: the sonar and the H-ADCP work or stand by together."""
+        self.sonar.enabled = on
+        self.hadcp.enabled = on
+
+    def _presense(self) -> None:
+        """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
+
+        The vehicle holds station and turns its H-ADCP beam over ``presense_bearings``
+        bearings during each H-ADCP period; the vortices seen on any bearing form that
+        period's scan (one measurement per vortex), so every vortex within reach is measured
+        every period and the Kalman estimates converge before departure (paper Sec. 5.1).
+        """
+        n_bear = max(1, int(self.cfg.scenario.sensors.hadcp.presense_bearings))
+        heading0 = self.vehicle.heading_rad
+        bearings = heading0 + 2.0 * math.pi * np.arange(n_bear) / n_bear
+        xy = self.start
+        t = -float(self.cfg.mission.presense_s)
+        while t < 0.0:
+            if self.sonar.due(t):
+                det = self.sonar.scan(xy, heading0, self.world.obstacle_states(t)[:, :2])
+                self.obstacle_tracker.step(
+                    t, det, in_view=lambda x: self.sonar.covers(xy, heading0, x[:, :2])
+                )
+            if self.hadcp.due(t):
+                truth = self.world.vortex_states(t)
+                rows: dict[int, np.ndarray] = {}
+                for b in bearings:
+                    z, src = self.hadcp.measure(xy, b, truth, return_sources=True)
+                    for zi, si in zip(z, src, strict=True):
+                        rows.setdefault(int(si), zi)
+                scan = np.array(list(rows.values())).reshape(-1, 4)
+
+                def seen(x, xy=xy):
+                    return np.any([self.hadcp.senses(xy, b, x) for b in bearings], axis=0)
+
+                self.vortex_tracker.step(t, scan, in_view=seen)
+            t += TICK_S
+
+    # ------------------------------------------------------------------ planning
+    def _forecast(self, t_s: float) -> ForecastMaps:
+        """The forecast maps this planner plans against (``planner.forecast``)."""
+        tracks_o = self.obstacle_tracker.tracks
+        tracks_v = self.vortex_tracker.tracks
+        if self.forecast_kind == "kalman":
+            return kalman_forecast(tracks_o, tracks_v, t_s, self.forecast_settings)
+        if self.forecast_kind == "static":
+            return static_snapshot(tracks_o, tracks_v, t_s, self.forecast_settings)
+        # oracle: the truth (ablations: what a perfect forecast would give)
+        return oracle_forecast(
+            self.world.current,
+            self.world.obstacle_states,
+            self.world.obstacle_radii,
+            t_s,
+            self.forecast_settings,
+        )
+
+    def _plan(self, t_s: float, trigger: str) -> PlanResult:
+        xy = self.vehicle.position
+        forecast = self._forecast(t_s)
+        chart = self.planning_chart
+        if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
+            chart = self.world.chart
+        warm = None
+        if self._last_plan is not None and self._last_plan.population is not None:
+            warm = (self._last_plan.population, self._last_plan.costs)
+        result = plan_path(
+            xy,
+            self.goal,
+            t_s,
+            forecast,
+            chart,
+            self.world.chart.bounds,
+            self.planner_settings,
+            self.planner_rng,
+            warm_start=warm,
+            ignore_current=self.mode == "ocip",
+        )
+        self.plans.append(
+            PlanLog(
+                t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
+            )
+        )
+        if self.recorder is not None:
+            i = len(self.plans) - 1
+            self.recorder.log_plan(t_s, i, result.path, trigger, result.expected_time_s)
+            self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
+            self.recorder.log_planning_time(t_s, result.cpu_s)
+        if result.feasible:
+            self._last_plan = result
+            self._last_forecast = forecast
+            self._last_plan_t = t_s
+            self.vehicle.set_path(result.path)
+        return result
+
+    def _replan_due(self, t_s: float) -> bool:
+        rp = self.cfg.mission.replan
+        if self.replan_mode == "none" or self.n_replans >= rp.max_replans:
+            return False
+        if self.replan_mode == "interval":
+            return t_s - self._last_plan_t >= rp.interval_s
+        # trigger: trace of the predicted covariance of any track exceeds S (Eq. 35)
+        return self._trace_trigger(t_s, float(rp.trigger_trace_m2))
+
+    def _trace_trigger(self, t_s: float, threshold: float) -> bool:
+        tracks = self.obstacle_tracker.tracks + self.vortex_tracker.tracks
+        return bool(replan_trigger(tracks, t_s, threshold))
+
+    @property
+    def n_replans(self) -> int:
+        return max(0, len(self.plans) - 1)
+
+    # ------------------------------------------------------------------ threats
+    def _obstacle_clearance(self, traj: Trajectory) -> np.ndarray:
+        """(n, K) clearance of the trajectory rows to each obstacle surface [m]."""
+        w = self.world
+        if w.n_obstacles == 0 or len(traj.t_s) == 0:
+            return np.full((len(traj.t_s), 0), np.inf)
+        obs = np.stack([w.obstacle_states(t)[:, :2] for t in traj.t_s])  # (n, K, 2)
+        xy = np.stack((traj.x, traj.y), axis=-1)[:, None, :]
+        return np.linalg.norm(obs - xy, axis=-1) - w.obstacle_radii[None, :]
+
+    def _evasive_path(self, t_s: float, k: int) -> np.ndarray:
+        """A short evasive path away from obstacle ``k`` (brake-and-yaw manoeuvre)."""
+        xy = self.vehicle.position
+        obs = self.world.obstacle_states(t_s)[k]
+        away = xy - obs[:2]
+        away /= max(np.linalg.norm(away), 1e-6)
+        head = np.array([math.cos(self.vehicle.heading_rad), math.sin(self.vehicle.heading_rad)])
+        # Turn to the side that opens the distance fastest, keeping way on (a 15 m radius hull
+        # cannot reverse): blend of "away" and the current heading.
+        d = away + 0.5 * head
+        d /= max(np.linalg.norm(d), 1e-6)
+        pts = xy[None, :] + np.linspace(0.0, 40.0, 9)[:, None] * d[None, :]
+        if not bool(self.world.chart.path_free(pts)):
+            side = np.array([-head[1], head[0]]) * np.sign(np.cross(head, away) or 1.0)
+            pts = xy[None, :] + np.linspace(0.0, 40.0, 9)[:, None] * side[None, :]
+        return pts
+
+    # ------------------------------------------------------------------ main loop
+    def run(self) -> dict:
+        cfg, ms = self.cfg, self.cfg.mission
+        wall0 = time.perf_counter()
+        failure: str | None = None
+        reached = False
+        arrival_t = math.nan
+        penalty = 0.0
+        collisions = 0
+        manoeuvres = 0
+        in_contact: set[int] = set()
+        cooldown: set[int] = set()
+        emergency_until = -1.0
+        emergency_obstacle = -1
+        sensing_until = -np.inf
+        replan_at: float | None = None
+        replan_trigger_name = ""
+        min_obs = np.inf
+        min_land = np.inf
+        safety = float(ms.safety_distance_m)
+        rec = self.recorder
+        if rec is not None:
+            rec.log_setup(self.world.chart, self.start, self.goal)
+            rec.log_current(0.0, self.world.current, self.world.chart.bounds)
+
+        self._presense()
+        first = self._plan(0.0, "departure")
+        if not first.feasible:
+            failure = f"no feasible path at departure ({first.message})"
+        t = 0.0
+        bar = None
+        if self.progress and failure is None:
+            from tqdm import tqdm
+
+            bar = tqdm(total=float(ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
+        try:
+            while failure is None:
+                if t >= ms.max_time_s:
+                    failure = f"timeout after {ms.max_time_s:g} s"
+                    break
+                traj = self.vehicle.advance(TICK_S)
+                if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
+                    traj = self.vehicle.advance(TICK_S)
+                self.trajectory.append(traj)
+                t = self.vehicle.t_s
+                if bar is not None:
+                    bar.update(TICK_S)
+                xy = self.vehicle.position
+                if rec is not None and len(traj.t_s):
+                    speed = np.hypot(traj.vg[:, 0], traj.vg[:, 1])
+                    rec.log_vehicle(
+                        traj.t_s,
+                        np.stack((traj.x, traj.y), -1),
+                        traj.psi,
+                        speed,
+                        traj.cross_track_m,
+                        traj.energy_j,
+                    )
+                # Land: clearance along the tick's rows; a land cell under the hull ends the run.
+                if len(traj.t_s):
+                    rows = np.stack((traj.x, traj.y), -1)
+                    if not bool(np.all(self.world.chart.is_free(rows))):
+                        failure = "collision with land or a no-go area"
+                        break
+                    min_land = min(min_land, float(self.world.chart.clearance(rows).min()))
+                # Obstacles: clearance, collisions (per contact), threats (Sec. 5.2).
+                clear = self._obstacle_clearance(traj)
+                if clear.size:
+                    min_obs = min(min_obs, float(clear.min()))
+                    worst = clear.min(axis=0)
+                    for k in np.flatnonzero(worst < 0.0):
+                        if k not in in_contact:
+                            collisions += 1
+                            in_contact.add(int(k))
+                            self._event(t, f"collision with obstacle {k}", "WARN")
+                    in_contact &= set(np.flatnonzero(worst < 0.0).tolist())
+                    cooldown -= set(np.flatnonzero(worst > safety + 10.0).tolist())
+                    if safety > 0 and emergency_until < t:
+                        threats = [
+                            int(k) for k in np.flatnonzero(worst <= safety) if k not in cooldown
+                        ]
+                        if threats:
+                            k = threats[int(np.argmin(worst[threats]))]
+                            manoeuvres += 1
+                            penalty += float(ms.emergency_penalty_s)
+                            cooldown.add(k)
+                            emergency_obstacle = k
+                            emergency_until = t + 30.0
+                            self.vehicle.set_path(self._evasive_path(t, k))
+                            sensing_until = max(sensing_until, t + 30.0)
+                            self._event(t, f"emergency manoeuvre: obstacle {k} within {safety} m")
+                if len(traj.t_s):
+                    d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
+                    inside = np.flatnonzero(d_goal <= ms.goal_radius_m)
+                    if inside.size:  # arrival: the first 10 Hz row inside the goal radius
+                        reached = True
+                        arrival_t = float(traj.t_s[inside[0]])
+                        break
+                # The emergency ends when the obstacle is clear again: re-plan from here.
+                if emergency_obstacle >= 0:
+                    far = clear.size == 0 or clear[-1, emergency_obstacle] > safety + 10.0
+                    if far or t >= emergency_until:
+                        emergency_obstacle = -1
+                        emergency_until = t
+                        replan_at, replan_trigger_name = t, "after_emergency"
+                # Sensing duty cycle: scans only while the sensors are awake.
+                if t <= sensing_until:
+                    self._sense(t, xy, self.vehicle.heading_rad)
+                if replan_at is None and emergency_obstacle < 0:
+                    if self._replan_due(t):
+                        sensing_until = t + float(ms.replan.sensing_s)
+                        replan_at = sensing_until
+                        replan_trigger_name = self.replan_mode
+                    elif self.vehicle.path_done:
+                        replan_at, replan_trigger_name = t, "path_end"
+                if replan_at is not None and t >= replan_at and emergency_obstacle < 0:
+                    replan_at = None
+                    result = self._plan(t, replan_trigger_name)
+                    if not result.feasible:
+                        self._event(t, f"re-plan found no feasible path: {result.message}", "WARN")
+                        if self.vehicle.path_done:
+                            failure = f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
+        except SimulationDiverged as exc:
+            failure = f"divergence: {exc}"
+        finally:
+            if bar is not None:
+                bar.close()
+
+        traj_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
+        last = self.plans[-1] if self.plans else None
+        feasible_plans = [p for p in self.plans if p.feasible]
+        latest = feasible_plans[-1] if feasible_plans else last
+        expected = (latest.t_s + latest.expected_time_s) if latest is not None else math.inf
+        path_len = 0.0
+        if traj_all is not None and len(traj_all.t_s) > 1:
+            path_len = float(np.hypot(np.diff(traj_all.x), np.diff(traj_all.y)).sum())
+        sim_time = arrival_t if reached else float(self.vehicle.t_s)
+        metrics = {
+            "scenario": str(cfg.scenario.name),
+            "planner": str(cfg.planner.name),
+            "seed": int(cfg.seed),
+            "reached_goal": bool(reached),
+            "failure": failure,
+            "expected_time_s": _finite_or_none(expected),
+            "execution_time_s": sim_time + penalty,
+            "sim_time_s": sim_time,
+            "penalty_time_s": penalty,
+            "energy_j": float(self.vehicle.energy_j),
+            "path_length_m": path_len,
+            "min_obstacle_clearance_m": _finite_or_none(min_obs),
+            "min_land_clearance_m": _finite_or_none(min_land),
+            "collisions": collisions,
+            "emergency_maneuvers": manoeuvres,
+            "replans": self.n_replans,
+            "planning_cpu_s": float(sum(p.cpu_s for p in self.plans)),
+            "plans": [
+                {
+                    "t_s": p.t_s,
+                    "cpu_s": p.cpu_s,
+                    "expected_time_s": _finite_or_none(p.expected_time_s),
+                    "trigger": p.trigger,
+                }
+                for p in self.plans
+            ],
+            "wall_s": time.perf_counter() - wall0,
+            "sim_steps": int(round(sim_time / float(ms.physics_dt_s))),
+        }
+        self.metrics = metrics
+        self.trajectory_all = traj_all
+        return metrics
+
+    def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
+        self.events.append((t_s, text))
+        if self.recorder is not None:
+            self.recorder.log_event(t_s, text, level)
+
+
+def _typical_obstacle_radius(sc) -> float:
+    """The obstacle radius the planner assumes (the sonar measures positions, not sizes)."""
+    if sc.obstacles.explicit:
+        return float(max(o.radius for o in sc.obstacles.explicit))
+    return float(sc.obstacles.random.radius_m)
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+# ---------------------------------------------------------------------- files
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def write_trajectory_csv(traj: Trajectory | None, path: Path) -> None:
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(TRAJECTORY_COLUMNS)
+    if traj is not None:
+        cols = [
+            traj.t_s,
+            traj.x,
+            traj.y,
+            traj.psi,
+            traj.u,
+            traj.v,
+            traj.r,
+            traj.vg[:, 0],
+            traj.vg[:, 1],
+            traj.current[:, 0],
+            traj.current[:, 1],
+            traj.cross_track_m,
+            traj.energy_j,
+            traj.rpm,
+            traj.rudder_rad,
+        ]
+        for row in zip(*cols, strict=True):
+            w.writerow([f"{v:.6f}" for v in row])
+    _atomic_write(path, buf.getvalue())
+
+
+def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: bool = False):
+    """Fly one mission; with ``run_dir`` write metrics.json, trajectory.csv, recording.rrd.
+
+    Returns the :class:`Mission` (``.metrics``, ``.trajectory_all``, ``.plans``). A failure inside
+    the run is recorded in ``metrics["failure"]``; files written so far are never lost.
+    """
+    recorder = None
+    if run_dir is not None:
+        run_dir = Path(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        if cfg.mission.record or cfg.get("viewer", False):
+            from auvsim.recording import MissionRecorder
+
+            recorder = MissionRecorder(
+                run_dir / "recording.rrd" if cfg.mission.record else None,
+                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
+                spawn_viewer=bool(cfg.get("viewer", False)),
+            )
+    mission = Mission(cfg, world, recorder=recorder, progress=progress)
+    try:
+        try:
+            mission.run()
+        except Exception as exc:  # record, never lose what was flown
+            mission.metrics = _crash_metrics(mission, exc)
+            mission.trajectory_all = (
+                Trajectory.concatenate(mission.trajectory) if mission.trajectory else None
+            )
+    finally:
+        if recorder is not None:
+            recorder.close()
+    if run_dir is not None:
+        write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
+        _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
+    return mission
+
+
+def _crash_metrics(mission: Mission, exc: Exception) -> dict:
+    cfg = mission.cfg
+    base = dict.fromkeys(METRIC_KEYS)
+    base.update(
+        scenario=str(cfg.scenario.name),
+        planner=str(cfg.planner.name),
+        seed=int(cfg.seed),
+        reached_goal=False,
+        failure=f"{type(exc).__name__}: {exc}".splitlines()[0],
+        collisions=0,
+        emergency_maneuvers=0,
+        replans=mission.n_replans,
+        plans=[],
+    )
+    return base
+
+
+def summary_table(m: dict) -> str:
+    def f(x, fmt="{:.1f}"):
+        return "-" if x is None else fmt.format(x)
+
+    rows = [
+        ("reached goal", "yes" if m["reached_goal"] else f"no ({m['failure']})"),
+        ("expected time", f(m["expected_time_s"]) + " s"),
+        ("executed time", f(m["execution_time_s"]) + f" s (penalty {m['penalty_time_s']:.0f} s)"),
+        ("energy", f(m["energy_j"] / 1000.0, "{:.2f}") + " kJ"),
+        ("path length", f(m["path_length_m"]) + " m"),
+        ("re-plans", str(m["replans"])),
+        ("manoeuvres", f"{m['emergency_maneuvers']} (collisions {m['collisions']})"),
+        ("planning CPU", f(m["planning_cpu_s"], "{:.2f}") + " s"),
+        ("wall time", f(m["wall_s"], "{:.1f}") + " s"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def run_and_report(cfg, world: TruthWorld, run_dir: Path) -> int:
+    """The CLI's end: fly, write the files, print the summary table and where the files are."""
+    mission = run_mission(cfg, world, run_dir, progress=not cfg.quiet)
+    m = mission.metrics
+    if not cfg.quiet:
+        print(summary_table(m))
+        print(f"run directory: {run_dir}")
+        for name in ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd"):
+            if (run_dir / name).exists():
+                print(f"  {name}")
+        if (run_dir / "recording.rrd").exists():
+            print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
+    return 0
+
+
+def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
+    """Run one mission from Hydra-style overrides (the experiments' entry point) -> metrics."""
+    from auvsim.run import prepare, write_config
+
+    over = list(overrides)
+    if run_dir is None and not any(o.startswith("mission.record=") for o in over):
+        over.append("mission.record=false")
+    cfg, world, default_dir = prepare(over)
+    if run_dir is not None:
+        write_config(cfg, Path(run_dir))
+    mission = run_mission(cfg, world, run_dir)
+    return mission.metrics
