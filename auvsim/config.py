@@ -206,7 +206,7 @@ class PlannerConfig:
 class ReplanConfig:
     mode: str = "auto"  # auto (= scenario.replanning ? trigger : none) | none | interval | trigger
     interval_s: float = 200.0
-    trigger_trace_m2: float = 400.0  # S of Eq. 35
+    trigger_trace_m2: float = 100.0  # S of Eq. 35 [m²], position block of P(k+i|k)
     max_replans: int = 10
     sensing_s: float = 20.0  # sensing on for this long before each re-plan (duty cycle)
 

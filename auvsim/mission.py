@@ -63,6 +63,7 @@ from planner.tracking import ObstacleTracker, TrackerSettings, VortexTracker
 __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "run_mission"]
 
 TICK_S = 1.0
+LEAD_IN_M = 15.0  # a re-plan starts this far ahead on the current heading (one R_min)
 #: Which forecast each planner plans against by default (planner.forecast=auto).
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
 METRIC_KEYS = (
@@ -227,6 +228,7 @@ class Mission:
         self._last_plan: PlanResult | None = None
         self._last_forecast: ForecastMaps | None = None
         self._last_plan_t = 0.0
+        self._current_path: np.ndarray | None = None
 
     # ------------------------------------------------------------------ sensing
     def _sense(self, t_s: float, xy: np.ndarray, heading: float) -> None:
@@ -298,19 +300,50 @@ class Mission:
             self.forecast_settings,
         )
 
+    def _remaining_control_points(self, skip_m: float) -> np.ndarray | None:
+        """r points spread along the rest of the path being flown (a re-plan's seed)."""
+        path = self._current_path
+        if path is None or len(path) < 2:
+            return None
+        seg = np.hypot(*np.diff(path, axis=0).T)
+        s = np.concatenate(([0.0], np.cumsum(seg)))
+        s0 = min(self.vehicle.progress_m + skip_m, s[-1])
+        r = int(self.cfg.planner.control_points)
+        q = s0 + (s[-1] - s0) * np.arange(1, r + 1) / (r + 1)
+        return np.stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])), -1)[None]
+
     def _plan(self, t_s: float, trigger: str) -> PlanResult:
+        """Forecast, then DE from here to the goal; the vehicle takes the path if feasible.
+
+        A re-plan starts from a lead-in point ``LEAD_IN_M`` ahead on the current heading (the
+        hull cannot turn on the spot, and the B-spline has no heading constraint at its start),
+        is warm-started from the previous population (Eq. 34) and is also seeded with the rest
+        of the current path, so it never does worse than carrying on.
+        """
         xy = self.vehicle.position
         forecast = self._forecast(t_s)
         chart = self.planning_chart
         if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
             chart = self.world.chart
+        start, t_plan, lead = xy, t_s, False
+        seed = None
+        if self.plans:
+            h = np.array([math.cos(self.vehicle.heading_rad), math.sin(self.vehicle.heading_rad)])
+            ahead = xy + LEAD_IN_M * h
+            if (
+                bool(chart.segment_free(xy, ahead))
+                and np.hypot(*(ahead - self.goal)) > 2 * LEAD_IN_M
+            ):
+                start, lead = ahead, True
+                t_plan = t_s + LEAD_IN_M / float(self.cfg.scenario.speed_mps)
+            seed = self._remaining_control_points(LEAD_IN_M if lead else 0.0)
         warm = None
         if self._last_plan is not None and self._last_plan.population is not None:
             warm = (self._last_plan.population, self._last_plan.costs)
         result = plan_path(
-            xy,
+            start,
             self.goal,
-            t_s,
+            t_plan,
             forecast,
             chart,
             self.world.chart.bounds,
@@ -318,22 +351,23 @@ class Mission:
             self.planner_rng,
             warm_start=warm,
             ignore_current=self.mode == "ocip",
+            seed_control_points=seed,
         )
-        self.plans.append(
-            PlanLog(
-                t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
-            )
-        )
+        expected = result.expected_time_s + (t_plan - t_s)
+        path = np.vstack((xy[None], result.path)) if lead else result.path
+        log = PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path)
+        self.plans.append(log)
         if self.recorder is not None:
             i = len(self.plans) - 1
-            self.recorder.log_plan(t_s, i, result.path, trigger, result.expected_time_s)
+            self.recorder.log_plan(t_s, i, path if result.feasible else None, trigger, expected)
             self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
             self.recorder.log_planning_time(t_s, result.cpu_s)
         if result.feasible:
             self._last_plan = result
             self._last_forecast = forecast
             self._last_plan_t = t_s
-            self.vehicle.set_path(result.path)
+            self._current_path = path
+            self.vehicle.set_path(path)
         return result
 
     def _replan_due(self, t_s: float) -> bool:
@@ -346,8 +380,25 @@ class Mission:
         return self._trace_trigger(t_s, float(rp.trigger_trace_m2))
 
     def _trace_trigger(self, t_s: float, threshold: float) -> bool:
-        tracks = self.obstacle_tracker.tracks + self.vortex_tracker.tracks
-        return bool(replan_trigger(tracks, t_s, threshold))
+        """Eq. 35 on the tracks that re-sensing can correct.
+
+        trace P(t|k) of the position block of each confirmed track, predicted to now, is
+        compared with S. Only tracks whose predicted position lies within the sensor's range
+        of the vehicle count: re-sensing cannot shrink the covariance of a target out of
+        reach, so triggering on it would re-plan every sensing period without new
+        information.
+        """
+        xy = self.vehicle.position
+        for tracks, reach in (
+            (self.obstacle_tracker.tracks, float(self.sonar.settings.range_m)),
+            (self.vortex_tracker.tracks, float(self.hadcp.settings.range_m)),
+        ):
+            if not tracks:
+                continue
+            near = [tr for tr in tracks if np.hypot(*(tr.position - xy)) <= reach]
+            if near and replan_trigger(near, t_s, threshold):
+                return True
+        return False
 
     @property
     def n_replans(self) -> int:
@@ -468,7 +519,9 @@ class Mission:
                             cooldown.add(k)
                             emergency_obstacle = k
                             emergency_until = t + 30.0
-                            self.vehicle.set_path(self._evasive_path(t, k))
+                            evasive = self._evasive_path(t, k)
+                            self._current_path = evasive
+                            self.vehicle.set_path(evasive)
                             sensing_until = max(sensing_until, t + 30.0)
                             self._event(t, f"emergency manoeuvre: obstacle {k} within {safety} m")
                 if len(traj.t_s):

@@ -228,6 +228,7 @@ def plan_path(
     rng: np.random.Generator,
     warm_start: tuple[np.ndarray, np.ndarray] | None = None,
     ignore_current: bool = False,
+    seed_control_points: np.ndarray | None = None,
 ) -> PlanResult:
     """Plan a minimum-time path with DE over B-splines on the forecast maps (Fig. 4).
 
@@ -244,6 +245,9 @@ def plan_path(
         warm_start: (population, costs) of a previous plan: its best ⌊λn⌋ individuals seed
             the first generation (Eq. 34).
         ignore_current: evaluate with zero current (OCIP).
+        seed_control_points: optional (k, r, 2) control points put into the first generation
+            (after the warm start, before the random individuals), e.g. the rest of the path
+            being flown, so a re-plan can never do worse than carrying on as planned.
 
     Returns:
         :class:`PlanResult`; a plan without a feasible path has ``feasible=False``,
@@ -277,6 +281,11 @@ def plan_path(
         # Replace the last (random) individual; warm-started survivors stay untouched.
         straight = straight_line_control_points(a, b, r)
         init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
+    if seed_control_points is not None:
+        seeds = np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2)
+        first = settings.de.n_reused if warm_start is not None else 0
+        for i, cp in enumerate(seeds[: max(0, n - 1 - first)]):
+            init[first + i] = np.clip(control_points_to_chromosome(cp), lower, upper)
     result = differential_evolution(objective, lower, upper, settings.de, rng, init)
 
     sp, ev, violation = detail(result.best_x)
