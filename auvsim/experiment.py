@@ -44,6 +44,7 @@ import math
 import multiprocessing
 import os
 import sys
+import textwrap
 import time
 import zlib
 from collections import Counter, deque
@@ -1222,7 +1223,7 @@ def draw_figures(
     for fs in spec.figures:
         if fs.kind == "box":
             ms = fs.metrics or spec.metrics
-            fig = Figure(figsize=(3.2 * len(ms) + 1.0, 4.0), layout="constrained")
+            fig = Figure(figsize=(max(6.0, 3.2 * len(ms) + 1.0), 4.2), layout="constrained")
             axes = fig.subplots(1, len(ms), squeeze=False)[0]
             for ax, m in zip(axes, ms, strict=True):
                 vals = per_world(spec, rows, m)
@@ -1250,7 +1251,7 @@ def draw_figures(
                 ax.set_title(name)
                 ax.set_ylabel(f"{name} ({unit})" if unit else name)
                 ax.grid(axis="y", alpha=0.3)
-            fig.suptitle(fs.title or spec.title or spec.name)
+            fig.suptitle(textwrap.fill(fs.title or spec.title or spec.name, 70), fontsize="medium")
         else:
             saf = summary.get("safety") or {}
             fig = Figure(figsize=(5.5, 4.0), layout="constrained")
@@ -1275,7 +1276,7 @@ def draw_figures(
             ax.set_ylim(-2, 102)
             ax.grid(alpha=0.3)
             ax.legend(loc="lower left", fontsize="small")
-            ax.set_title(fs.title or "Safety rate")
+            ax.set_title(textwrap.fill(fs.title or "Safety rate", 60), fontsize="medium")
         p = Path(out_dir) / fs.file
         fig.savefig(p, dpi=120)
         paths.append(p)
