@@ -43,6 +43,7 @@ import json
 import math
 import multiprocessing
 import os
+import re
 import sys
 import textwrap
 import time
@@ -1003,6 +1004,14 @@ def per_world(
     }
 
 
+def _failure_kind(reason: Any) -> str:
+    """A mission's failure reason without its particulars, for counting: the text before any
+    parenthesis or colon, numbers replaced by '#' ("no feasible path from (120, 40)" and
+    "... (310, 95)" are one kind)."""
+    text = re.split(r"\s*[(:]", str(reason), maxsplit=1)[0]
+    return re.sub(r"[-+]?\d+(?:\.\d+)?", "#", text).strip() or str(reason)
+
+
 def summarise(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The summary of a sweep (JSON-able): run counts, means with t intervals beside the paper's
     figures, paired comparisons, and the safety-rate table/curve (Fig. 10) if configured."""
@@ -1010,7 +1019,7 @@ def summarise(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> dict[s
     for arm in spec.arm_names:
         rs = [r for r in rows if r["arm"] == arm]
         fails = Counter(
-            str(r.get("failure")) for r in rs if r.get("status") == "ok" and r.get("failure")
+            _failure_kind(r["failure"]) for r in rs if r.get("status") == "ok" and r.get("failure")
         )
         runs_tab.append(
             {

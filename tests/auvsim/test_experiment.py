@@ -306,6 +306,21 @@ def test_failing_run_is_a_failed_row_and_the_sweep_goes_on(tmp_path):
     assert means[("execution_time_s", "fcp")]["n"] == 1  # only world 0 reached the goal
 
 
+def test_failure_reasons_are_counted_by_kind():
+    kinds = [
+        "no feasible path at departure (best candidate: 245.1 m of path crosses land)",
+        "no feasible path at departure (best candidate: 42.3 m of path crosses land)",
+        "divergence: NaN in qvel at t=12.5",
+        "timeout after 3000 s",
+    ]
+    assert [ex._failure_kind(k) for k in kinds] == [
+        "no feasible path at departure",
+        "no feasible path at departure",
+        "divergence",
+        "timeout after # s",
+    ]
+
+
 def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     d = small("table2", runs=2).to_mapping()
     spec = ex.ExperimentSpec.from_mapping({**d, "arms": d["arms"][2:], "comparisons": []})
