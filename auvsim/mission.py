@@ -33,6 +33,7 @@ Metric definitions (``metrics.json``, SI units):
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
@@ -229,6 +230,18 @@ class Mission:
         self._last_forecast: ForecastMaps | None = None
         self._last_plan_t = 0.0
         self._current_path: np.ndarray | None = None
+        #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
+        self.timing = dict.fromkeys(
+            ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
+        )
+
+    @contextlib.contextmanager
+    def _timed(self, part: str):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timing[part] += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ sensing
     def _sense(self, t_s: float, xy: np.ndarray, heading: float) -> None:
@@ -321,7 +334,8 @@ class Mission:
         of the current path, so it never does worse than carrying on.
         """
         xy = self.vehicle.position
-        forecast = self._forecast(t_s)
+        with self._timed("planning"):
+            forecast = self._forecast(t_s)
         chart = self.planning_chart
         if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
             chart = self.world.chart
@@ -340,7 +354,24 @@ class Mission:
         warm = None
         if self._last_plan is not None and self._last_plan.population is not None:
             warm = (self._last_plan.population, self._last_plan.costs)
-        result = plan_path(
+        with self._timed("planning"):
+            result = self._plan_path(start, t_plan, forecast, chart, warm, seed)
+        expected = result.expected_time_s + (t_plan - t_s)
+        path = np.vstack((xy[None], result.path)) if lead else result.path
+        log = PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path)
+        self.plans.append(log)
+        if self.recorder is not None:
+            self._record_plan(t_s, path if result.feasible else None, trigger, expected, forecast)
+        if result.feasible:
+            self._last_plan = result
+            self._last_forecast = forecast
+            self._last_plan_t = t_s
+            self._current_path = path
+            self.vehicle.set_path(path)
+        return result
+
+    def _plan_path(self, start, t_plan, forecast, chart, warm, seed) -> PlanResult:
+        return plan_path(
             start,
             self.goal,
             t_plan,
@@ -353,22 +384,13 @@ class Mission:
             ignore_current=self.mode == "ocip",
             seed_control_points=seed,
         )
-        expected = result.expected_time_s + (t_plan - t_s)
-        path = np.vstack((xy[None], result.path)) if lead else result.path
-        log = PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path)
-        self.plans.append(log)
-        if self.recorder is not None:
+
+    def _record_plan(self, t_s, path, trigger, expected, forecast) -> None:
+        with self._timed("recording"):
             i = len(self.plans) - 1
-            self.recorder.log_plan(t_s, i, path if result.feasible else None, trigger, expected)
+            self.recorder.log_plan(t_s, i, path, trigger, expected)
             self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
-            self.recorder.log_planning_time(t_s, result.cpu_s)
-        if result.feasible:
-            self._last_plan = result
-            self._last_forecast = forecast
-            self._last_plan_t = t_s
-            self._current_path = path
-            self.vehicle.set_path(path)
-        return result
+            self.recorder.log_planning_time(t_s, self.plans[-1].cpu_s)
 
     def _replan_due(self, t_s: float) -> bool:
         rp = self.cfg.mission.replan
@@ -456,7 +478,8 @@ class Mission:
             rec.log_setup(self.world.chart, self.start, self.goal)
             rec.log_current(0.0, self.world.current, self.world.chart.bounds)
 
-        self._presense()
+        with self._timed("sensing_tracking"):
+            self._presense()
         first = self._plan(0.0, "departure")
         if not first.feasible:
             failure = f"no feasible path at departure ({first.message})"
@@ -471,15 +494,17 @@ class Mission:
                 if t >= ms.max_time_s:
                     failure = f"timeout after {ms.max_time_s:g} s"
                     break
-                traj = self.vehicle.advance(TICK_S)
-                if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
+                with self._timed("physics_guidance"):
                     traj = self.vehicle.advance(TICK_S)
+                    if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
+                        traj = self.vehicle.advance(TICK_S)
                 self.trajectory.append(traj)
                 t = self.vehicle.t_s
                 if bar is not None:
                     bar.update(TICK_S)
                 xy = self.vehicle.position
                 if rec is not None and len(traj.t_s):
+                    t_rec = time.perf_counter()
                     speed = np.hypot(traj.vg[:, 0], traj.vg[:, 1])
                     rec.log_vehicle(
                         traj.t_s,
@@ -489,6 +514,7 @@ class Mission:
                         traj.cross_track_m,
                         traj.energy_j,
                     )
+                    self.timing["recording"] += time.perf_counter() - t_rec
                 # Land: clearance along the tick's rows; a land cell under the hull ends the run.
                 if len(traj.t_s):
                     rows = np.stack((traj.x, traj.y), -1)
@@ -540,7 +566,8 @@ class Mission:
                         replan_at, replan_trigger_name = t, "after_emergency"
                 # Sensing duty cycle: scans only while the sensors are awake.
                 if t <= sensing_until:
-                    self._sense(t, xy, self.vehicle.heading_rad)
+                    with self._timed("sensing_tracking"):
+                        self._sense(t, xy, self.vehicle.heading_rad)
                 if replan_at is None and emergency_obstacle < 0:
                     if self._replan_due(t):
                         sensing_until = t + float(ms.replan.sensing_s)
