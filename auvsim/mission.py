@@ -64,6 +64,8 @@ from planner.tracking import ObstacleTracker, TrackerSettings, VortexTracker
 __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "run_mission"]
 
 TICK_S = 1.0
+RECORD_WORLD_S = 5  # the recording logs truth and estimates every 5 s ...
+RECORD_CURRENT_S = 50  # ... and the true current field every 50 s (one map interval)
 LEAD_IN_M = 15.0  # a re-plan starts this far ahead on the current heading (one R_min)
 #: Which forecast each planner plans against by default (planner.forecast=auto).
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
@@ -432,7 +434,7 @@ class Mission:
         w = self.world
         if w.n_obstacles == 0 or len(traj.t_s) == 0:
             return np.full((len(traj.t_s), 0), np.inf)
-        obs = np.stack([w.obstacle_states(t)[:, :2] for t in traj.t_s])  # (n, K, 2)
+        obs = w.obstacle_states_many(traj.t_s)[..., :2]  # (n, K, 2)
         xy = np.stack((traj.x, traj.y), axis=-1)[:, None, :]
         return np.linalg.norm(obs - xy, axis=-1) - w.obstacle_radii[None, :]
 
@@ -475,12 +477,14 @@ class Mission:
         safety = float(ms.safety_distance_m)
         rec = self.recorder
         if rec is not None:
-            rec.log_setup(self.world.chart, self.start, self.goal)
-            rec.log_current(0.0, self.world.current, self.world.chart.bounds)
+            with self._timed("recording"):
+                rec.log_setup(self.world.chart, self.start, self.goal)
 
         with self._timed("sensing_tracking"):
             self._presense()
         first = self._plan(0.0, "departure")
+        if rec is not None:
+            self._record_world(0.0, with_current=True)
         if not first.feasible:
             failure = f"no feasible path at departure ({first.message})"
         t = 0.0
@@ -503,6 +507,8 @@ class Mission:
                 if bar is not None:
                     bar.update(TICK_S)
                 xy = self.vehicle.position
+                if rec is not None and round(t) % RECORD_WORLD_S == 0:
+                    self._record_world(t, with_current=round(t) % RECORD_CURRENT_S == 0)
                 if rec is not None and len(traj.t_s):
                     t_rec = time.perf_counter()
                     speed = np.hypot(traj.vg[:, 0], traj.vg[:, 1])
@@ -630,6 +636,35 @@ class Mission:
         self.metrics = metrics
         self.trajectory_all = traj_all
         return metrics
+
+    def _record_world(self, t_s: float, with_current: bool) -> None:
+        """Truth and estimates for the recording: vortices, obstacles, tracks, no-fly disks."""
+        rec, w = self.recorder, self.world
+        with self._timed("recording"):
+            if with_current:
+                rec.log_current(t_s, w.current, w.chart.bounds)
+            vt = self.vortex_tracker.tracks
+            rec.log_vortices(
+                t_s,
+                w.vortex_states(t_s),
+                np.array([tr.position for tr in vt]).reshape(-1, 2),
+                np.array([tr.position_cov for tr in vt]).reshape(-1, 2, 2),
+            )
+            ot = self.obstacle_tracker.tracks
+            if self._last_forecast is not None:
+                centres, radii = self._last_forecast.no_fly_at(t_s)
+            else:
+                centres, radii = np.zeros((0, 2)), np.zeros(0)
+            rec.log_obstacles(
+                t_s,
+                w.obstacle_states(t_s),
+                w.obstacle_radii,
+                np.array([tr.id for tr in ot], dtype=int),
+                np.array([tr.position for tr in ot]).reshape(-1, 2),
+                np.array([tr.position_cov for tr in ot]).reshape(-1, 2, 2),
+                centres,
+                radii,
+            )
 
     def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self.events.append((t_s, text))

@@ -151,6 +151,20 @@ class TruthWorld:
         s[:, 1] += s[:, 3] * extra
         return s
 
+    def obstacle_states_many(self, times_s: np.ndarray) -> np.ndarray:
+        """(n, K, 4) true obstacle states at each of ``times_s`` (n,) (vectorised)."""
+        t = np.asarray(times_s, float).reshape(-1)
+        track, times = self.obstacle_track, self.times_s
+        if track.shape[1] == 0 or t.size == 0:
+            return np.zeros((t.size, track.shape[1], 4))
+        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+        w = np.clip((t - times[k]) / (times[k + 1] - times[k]), 0.0, 1.0)[:, None, None]
+        s = track[k] * (1.0 - w) + track[k + 1] * w
+        extra = (t - np.clip(t, times[0], times[-1]))[:, None]
+        s[..., 0] += s[..., 2] * extra
+        s[..., 1] += s[..., 3] * extra
+        return s
+
     def vortex_states(self, t_s: float) -> np.ndarray:
         """(V, 6) true vortex parameters at ``t_s``."""
         return self._interp(self.vortex_track, t_s)
