@@ -199,6 +199,8 @@ class PlannerConfig:
     eta: float = 0.01  # tolerable collision probability (Eq. 8)
     radius_method: str = "exact"
     safety_margin_m: float = 3.0
+    # A track whose uncertainty radius exceeds this is left out of the map (lost track).
+    max_uncertainty_radius_m: float = 150.0
 
 
 # --------------------------------------------------------------------------- mission schema

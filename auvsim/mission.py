@@ -192,6 +192,7 @@ class Mission:
             radius_method=str(pl.radius_method),
             safety_margin_m=float(pl.safety_margin_m),
             obstacle_radius_m=_typical_obstacle_radius(sc),
+            max_uncertainty_radius_m=float(pl.max_uncertainty_radius_m),
         )
         self.forecast_kind = pl.forecast if pl.forecast != "auto" else FORECAST_OF[self.mode]
         self.planner_settings = PlannerSettings(

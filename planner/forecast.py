@@ -201,6 +201,11 @@ class ForecastSettings:
             (5 m, as the truth world's default obstacles).
         safety_margin_m: AUV half-size + safety distance added to every disk [m]
             (the paper's Fig. 10 starts at a 2 m safety distance).
+        max_uncertainty_radius_m: a track whose uncertainty radius R_η exceeds this in a map
+            is left out of that map (its disk gets radius 0). A lost track (out of sonar reach,
+            coasting) would otherwise grow a disk that covers the region and makes every path
+            infeasible; beyond this size a prediction carries no usable position, and the
+            online collision avoidance is what protects the vehicle. ``inf`` disables it.
     """
 
     interval_s: float = 50.0
@@ -209,6 +214,7 @@ class ForecastSettings:
     radius_method: str = "exact"
     obstacle_radius_m: float = 5.0
     safety_margin_m: float = 2.0
+    max_uncertainty_radius_m: float = 150.0
 
     def __post_init__(self) -> None:
         if not self.interval_s > 0:
@@ -220,6 +226,10 @@ class ForecastSettings:
         if self.radius_method not in ("exact", "conservative"):
             raise ValueError(
                 f"radius_method must be 'exact' or 'conservative'; got {self.radius_method!r}"
+            )
+        if not self.max_uncertainty_radius_m > 0:
+            raise ValueError(
+                f"max_uncertainty_radius_m must be > 0; got {self.max_uncertainty_radius_m}"
             )
         if self.obstacle_radius_m < 0 or self.safety_margin_m < 0:
             raise ValueError(
@@ -295,6 +305,7 @@ def kalman_forecast(
         xy = np.swapaxes(xs[..., :2], 0, 1)
         v = np.swapaxes(xs[..., 2:4], 0, 1)
         rad = (_radii(obstacle_tracks, obstacle_radii, s) + s.safety_margin_m)[None] + r_eta.T
+        rad = np.where(r_eta.T > s.max_uncertainty_radius_m, 0.0, rad)
     else:
         xy = v = np.zeros((n, 0, 2))
         rad = np.zeros((n, 0))
@@ -326,6 +337,7 @@ def static_snapshot(
         x0, P0 = predict_tracks(obstacle_tracks, t0_s)
         r0 = no_fly_radius(P0[:, :2, :2], s.eta, s.radius_method)
         r = _radii(obstacle_tracks, obstacle_radii, s) + s.safety_margin_m + r0
+        r = np.where(r0 > s.max_uncertainty_radius_m, 0.0, r)
         xy = np.broadcast_to(x0[:, :2], (n, K, 2)).copy()
         v = np.zeros((n, K, 2))
         rad = np.broadcast_to(r, (n, K)).copy()

@@ -163,3 +163,26 @@ def test_replan_trigger_eq35_position_trace_closed_form():
     assert not replan_trigger([], 10.0, S)
     with pytest.raises(ValueError, match="threshold"):
         replan_trigger([tr], 1.0, 0.0)
+
+
+def test_a_lost_track_leaves_the_maps_instead_of_covering_the_region():
+    """R_η above max_uncertainty_radius_m: the disk is dropped (radius 0), others are kept."""
+    s = ForecastSettings(
+        interval_s=50.0,
+        n_maps=4,
+        eta=0.01,
+        obstacle_radius_m=5.0,
+        safety_margin_m=2.0,
+        max_uncertainty_radius_m=60.0,
+    )
+    good = _track(1, [0.0, 0.0, 0.1, 0.0], np.diag([1.0, 1.0, 1e-4, 1e-4]), q=0.0)
+    lost = _track(2, [300.0, 300.0, 0.0, 0.0], np.diag([900.0, 900.0, 0.01, 0.01]), q=0.0)
+    fm = kalman_forecast([good, lost], [], 0.0, s)
+    # Lost: σ = sqrt(900 + 0.01 t²) per axis, R_η = 3.035 σ: 91 m at t = 0 > 60 m -> dropped.
+    np.testing.assert_array_equal(fm.no_fly_radius[:, 1], 0.0)
+    # Good: σ² = 1 + 1e-4 t², isotropic: R = obstacle + margin + σ sqrt(-2 ln η).
+    t = 50.0 * np.arange(4)
+    expected = 7.0 + np.sqrt(1.0 + 1e-4 * t**2) * np.sqrt(-2.0 * np.log(0.01))
+    np.testing.assert_allclose(fm.no_fly_radius[:, 0], expected, rtol=1e-9)
+    snap = static_snapshot([good, lost], [], 0.0, s)
+    assert snap.no_fly_radius[0, 1] == 0.0 and snap.no_fly_radius[0, 0] > 7.0

@@ -20,3 +20,8 @@ obstacles:
     spawn_box: [150.0, 150.0, 400.0, 400.0]
 static_zones:
   - {x: 180.0, y: 330.0, radius: 60.0}
+sensors:
+  sonar:
+    # Paper 5.2/5.3: the planner knows the moving obstacles before departure ("predicting the
+    # location of obstacles in advance"): the detecting sonar covers the 500 m region.
+    range_m: 650.0
