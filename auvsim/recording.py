@@ -715,6 +715,35 @@ def read_trajectory(path) -> np.ndarray:
     return np.column_stack((t, xy))
 
 
+def query_dataframe(path, entity: str, index: str = "sim_time"):
+    """Rerun's dataframe API on a saved recording: one entity's rows on a timeline.
+
+    Serves the ``.rrd`` from a local in-process Rerun server (``rerun.server.Server``, no
+    network beyond loopback) and reads it through the catalog dataset reader; needs
+    ``rerun-sdk[catalog]`` (DataFusion). Returns a ``pyarrow.Table`` with the index column
+    and one column per component, e.g. ``/vehicle/trajectory:Points2D:positions``.
+    """
+    import rerun as rr
+
+    entity = "/" + entity.strip("/")
+    with rr.server.Server(datasets={"recording": [str(path)]}) as server:
+        dataset = server.client().get_dataset("recording")
+        return dataset.filter_contents([entity]).reader(index=index).to_arrow_table()
+
+
+def read_trajectory_dataframe(path) -> np.ndarray:
+    """:func:`read_trajectory` through Rerun's dataframe API (:func:`query_dataframe`)."""
+    entity = ENTITY_PATHS["trajectory"]
+    table = query_dataframe(path, entity)
+    col = f"/{entity.strip('/')}:Points2D:positions"
+    t = table.column("sim_time").cast("int64").to_numpy() * 1e-9
+    pts = table.column(col).to_pylist()
+    keep = [i for i, p in enumerate(pts) if p]
+    xy = np.array([pts[i][-1] for i in keep], dtype=float).reshape(-1, 2)
+    out = np.column_stack((t[keep], xy))
+    return out[np.argsort(out[:, 0], kind="stable")]
+
+
 def entity_paths(path) -> set[str]:
     """Entity paths (without the leading ``/``, recording properties excluded) in a recording."""
     from rerun.chunk import RrdReader

@@ -78,7 +78,7 @@ def test_fcp_open_water_executes_what_it_expects_and_ocip_expects_the_straight_l
 
 
 def test_recording_reads_back_and_matches_trajectory_csv(tmp_path):
-    from auvsim.recording import entity_paths, read_trajectory
+    from auvsim.recording import entity_paths, read_trajectory_dataframe
 
     m = run_from_overrides(["scenario=dynamic_obstacles", "planner=fcp", "seed=1"], tmp_path)
     assert m["reached_goal"]
@@ -97,7 +97,7 @@ def test_recording_reads_back_and_matches_trajectory_csv(tmp_path):
         assert any(e.strip("/").startswith(needed) for e in ents), (needed, sorted(ents)[:40])
     assert any("chart" in e for e in ents)
     assert any("no_fly" in e for e in ents)
-    rec = read_trajectory(rrd)
+    rec = read_trajectory_dataframe(rrd)  # Rerun's dataframe API
     with open(tmp_path / "trajectory.csv") as fh:
         rows = np.array(
             [[float(r["t_s"]), float(r["x"]), float(r["y"])] for r in csv.DictReader(fh)]
