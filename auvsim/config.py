@@ -111,7 +111,7 @@ class ObstacleGenerator:
 class ObstaclesConfig:
     explicit: list[ObstacleSpec] | None = None
     random: ObstacleGenerator = field(default_factory=ObstacleGenerator)
-    q: float = 1e-3  # Eq. 7 process-noise intensity q [m/s^1.5]
+    q: float = 3e-4  # Eq. 7 process-noise intensity q [m/s^1.5] (CV "in a period", Sec. 2.2)
     truth_dt_s: float = 1.0
 
 
@@ -211,6 +211,7 @@ class ReplanConfig:
     trigger_trace_m2: float = 100.0  # S of Eq. 35 [m²], position block of P(k+i|k)
     max_replans: int = 10
     sensing_s: float = 20.0  # sensing on for this long before each re-plan (duty cycle)
+    min_remaining_s: float = 100.0  # no re-plan when the plan expects to arrive sooner
 
 
 @dataclass

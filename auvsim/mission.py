@@ -50,7 +50,7 @@ from auvsim.world import RandomStreams, TruthWorld
 from planner.chart import Chart
 from planner.de import DESettings
 from planner.environment import ForecastMaps
-from planner.evaluate import EvaluatorSettings
+from planner.evaluate import EvaluatorSettings, path_travel_times
 from planner.forecast import (
     ForecastSettings,
     kalman_forecast,
@@ -66,7 +66,7 @@ __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "ru
 TICK_S = 1.0
 RECORD_WORLD_S = 5  # the recording logs truth and estimates every 5 s ...
 RECORD_CURRENT_S = 50  # ... and the true current field every 50 s (one map interval)
-LEAD_IN_M = 15.0  # a re-plan starts this far ahead on the current heading (one R_min)
+LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading
 #: Which forecast each planner plans against by default (planner.forecast=auto).
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
 METRIC_KEYS = (
@@ -232,6 +232,7 @@ class Mission:
         self._last_plan: PlanResult | None = None
         self._last_forecast: ForecastMaps | None = None
         self._last_plan_t = 0.0
+        self._last_plan_expected_arrival = math.inf
         self._current_path: np.ndarray | None = None
         #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
         self.timing = dict.fromkeys(
@@ -316,6 +317,21 @@ class Mission:
             self.forecast_settings,
         )
 
+    def _remaining_path(self) -> np.ndarray | None:
+        """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
+        path = self._current_path
+        if path is None or len(path) < 2:
+            return None
+        seg = np.hypot(*np.diff(path, axis=0).T)
+        s = np.concatenate(([0.0], np.cumsum(seg)))
+        s0 = min(self.vehicle.progress_m, s[-1])
+        if s[-1] - s0 < 1.0:
+            return None
+        q = np.concatenate(([s0], s[s > s0]))
+        rest = np.column_stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])))
+        rest[0] = self.vehicle.position
+        return rest
+
     def _remaining_control_points(self, skip_m: float) -> np.ndarray | None:
         """r points spread along the rest of the path being flown (a re-plan's seed)."""
         path = self._current_path
@@ -331,10 +347,11 @@ class Mission:
     def _plan(self, t_s: float, trigger: str) -> PlanResult:
         """Forecast, then DE from here to the goal; the vehicle takes the path if feasible.
 
-        A re-plan starts from a lead-in point ``LEAD_IN_M`` ahead on the current heading (the
-        hull cannot turn on the spot, and the B-spline has no heading constraint at its start),
-        is warm-started from the previous population (Eq. 34) and is also seeded with the rest
-        of the current path, so it never does worse than carrying on.
+        A re-plan leaves along the current heading (a fixed control point ``LEAD_IN_M``
+        ahead: the hull cannot turn on the spot, and the turning-radius check then covers the
+        turn from the current heading), is warm-started from the previous population (Eq. 34)
+        and is also seeded with the rest of the current path, so it never does worse than
+        carrying on.
         """
         xy = self.vehicle.position
         with self._timed("planning"):
@@ -342,38 +359,48 @@ class Mission:
         chart = self.planning_chart
         if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
             chart = self.world.chart
-        start, t_plan, lead = xy, t_s, False
+        heading = None
         seed = None
-        if self.plans:
-            h = np.array([math.cos(self.vehicle.heading_rad), math.sin(self.vehicle.heading_rad)])
-            ahead = xy + LEAD_IN_M * h
-            if (
-                bool(chart.segment_free(xy, ahead))
-                and np.hypot(*(ahead - self.goal)) > 2 * LEAD_IN_M
-            ):
-                start, lead = ahead, True
-                t_plan = t_s + LEAD_IN_M / float(self.cfg.scenario.speed_mps)
-            seed = self._remaining_control_points(LEAD_IN_M if lead else 0.0)
+        if self.plans:  # in flight: leave along the current heading, seed with the rest
+            heading = self.vehicle.heading_rad
+            seed = self._remaining_control_points(LEAD_IN_M)
         warm = None
         if self._last_plan is not None and self._last_plan.population is not None:
             warm = (self._last_plan.population, self._last_plan.costs)
         with self._timed("planning"):
-            result = self._plan_path(start, t_plan, forecast, chart, warm, seed)
-        expected = result.expected_time_s + (t_plan - t_s)
-        path = np.vstack((xy[None], result.path)) if lead else result.path
+            result = self._plan_path(xy, t_s, forecast, chart, warm, seed, heading)
+        expected = result.expected_time_s
+        path = result.path
+        if self.plans and self._current_path is not None:
+            # Keep the current path when, on the new forecast, carrying on is at least as good:
+            # the re-plan is then the better of {the DE path, carrying on}.
+            rest = self._remaining_path()
+            # Only a planned path (one that ends at the goal) can be kept, not an evasive one.
+            if rest is not None and np.hypot(*(rest[-1] - self.goal)) < 1e-6:
+                with self._timed("planning"):
+                    t_rest = float(
+                        path_travel_times(
+                            rest[None], t_s, forecast, chart, self.planner_settings.evaluator
+                        )[0]
+                    )
+                if math.isfinite(t_rest) and t_rest <= expected:
+                    result = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
+                    expected, path, trigger = t_rest, rest, f"{trigger}:kept"
         log = PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path)
         self.plans.append(log)
         if self.recorder is not None:
             self._record_plan(t_s, path if result.feasible else None, trigger, expected, forecast)
         if result.feasible:
+            self._last_plan_expected_arrival = t_s + expected
             self._last_plan = result
             self._last_forecast = forecast
             self._last_plan_t = t_s
-            self._current_path = path
-            self.vehicle.set_path(path)
+            if not trigger.endswith(":kept"):
+                self._current_path = path
+                self.vehicle.set_path(path)
         return result
 
-    def _plan_path(self, start, t_plan, forecast, chart, warm, seed) -> PlanResult:
+    def _plan_path(self, start, t_plan, forecast, chart, warm, seed, heading) -> PlanResult:
         return plan_path(
             start,
             self.goal,
@@ -386,6 +413,8 @@ class Mission:
             warm_start=warm,
             ignore_current=self.mode == "ocip",
             seed_control_points=seed,
+            start_heading_rad=heading,
+            lead_in_m=LEAD_IN_M,
         )
 
     def _record_plan(self, t_s, path, trigger, expected, forecast) -> None:
@@ -399,6 +428,8 @@ class Mission:
         rp = self.cfg.mission.replan
         if self.replan_mode == "none" or self.n_replans >= rp.max_replans:
             return False
+        if self._last_plan_expected_arrival - t_s < rp.min_remaining_s:
+            return False  # nearly there: a re-plan cannot gain, and a late turn can lose much
         if self.replan_mode == "interval":
             return t_s - self._last_plan_t >= rp.interval_s
         # trigger: trace of the predicted covariance of any track exceeds S (Eq. 35)

@@ -34,7 +34,9 @@ samples) is infeasible (``enforce_turn_radius=False`` turns it off). The guidanc
 the yaw rate at U/R_min, so the constraint keeps planned paths flyable.
 
 A straight start-goal individual is seeded into the first generation
-(``seed_straight_line``); the paper initialises at random. It is the optimum in still water
+(``seed_straight_line``), and, when the straight line crosses the chart's land, one along the
+shortest route through water (``seed_chart_route``, :mod:`planner.geodesic`); the paper
+initialises at random. It is the optimum in still water
 and in uniform current (Zermelo) and is harmless otherwise: DE's greedy selection only
 keeps it while nothing better is found.
 """
@@ -50,6 +52,7 @@ from planner.currents import ZeroCurrent
 from planner.de import DESettings, differential_evolution, warm_start_population
 from planner.environment import ForecastMaps
 from planner.evaluate import EvaluatorSettings, SegmentChecker, evaluate_paths
+from planner.geodesic import control_points_along, grid_route
 from planner.spline import (
     chromosome_to_control_points,
     control_points_to_chromosome,
@@ -102,6 +105,8 @@ class PlannerSettings:
         r_min_m: minimum turning radius [m] (paper: 15 m).
         enforce_turn_radius: treat a tighter turn as infeasible (see module docstring).
         seed_straight_line: put the straight start-goal path into the first generation.
+        seed_chart_route: also seed control points along the shortest route through the
+            chart's water cells (``planner.geodesic``), when the chart has cells.
         infeasible_offset_s: cost offset of infeasible paths [s]; must exceed any feasible
             travel time (1e9 s is 30 years).
     """
@@ -114,6 +119,7 @@ class PlannerSettings:
     r_min_m: float = 15.0
     enforce_turn_radius: bool = True
     seed_straight_line: bool = True
+    seed_chart_route: bool = True
     infeasible_offset_s: float = 1e9
 
     def __post_init__(self) -> None:
@@ -186,15 +192,22 @@ def make_objective(
     forecast: ForecastMaps,
     chart: SegmentChecker | None,
     settings: PlannerSettings,
+    lead_point=None,
 ):
     """The penalised DE cost (P, 2r) -> (P,) [s] of :func:`plan_path` (feasibility rules).
+
+    ``lead_point`` (2,), if given, is a fixed first control point after the start: the
+    clamped B-spline then leaves the start towards it (a heading constraint at the start).
 
     Returns ``(objective, detail)`` where ``detail(chromosomes)`` gives the sampled paths and
     the evaluation, for reporting the chosen individual.
     """
+    lead = None if lead_point is None else np.asarray(lead_point, dtype=float).reshape(1, 1, 2)
 
     def detail(chromosomes: np.ndarray):
         cps = chromosome_to_control_points(np.atleast_2d(chromosomes))
+        if lead is not None:
+            cps = np.concatenate((np.broadcast_to(lead, (cps.shape[0], 1, 2)), cps), axis=1)
         sp = sample_paths(
             start_xy,
             goal_xy,
@@ -229,6 +242,8 @@ def plan_path(
     warm_start: tuple[np.ndarray, np.ndarray] | None = None,
     ignore_current: bool = False,
     seed_control_points: np.ndarray | None = None,
+    start_heading_rad: float | None = None,
+    lead_in_m: float = 15.0,
 ) -> PlanResult:
     """Plan a minimum-time path with DE over B-splines on the forecast maps (Fig. 4).
 
@@ -248,6 +263,9 @@ def plan_path(
         seed_control_points: optional (k, r, 2) control points put into the first generation
             (after the warm start, before the random individuals), e.g. the rest of the path
             being flown, so a re-plan can never do worse than carrying on as planned.
+        start_heading_rad: the vehicle's heading at the start (a re-plan in flight): the path
+            must leave along it. Implemented as a fixed control point ``lead_in_m`` ahead of
+            the start, so the turning-radius check covers the turn from the current heading.
 
     Returns:
         :class:`PlanResult`; a plan without a feasible path has ``feasible=False``,
@@ -270,7 +288,13 @@ def plan_path(
     lower, upper = chromosome_bounds(bounds, r)
     if ignore_current:
         forecast = replace(forecast, current=ZeroCurrent(), kind=f"{forecast.kind}+no-current")
-    objective, detail = make_objective(a, b, t_start_s, forecast, chart, settings)
+    lead_point = None
+    if start_heading_rad is not None:
+        h = np.array([np.cos(start_heading_rad), np.sin(start_heading_rad)])
+        lead_point = a + float(lead_in_m) * h
+    objective, detail = make_objective(
+        a, b, t_start_s, forecast, chart, settings, lead_point=lead_point
+    )
 
     n = int(settings.de.population)
     if warm_start is not None:
@@ -281,6 +305,12 @@ def plan_path(
         # Replace the last (random) individual; warm-started survivors stay untouched.
         straight = straight_line_control_points(a, b, r)
         init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
+    if settings.seed_chart_route and chart is not None and hasattr(chart, "water"):
+        route = grid_route(chart, a, b)
+        if route is not None and not bool(chart.segment_free(a, b)):
+            init[-2] = np.clip(
+                control_points_to_chromosome(control_points_along(route, r)), lower, upper
+            )
     if seed_control_points is not None:
         seeds = np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2)
         first = settings.de.n_reused if warm_start is not None else 0

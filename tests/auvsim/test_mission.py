@@ -111,7 +111,7 @@ def test_trigger_low_threshold_replans_and_huge_threshold_never():
     low = run_from_overrides(base + ["mission.replan.trigger_trace_m2=30"])
     high = run_from_overrides(base + ["mission.replan.trigger_trace_m2=1e12"])
     assert low["replans"] >= 1
-    assert any(p["trigger"] == "trigger" for p in low["plans"])
+    assert any(p["trigger"].startswith("trigger") for p in low["plans"])
     assert high["replans"] == 0 and len(high["plans"]) == 1
     interval = run_from_overrides(
         [

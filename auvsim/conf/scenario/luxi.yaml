@@ -25,3 +25,7 @@ obstacles:
     speeds_mps: [0.08, 0.08, 0.06, 0.1, 0.05]
     radius_m: 5.0
     spawn_box: [150.0, 50.0, 1000.0, 500.0]
+sensors:
+  sonar:
+    # "hundreds of metres": the paper's SEP meets an obstacle it had seen but not predicted.
+    range_m: 800.0
