@@ -307,12 +307,18 @@ def _algorithm1_loop(
     px, py, t0, va, piecewise, midpoint, map_t0, map_dt, n_maps,
     v_times, v_states, uniform, seg_free, use_grid, water, grid_x0, grid_y0, grid_res,
     check_no_fly, obs_xy, obs_v, obs_r, out_time, out_viol, out_seg_t, out_entry, out_ok,
+    clear_m,
 ):  # fmt: skip
     """Algorithm 1 for each row of (P, n) coordinates: the reference loop, compiled.
 
     Same arithmetic as :func:`path_travel_time_reference` with the current written out as
     ``uniform + Σ Lamb-Oseen`` (Eq. 10, regular core as in ``planner.currents``), but it keeps
     walking after an infeasible segment (clocked at still-water speed) to grade the path.
+
+    Land test shortcut: ``clear_m`` is the chart's distance transform (cell centre to the
+    nearest land-cell centre [m]); a point of cell c lies at least ``clear_m[c] - √2 res``
+    from any land cell, so a segment shorter than that, with both ends on the grid, is free
+    without walking its cells. Only a segment near land pays for the exact supercover walk.
     """
     n_paths, n_pts = px.shape
     n_t = v_times.shape[0]
@@ -389,7 +395,18 @@ def _algorithm1_loop(
                 else:
                     t_i = length / vg
             if use_grid:
-                if not _grid_segment_free(
+                ci = int(np.floor((ay - grid_y0) / grid_res))
+                cj = int(np.floor((ax - grid_x0) / grid_res))
+                ei = np.floor((py[p, i + 1] - grid_y0) / grid_res)
+                ej = np.floor((px[p, i + 1] - grid_x0) / grid_res)
+                far = (
+                    0 <= ci < water.shape[0]
+                    and 0 <= cj < water.shape[1]
+                    and 0 <= ei < water.shape[0]
+                    and 0 <= ej < water.shape[1]
+                    and clear_m[ci, cj] - 1.4142135623730951 * grid_res > length
+                )
+                if not far and not _grid_segment_free(
                     water,
                     (ax - grid_x0) / grid_res,
                     (ay - grid_y0) / grid_res,
@@ -451,8 +468,10 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
         seg_free = np.ones((n_paths, m), dtype=np.bool_)
     if use_grid:
         water, (gx0, gy0), gres = chart.water, chart.origin_xy, chart.resolution_m
+        clear_m = chart._edt_m  # cached on the (frozen) chart
     else:
         water, gx0, gy0, gres = np.ones((1, 1), dtype=np.bool_), 0.0, 0.0, 1.0
+        clear_m = np.zeros((1, 1))
     times, states, uniform = table
     out_time = np.empty(n_paths)
     out_viol = np.empty(n_paths)
@@ -466,7 +485,7 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
         use_grid, water, float(gx0), float(gy0), float(gres),
         bool(settings.check_no_fly and forecast.n_obstacles > 0),
         forecast.obstacle_xy, forecast.obstacle_v, forecast.no_fly_radius,
-        out_time, out_viol, out_seg_t, out_entry, out_ok,
+        out_time, out_viol, out_seg_t, out_entry, out_ok, clear_m,
     )  # fmt: skip
     return PathEvaluation(out_time, out_viol, out_seg_t, out_entry, out_ok, 1)
 
