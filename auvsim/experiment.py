@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from auvsim import stats
+from auvsim.metrics import METRIC_KEYS
 
 __all__ = [
     "METRIC_KEYS",
@@ -87,29 +88,6 @@ __all__ = [
 CONF_DIR = Path(__file__).resolve().parent / "conf"
 EXPERIMENT_DIR = CONF_DIR / "experiment"
 
-#: metrics.json keys (../shared/DESIGN.md), in the order of the results.csv columns.
-METRIC_KEYS = (
-    "scenario",
-    "planner",
-    "seed",
-    "reached_goal",
-    "failure",
-    "expected_time_s",
-    "execution_time_s",
-    "sim_time_s",
-    "penalty_time_s",
-    "energy_j",
-    "path_length_m",
-    "min_obstacle_clearance_m",
-    "min_land_clearance_m",
-    "collisions",
-    "emergency_maneuvers",
-    "replans",
-    "planning_cpu_s",
-    "plans",
-    "wall_s",
-    "sim_steps",
-)
 #: Columns the harness adds before the metrics.
 TASK_COLUMNS = ("run_id", "arm", "world", "execution", "env_seed", "status", "error", "overrides")
 #: ``plans`` is summarised into these columns.

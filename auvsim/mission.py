@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from auvsim.metrics import METRIC_KEYS
 from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world import RandomStreams, TruthWorld
@@ -69,28 +70,6 @@ RECORD_CURRENT_S = 50  # ... and the true current field every 50 s (one map inte
 LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading
 #: Which forecast each planner plans against by default (planner.forecast=auto).
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
-METRIC_KEYS = (
-    "scenario",
-    "planner",
-    "seed",
-    "reached_goal",
-    "failure",
-    "expected_time_s",
-    "execution_time_s",
-    "sim_time_s",
-    "penalty_time_s",
-    "energy_j",
-    "path_length_m",
-    "min_obstacle_clearance_m",
-    "min_land_clearance_m",
-    "collisions",
-    "emergency_maneuvers",
-    "replans",
-    "planning_cpu_s",
-    "plans",
-    "wall_s",
-    "sim_steps",
-)
 TRAJECTORY_COLUMNS = (
     "t_s",
     "x",

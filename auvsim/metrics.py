@@ -1,0 +1,31 @@
+"""The ``metrics.json`` contract (``../shared/DESIGN.md``): its keys, in a fixed order.
+
+All values are SI: times in seconds, energy in joules, distances in metres. ``plans`` is a
+list of ``{t_s, cpu_s, expected_time_s, trigger}``; ``failure`` is null or a short reason;
+clearances are null when there is nothing to clear (no obstacles, no land). The definitions
+are in :mod:`auvsim.mission`; :mod:`auvsim.experiment` writes one ``results.csv`` row per run
+with these columns.
+"""
+
+METRIC_KEYS = (
+    "scenario",
+    "planner",
+    "seed",
+    "reached_goal",
+    "failure",
+    "expected_time_s",
+    "execution_time_s",
+    "sim_time_s",
+    "penalty_time_s",
+    "energy_j",
+    "path_length_m",
+    "min_obstacle_clearance_m",
+    "min_land_clearance_m",
+    "collisions",
+    "emergency_maneuvers",
+    "replans",
+    "planning_cpu_s",
+    "plans",
+    "wall_s",
+    "sim_steps",
+)
