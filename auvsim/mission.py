@@ -67,6 +67,7 @@ __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "ru
 TICK_S = 1.0
 RECORD_WORLD_S = 5  # the recording logs truth and estimates every 5 s ...
 RECORD_CURRENT_S = 50  # ... and the true current field every 50 s (one map interval)
+EMERGENCY_MAX_S = 30.0  # longest evasive run; the sensors work throughout it
 LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading
 #: Which forecast each planner plans against by default (planner.forecast=auto).
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
@@ -238,11 +239,6 @@ class Mission:
         if self.hadcp.due(t_s):
             z = self.hadcp.measure(xy, heading, w.vortex_states(t_s))
             self.vortex_tracker.step(t_s, z, in_view=lambda x: self.hadcp.senses(xy, heading, x))
-
-    def _set_sensing(self, on: bool) -> None:
-        """The duty cycle of Sec. 4.1: the sonar and the H-ADCP work or stand by together."""
-        self.sonar.enabled = on
-        self.hadcp.enabled = on
 
     def _presense(self) -> None:
         """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
@@ -561,11 +557,11 @@ class Mission:
                             penalty += float(ms.emergency_penalty_s)
                             cooldown.add(k)
                             emergency_obstacle = k
-                            emergency_until = t + 30.0
+                            emergency_until = t + EMERGENCY_MAX_S
                             evasive = self._evasive_path(t, k)
                             self._current_path = evasive
                             self.vehicle.set_path(evasive)
-                            sensing_until = max(sensing_until, t + 30.0)
+                            sensing_until = max(sensing_until, emergency_until)
                             self._event(t, f"emergency manoeuvre: obstacle {k} within {safety} m")
                 if len(traj.t_s):
                     d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
