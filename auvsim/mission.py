@@ -43,6 +43,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from auvsim.metrics import METRIC_KEYS
 from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
@@ -118,6 +119,9 @@ class Mission:
         self.recorder = recorder
         self.progress = progress
         sc, pl, ms = cfg.scenario, cfg.planner, cfg.mission
+        # Plain dataclass copy of the mission settings: the loop reads them every tick, and
+        # OmegaConf attribute access costs microseconds each.
+        self.ms = OmegaConf.to_object(ms)
         streams = RandomStreams(int(cfg.seed), cfg.env_seed)
         self.mode = canonical_planner(pl.name)
         son = sc.sensors.sonar
@@ -400,7 +404,7 @@ class Mission:
             self.recorder.log_planning_time(t_s, self.plans[-1].cpu_s)
 
     def _replan_due(self, t_s: float) -> bool:
-        rp = self.cfg.mission.replan
+        rp = self.ms.replan
         if self.replan_mode == "none" or self.n_replans >= rp.max_replans:
             return False
         if self._last_plan_expected_arrival - t_s < rp.min_remaining_s:
@@ -464,7 +468,7 @@ class Mission:
 
     # ------------------------------------------------------------------ main loop
     def run(self) -> dict:
-        cfg, ms = self.cfg, self.cfg.mission
+        cfg, ms = self.cfg, self.ms
         wall0 = time.perf_counter()
         failure: str | None = None
         reached = False

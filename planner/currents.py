@@ -13,6 +13,7 @@ the vortex centres). The paper's Eq. 10 carries a sign typo in the exponent
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -147,7 +148,7 @@ class MovingVortexField:
 
     times_s: np.ndarray
     states: np.ndarray
-    _flat: np.ndarray = field(init=False, repr=False, compare=False)
+    _times_list: list = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         times = np.atleast_1d(np.asarray(self.times_s, dtype=float))
@@ -165,6 +166,7 @@ class MovingVortexField:
             raise ValueError(f"vortex radius delta must be > 0; got {states[..., 5].min()}")
         object.__setattr__(self, "times_s", times)
         object.__setattr__(self, "states", states)
+        object.__setattr__(self, "_times_list", times.tolist())
 
     @classmethod
     def constant_velocity(cls, states: np.ndarray, t0_s: float = 0.0) -> MovingVortexField:
@@ -177,8 +179,20 @@ class MovingVortexField:
 
     def states_at(self, t_s: float | np.ndarray) -> np.ndarray:
         """Vortex states at time(s) ``t_s`` -> (..., V, 6) (``...`` = shape of ``t_s``)."""
-        t = np.asarray(t_s, dtype=float)
         times, states = self.times_s, self.states
+        if np.ndim(t_s) == 0 and times.shape[0] > 1:
+            # Scalar fast path (the hull asks once per control step): plain float arithmetic.
+            t = float(t_s)
+            k = min(max(bisect.bisect_right(self._times_list, t) - 1, 0), times.shape[0] - 2)
+            t_lo, t_hi = self._times_list[k], self._times_list[k + 1]
+            w = min(max((t - t_lo) / (t_hi - t_lo), 0.0), 1.0)
+            out = states[k] * (1.0 - w) + states[k + 1] * w
+            extra = t - min(max(t, self._times_list[0]), self._times_list[-1])
+            if extra:
+                out[:, 0] += out[:, 2] * extra
+                out[:, 1] += out[:, 3] * extra
+            return out
+        t = np.asarray(t_s, dtype=float)
         if times.shape[0] == 1:
             base = np.broadcast_to(states[0], t.shape + states[0].shape)
             dt = (t - times[0])[..., None]
