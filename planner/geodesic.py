@@ -15,9 +15,10 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-__all__ = ["control_points_along", "grid_route"]
+__all__ = ["control_points_along", "grid_route", "route_seeds"]
 
-_CACHE: dict[int, tuple[object, object, np.ndarray]] = {}
+_CACHE: dict[tuple[int, float], tuple[object, object, np.ndarray]] = {}
+_CACHE_SIZE = 8
 
 
 def _graph(water: np.ndarray):
@@ -46,30 +47,55 @@ def _graph(water: np.ndarray):
     return g, node
 
 
-def grid_route(chart, start_xy, goal_xy) -> np.ndarray | None:
+def _water_with_margin(chart, margin_m: float) -> np.ndarray:
+    water = np.asarray(chart.water, dtype=bool)
+    if margin_m <= 0:
+        return water
+    edt = getattr(chart, "_edt_m", None)  # planner.chart.Chart caches its distance transform
+    if edt is None:
+        from scipy.ndimage import distance_transform_edt
+
+        edt = distance_transform_edt(water) * float(chart.resolution_m)
+    return water & (edt > margin_m)
+
+
+def grid_route(chart, start_xy, goal_xy, margin_m: float = 0.0) -> np.ndarray | None:
     """Shortest route start -> goal through water cells, as (n, 2) points [m], or None.
 
     The route runs through cell centres (8-connected, diagonal steps never cut a land corner);
-    its ends are the exact start and goal. None when either end is on land or no route exists.
+    its ends are the exact start and goal. ``margin_m`` keeps the route that far from land
+    (cells nearer are treated as land; the start and goal cells are always allowed). None when
+    either end is on land or no route exists.
     """
-    water = np.asarray(chart.water, dtype=bool)
-    key = id(chart)
+    key = (id(chart), float(margin_m))
     cached = _CACHE.get(key)
-    if cached is None or cached[2] is not water:
+    if cached is None or cached[2] is not chart.water:
+        water = _water_with_margin(chart, margin_m)
         g, node = _graph(water)
-        _CACHE.clear()  # one chart at a time is all a mission needs
-        _CACHE[key] = (g, node, water)
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = (g, node, chart.water)
     else:
         g, node = cached[0], cached[1]
+    water = node >= 0
     x0, y0 = chart.origin_xy
     res = float(chart.resolution_m)
+
+    raw = np.asarray(chart.water, dtype=bool)
 
     def cell(p):
         j = int(np.floor((p[0] - x0) / res))
         i = int(np.floor((p[1] - y0) / res))
-        if 0 <= i < water.shape[0] and 0 <= j < water.shape[1]:
+        if not (0 <= i < raw.shape[0] and 0 <= j < raw.shape[1]) or not raw[i, j]:
+            return -1  # on land or off the chart
+        if node[i, j] >= 0:
             return int(node[i, j])
-        return -1
+        # Inside the margin: join the route at the nearest cell that keeps it.
+        ii, jj = np.nonzero(water)
+        if ii.size == 0:
+            return -1
+        k = int(np.argmin((ii - i) ** 2 + (jj - j) ** 2))
+        return int(node[ii[k], jj[k]])
 
     s, t = cell(np.asarray(start_xy, float)), cell(np.asarray(goal_xy, float))
     if s < 0 or t < 0:
@@ -89,6 +115,18 @@ def grid_route(chart, start_xy, goal_xy) -> np.ndarray | None:
     pts = np.column_stack((x0 + (lookup_j[idx] + 0.5) * res, y0 + (lookup_i[idx] + 0.5) * res))
     pts[0], pts[-1] = start_xy, goal_xy
     return pts
+
+
+def route_seeds(chart, start_xy, goal_xy, r: int, margins_m=(0.0, 10.0, 25.0)) -> list:
+    """Control points (r, 2) along the shortest water route kept ``margin`` from land, for
+    each margin that has a route: wider margins give smoother routes, which the 15 m turning
+    limit accepts more often."""
+    out = []
+    for m in margins_m:
+        route = grid_route(chart, start_xy, goal_xy, m)
+        if route is not None:
+            out.append(control_points_along(route, r))
+    return out
 
 
 def control_points_along(route: np.ndarray, r: int) -> np.ndarray:

@@ -52,7 +52,7 @@ from planner.currents import ZeroCurrent
 from planner.de import DESettings, differential_evolution, warm_start_population
 from planner.environment import ForecastMaps
 from planner.evaluate import EvaluatorSettings, SegmentChecker, evaluate_paths
-from planner.geodesic import control_points_along, grid_route
+from planner.geodesic import route_seeds
 from planner.spline import (
     chromosome_to_control_points,
     control_points_to_chromosome,
@@ -305,12 +305,14 @@ def plan_path(
         # Replace the last (random) individual; warm-started survivors stay untouched.
         straight = straight_line_control_points(a, b, r)
         init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
-    if settings.seed_chart_route and chart is not None and hasattr(chart, "water"):
-        route = grid_route(chart, a, b)
-        if route is not None and not bool(chart.segment_free(a, b)):
-            init[-2] = np.clip(
-                control_points_to_chromosome(control_points_along(route, r)), lower, upper
-            )
+    if (
+        settings.seed_chart_route
+        and chart is not None
+        and hasattr(chart, "water")
+        and not bool(chart.segment_free(a, b))
+    ):
+        for i, cp in enumerate(route_seeds(chart, a, b, r)[: max(0, n - 2)]):
+            init[-2 - i] = np.clip(control_points_to_chromosome(cp), lower, upper)
     if seed_control_points is not None:
         seeds = np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2)
         first = settings.de.n_reused if warm_start is not None else 0

@@ -41,3 +41,24 @@ def test_control_points_along_a_polyline():
     line = np.array([[0.0, 0.0], [60.0, 0.0], [60.0, 60.0]])
     cp = control_points_along(line, 5)
     np.testing.assert_allclose(cp, [[20, 0], [40, 0], [60, 0], [60, 20], [60, 40]])
+
+
+def test_margin_routes_keep_clear_of_land_and_join_from_inside_the_margin():
+    from planner.geodesic import route_seeds
+
+    water = np.ones((60, 60), bool)
+    water[20:40, 20:40] = False  # a 20 m block in the middle
+    chart = Chart(water, (0.0, 0.0), 1.0)
+    a, b = np.array([5.5, 30.5]), np.array([55.5, 30.5])
+    plain = grid_route(chart, a, b)
+    wide = grid_route(chart, a, b, margin_m=8.0)
+    assert plain is not None and wide is not None
+    inner = wide[1:-1]
+    assert float(chart.clearance(inner).min()) > 8.0  # the route keeps the margin
+    assert float(chart.clearance(plain[1:-1]).min()) <= 1.5  # the plain one hugs the block
+    # A start inside the margin still gets a route (it joins the nearest kept cell).
+    near = grid_route(chart, np.array([18.5, 30.5]), b, margin_m=8.0)
+    assert near is not None and np.allclose(near[0], (18.5, 30.5))
+    # Margins 0 and 10 m have routes; no cell of this 60 m chart is 25 m from the block.
+    seeds = route_seeds(chart, a, b, 5)
+    assert len(seeds) == 2 and all(s.shape == (5, 2) for s in seeds)
