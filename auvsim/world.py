@@ -30,8 +30,9 @@ from planner.currents import (
     ZeroCurrent,
     max_speed_on_grid,
 )
+from planner.tracking import cv_process_noise, cv_transition
 
-__all__ = ["RandomStreams", "TruthWorld", "cv_process_noise", "simulate_cv"]
+__all__ = ["RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
 
 STREAM_NAMES = ("layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc")
 
@@ -56,23 +57,6 @@ class RandomStreams:
         return np.random.default_rng(children[STREAM_NAMES.index(name)])
 
 
-def cv_process_noise(q: float, dt_s: float) -> np.ndarray:
-    """Q of Eq. 7 for one axis pair, state order [x, y, vx, vy] -> (4, 4) [m², m²/s, m²/s²]."""
-    a = np.array([[dt_s**3 / 3.0, dt_s**2 / 2.0], [dt_s**2 / 2.0, dt_s]]) * q * q
-    out = np.zeros((4, 4))
-    for axis in (0, 1):  # x with vx, y with vy
-        idx = np.array([axis, axis + 2])
-        out[np.ix_(idx, idx)] = a
-    return out
-
-
-def cv_transition(dt_s: float) -> np.ndarray:
-    """F_CV of Eq. 7 for state order [x, y, vx, vy] -> (4, 4)."""
-    f = np.eye(4)
-    f[0, 2] = f[1, 3] = dt_s
-    return f
-
-
 def simulate_cv(
     x0: np.ndarray, q: float, dt_s: float, n_steps: int, rng: np.random.Generator
 ) -> np.ndarray:
@@ -88,7 +72,7 @@ def simulate_cv(
     out = np.empty((n_steps + 1,) + x0.shape)
     out[0] = x0
     if q > 0:
-        chol = np.linalg.cholesky(cv_process_noise(q, dt_s))
+        chol = np.linalg.cholesky(cv_process_noise(dt_s, q))
         noise = rng.standard_normal((n_steps,) + x0.shape) @ chol.T
     else:
         noise = np.zeros((n_steps,) + x0.shape)

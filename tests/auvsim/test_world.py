@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from auvsim.config import compose
-from auvsim.world import RandomStreams, TruthWorld, cv_process_noise, cv_transition, simulate_cv
+from auvsim.world import RandomStreams, TruthWorld, simulate_cv
 from planner.currents import max_speed_on_grid
+from planner.tracking import cv_process_noise, cv_transition
 
 
 def _scenario(*overrides):
@@ -39,7 +40,7 @@ def test_process_noise_covariance_matches_eq7():
     q, dt, n, k = 0.02, 1.0, 20, 40000
     rng = np.random.default_rng(0)
     x = simulate_cv(np.zeros((k, 4)), q, dt, n, rng)[-1]
-    f, qm = cv_transition(dt), cv_process_noise(q, dt)
+    f, qm = cv_transition(dt), cv_process_noise(dt, q)
     expected = sum(
         np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(n)
     )
@@ -61,7 +62,7 @@ def test_world_noise_over_seeds_matches_eq7():
     pos = np.array(
         [TruthWorld.generate(sc, s, horizon_s=t).obstacle_states(t)[0] for s in range(400)]
     )
-    f, qm = cv_transition(1.0), cv_process_noise(0.01, 1.0)
+    f, qm = cv_transition(1.0), cv_process_noise(1.0, 0.01)
     expected = sum(
         np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(t)
     )
