@@ -124,31 +124,12 @@ class Mission:
         self.ms = OmegaConf.to_object(ms)
         streams = RandomStreams(int(cfg.seed), cfg.env_seed)
         self.mode = canonical_planner(pl.name)
-        son = sc.sensors.sonar
-        self.sonar = Sonar(
-            SonarSettings(
-                range_m=son.range_m,
-                fov_deg=son.fov_deg,
-                p_detect=son.p_detect,
-                clutter_rate=son.clutter_rate,
-                sigma_m=son.sigma_m,
-                period_s=son.period_s,
-            ),
-            streams.generator("sonar"),
-        )
-        had = sc.sensors.hadcp
-        self.hadcp = HADCP(
-            HADCPSettings(
-                range_m=had.range_m,
-                influence_factor=had.influence_factor,
-                p_detect=had.p_detect,
-                centre_var_m2=had.centre_var_m2,
-                gamma_var=had.gamma_var,
-                delta_var=had.delta_var,
-                period_s=had.period_s,
-            ),
-            streams.generator("hadcp"),
-        )
+        # The config's sensor sections carry the sensors' own settings by name.
+        son, had = sc.sensors.sonar, sc.sensors.hadcp
+        self.sonar = Sonar(SonarSettings(**OmegaConf.to_container(son)), streams.generator("sonar"))
+        hadcp_kw = OmegaConf.to_container(had)
+        hadcp_kw.pop("presense_bearings")  # the mission's, not the sensor's
+        self.hadcp = HADCP(HADCPSettings(**hadcp_kw), streams.generator("hadcp"))
         # The trackers' models match the truth's (Eq. 7 intensities) and the sensors' noise.
         self.obstacle_tracker = ObstacleTracker(
             TrackerSettings(
