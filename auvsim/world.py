@@ -117,30 +117,12 @@ class TruthWorld:
     def n_obstacles(self) -> int:
         return self.obstacle_track.shape[1]
 
-    def _interp(self, track: np.ndarray, t_s: float) -> np.ndarray:
-        times = self.times_s
-        if track.shape[1] == 0:
-            return track[0].copy()
-        if t_s <= times[0]:
-            k, w, extra = 0, 0.0, t_s - times[0]
-        elif t_s >= times[-1]:
-            k, w, extra = len(times) - 2, 1.0, t_s - times[-1]
-        else:
-            k = int(np.searchsorted(times, t_s, side="right") - 1)
-            w, extra = (t_s - times[k]) / (times[k + 1] - times[k]), 0.0
-        k = max(k, 0)
-        k1 = min(k + 1, len(times) - 1)
-        s = track[k] * (1.0 - w) + track[k1] * w
-        s[:, 0] += s[:, 2] * extra
-        s[:, 1] += s[:, 3] * extra
-        return s
-
-    def obstacle_states_many(self, times_s: np.ndarray) -> np.ndarray:
-        """(n, K, 4) true obstacle states at each of ``times_s`` (n,) (vectorised)."""
+    def _states_at(self, track: np.ndarray, times_s) -> np.ndarray:
+        """Truth states (n, K, d) at times (n,): linear between samples, CV past the ends."""
         t = np.asarray(times_s, float).reshape(-1)
-        track, times = self.obstacle_track, self.times_s
+        times = self.times_s
         if track.shape[1] == 0 or t.size == 0:
-            return np.zeros((t.size, track.shape[1], 4))
+            return np.zeros((t.size,) + track.shape[1:])
         k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
         w = np.clip((t - times[k]) / (times[k + 1] - times[k]), 0.0, 1.0)[:, None, None]
         s = track[k] * (1.0 - w) + track[k + 1] * w
@@ -149,13 +131,17 @@ class TruthWorld:
         s[..., 1] += s[..., 3] * extra
         return s
 
+    def obstacle_states_many(self, times_s: np.ndarray) -> np.ndarray:
+        """(n, K, 4) true obstacle states at each of ``times_s`` (n,) (vectorised)."""
+        return self._states_at(self.obstacle_track, times_s)
+
     def vortex_states(self, t_s: float) -> np.ndarray:
         """(V, 6) true vortex parameters at ``t_s``."""
-        return self._interp(self.vortex_track, t_s)
+        return self._states_at(self.vortex_track, t_s)[0]
 
     def obstacle_states(self, t_s: float) -> np.ndarray:
         """(K, 4) true obstacle states [x, y, vx, vy] at ``t_s``."""
-        return self._interp(self.obstacle_track, t_s)
+        return self._states_at(self.obstacle_track, t_s)[0]
 
     # ------------------------------------------------------------------ construction
     @classmethod
