@@ -59,8 +59,10 @@ from planner.spline import (
     sample_paths,
     straight_line_control_points,
 )
+from planner.testbed import TestbedSettings, testbed_search
 
 __all__ = [
+    "OPTIMIZERS",
     "PLANNER_ALIASES",
     "PLANNER_NAMES",
     "PlanResult",
@@ -75,6 +77,10 @@ __all__ = [
 PLANNER_NAMES = ("ocip", "scp", "fcp")
 #: The paper's names of scp/fcp when obstacles are present (Section 5.2).
 PLANNER_ALIASES = {"sep": "scp", "fep": "fcp"}
+#: Search strategies over the same chromosome, objective and constraints: ``testbed``
+#: (lattice route -> JADE -> polish, :mod:`planner.testbed`) and ``paper`` (Table 1 DE,
+#: Eq. 13-15, exactly as published).
+OPTIMIZERS = ("testbed", "paper")
 
 
 def canonical_planner(name: str) -> str:
@@ -97,7 +103,12 @@ class PlannerSettings:
     """Settings of :func:`plan_path`.
 
     Attributes:
-        de: DE parameters (Table 1) including r = ``de.control_points``.
+        optimizer: ``"testbed"`` (default: :mod:`planner.testbed`) or ``"paper"`` (the
+            Table 1 DE of :mod:`planner.de`, for reproduction).
+        de: DE parameters (Table 1) including r = ``de.control_points`` and λ =
+            ``de.reuse_rate`` (both optimisers); population, iterations, F, K and the
+            strategy are the paper optimiser's.
+        testbed: the testbed optimiser's stages (lattice, JADE, polish).
         evaluator: Algorithm 1 settings (speed V_a, piecewise/continuous maps).
         n_path_samples: points per sampled path (n - 1 segments evaluated by Algorithm 1).
         spline_degree: B-spline degree (3 = cubic).
@@ -111,7 +122,9 @@ class PlannerSettings:
             travel time (1e9 s is 30 years).
     """
 
+    optimizer: str = "testbed"
     de: DESettings = field(default_factory=DESettings)
+    testbed: TestbedSettings = field(default_factory=TestbedSettings)
     evaluator: EvaluatorSettings = field(default_factory=EvaluatorSettings)
     n_path_samples: int = 101
     spline_degree: int = 3
@@ -123,6 +136,8 @@ class PlannerSettings:
     infeasible_offset_s: float = 1e9
 
     def __post_init__(self) -> None:
+        if self.optimizer not in OPTIMIZERS:
+            raise ValueError(f"optimizer must be one of {OPTIMIZERS}; got {self.optimizer!r}")
         if int(self.n_path_samples) != self.n_path_samples or self.n_path_samples < 2:
             raise ValueError(f"n_path_samples must be an integer >= 2; got {self.n_path_samples}")
         if self.spline_degree < 1:
@@ -136,8 +151,8 @@ class PlannerSettings:
 
     @classmethod
     def paper(cls) -> PlannerSettings:
-        """Table 1 DE, 1 m/s, piecewise maps, R_min = 15 m."""
-        return cls(de=DESettings.paper(), evaluator=EvaluatorSettings.paper())
+        """The paper's planner: Table 1 DE, 1 m/s, piecewise maps, R_min = 15 m."""
+        return cls(optimizer="paper", de=DESettings.paper(), evaluator=EvaluatorSettings.paper())
 
 
 @dataclass
@@ -296,29 +311,45 @@ def plan_path(
         a, b, t_start_s, forecast, chart, settings, lead_point=lead_point
     )
 
-    n = int(settings.de.population)
-    if warm_start is not None:
-        init = warm_start_population(warm_start[0], warm_start[1], settings.de, lower, upper, rng)
-    else:
-        init = rng.uniform(lower, upper, size=(n, 2 * r))
-    if settings.seed_straight_line:
-        # Replace the last (random) individual; warm-started survivors stay untouched.
-        straight = straight_line_control_points(a, b, r)
-        init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
+    chart_routes = []
     if (
         settings.seed_chart_route
         and chart is not None
         and hasattr(chart, "water")
         and not bool(chart.segment_free(a, b))
     ):
-        for i, cp in enumerate(route_seeds(chart, a, b, r)[: max(0, n - 2)]):
-            init[-2 - i] = np.clip(control_points_to_chromosome(cp), lower, upper)
-    if seed_control_points is not None:
-        seeds = np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2)
-        first = settings.de.n_reused if warm_start is not None else 0
-        for i, cp in enumerate(seeds[: max(0, n - 1 - first)]):
-            init[first + i] = np.clip(control_points_to_chromosome(cp), lower, upper)
-    result = differential_evolution(objective, lower, upper, settings.de, rng, init)
+        chart_routes = route_seeds(chart, a, b, r)
+    seeds = (
+        []
+        if seed_control_points is None
+        else list(np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2))
+    )
+    if settings.optimizer == "paper":
+        result = _paper_search(
+            objective, a, b, lower, upper, settings, rng, warm_start, seeds, chart_routes
+        )
+    else:
+        result, _ = testbed_search(
+            objective,
+            a,
+            b,
+            t_start_s,
+            forecast,
+            chart,
+            bounds,
+            lower,
+            upper,
+            settings.de,
+            settings.evaluator.speed_mps,
+            settings.testbed,
+            rng,
+            warm_start=warm_start,
+            seeds=seeds + chart_routes,
+            lead_point=lead_point,
+            check_no_fly=settings.evaluator.check_no_fly,
+            feasible_below=settings.infeasible_offset_s,
+            straight_line=settings.seed_straight_line,
+        )
 
     sp, ev, violation = detail(result.best_x)
     feasible = bool(violation[0] == 0 and np.isfinite(ev.time_s[0]))
@@ -352,3 +383,25 @@ def plan_path(
         min_radius_m=min_radius,
         history=result.history,
     )
+
+
+def _paper_search(objective, a, b, lower, upper, settings, rng, warm_start, seeds, chart_routes):
+    """The paper's DE (Table 1, Eq. 13-15) from its first generation: the warm start's
+    survivors (Eq. 34) or random individuals, the straight line, the chart routes and the
+    extra seeds (the rest of the path on a re-plan)."""
+    r = int(settings.de.control_points)
+    n = int(settings.de.population)
+    if warm_start is not None:
+        init = warm_start_population(warm_start[0], warm_start[1], settings.de, lower, upper, rng)
+    else:
+        init = rng.uniform(lower, upper, size=(n, 2 * r))
+    if settings.seed_straight_line:
+        # Replace the last (random) individual; warm-started survivors stay untouched.
+        straight = straight_line_control_points(a, b, r)
+        init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)
+    for i, cp in enumerate(chart_routes[: max(0, n - 2)]):
+        init[-2 - i] = np.clip(control_points_to_chromosome(cp), lower, upper)
+    first = settings.de.n_reused if warm_start is not None else 0
+    for i, cp in enumerate(seeds[: max(0, n - 1 - first)]):
+        init[first + i] = np.clip(control_points_to_chromosome(cp), lower, upper)
+    return differential_evolution(objective, lower, upper, settings.de, rng, init)

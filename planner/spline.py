@@ -37,6 +37,7 @@ __all__ = [
     "chromosome_to_control_points",
     "clamped_knots",
     "control_points_to_chromosome",
+    "fit_control_points",
     "sample_paths",
     "straight_line_control_points",
 ]
@@ -70,6 +71,47 @@ def straight_line_control_points(start_xy, goal_xy, r: int) -> np.ndarray:
     b = np.asarray(goal_xy, dtype=float)
     f = np.arange(1, r + 1, dtype=float)[:, None] / (r + 1)
     return a + f * (b - a)
+
+
+def fit_control_points(
+    route, start_xy, goal_xy, r: int, degree: int = 3, lead_xy=None
+) -> np.ndarray:
+    """Free control points (r, 2) [m] whose clamped spline best fits a polyline (least squares).
+
+    The polyline ``route`` (n, 2) is parametrised by its chord length on [0, 1], the knots are
+    those of :func:`sample_paths` (clamped, uniform), the end control points are fixed at
+    ``start`` and ``goal``, and the r free points minimise the summed squared distance between
+    the route's points and the spline at their parameters. The spline of the result is the
+    smooth path nearest the route that the chromosome of Eq. 12 can express (used to turn a
+    lattice route into a DE individual). Routes with fewer points than the spline has free
+    points are densified first so the fit is determined. ``lead_xy`` (2,), if given, is a fixed
+    control point after the start (the heading constraint of a re-plan, see
+    :func:`planner.planners.make_objective`).
+    """
+    p = np.asarray(route, dtype=float)
+    a = np.asarray(start_xy, dtype=float).reshape(2)
+    b = np.asarray(goal_xy, dtype=float).reshape(2)
+    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2:
+        raise ValueError(f"route must be (n >= 2, 2); got {p.shape}")
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    s = np.concatenate(([0.0], np.cumsum(seg)))
+    if s[-1] <= 0:
+        return straight_line_control_points(a, b, r)
+    # At least 8 samples per free control point, equally spaced along the route.
+    q = np.linspace(0.0, s[-1], max(p.shape[0], 8 * (r + 2)))
+    pts = np.column_stack((np.interp(q, s, p[:, 0]), np.interp(q, s, p[:, 1])))
+    u = q / s[-1]
+    fixed_head = [a] if lead_xy is None else [a, np.asarray(lead_xy, dtype=float).reshape(2)]
+    h = len(fixed_head)
+    n_ctrl = r + h + 1
+    k = min(int(degree), n_ctrl - 1)
+    design = BSpline.design_matrix(np.clip(u, 0.0, 1.0 - 1e-12), clamped_knots(n_ctrl, k), k)
+    design = design.toarray()
+    rhs = pts - design[:, -1:] * b
+    for c, point in enumerate(fixed_head):
+        rhs = rhs - design[:, c : c + 1] * point
+    free, *_ = np.linalg.lstsq(design[:, h:-1], rhs, rcond=None)
+    return free
 
 
 def clamped_knots(n_ctrl: int, degree: int) -> np.ndarray:

@@ -62,7 +62,7 @@ def test_ocip_zero_current_within_half_percent_of_the_straight_line():
 
 def test_without_the_straight_seed_de_still_finds_a_near_optimal_path():
     fm = ForecastMaps.without_obstacles(ZeroCurrent())
-    s = PlannerSettings(seed_straight_line=False)
+    s = PlannerSettings(optimizer="paper", seed_straight_line=False)
     times = [
         plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(k)).expected_time_s
         for k in range(3)
@@ -79,7 +79,7 @@ def test_mostly_infeasible_start_converges_through_a_gap():
     water[48:52, 80:88] = True
     chart = Chart(water, (0.0, 0.0), 5.0)
     fm = ForecastMaps.without_obstacles(ZeroCurrent())
-    s = PlannerSettings(seed_straight_line=False)
+    s = PlannerSettings(optimizer="paper", seed_straight_line=False)
     res = plan_path(A, B, 0.0, fm, chart, REGION, s, np.random.default_rng(2))
     assert res.history[0] > s.infeasible_offset_s  # the first generation had no feasible path
     assert res.feasible and np.isfinite(res.expected_time_s)
