@@ -186,7 +186,14 @@ class PlannerConfig:
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
     # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
     forecast: str = "auto"
-    strategy: str = "paper"  # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
+    # The search: testbed (lattice route -> JADE -> polish, planner/testbed.py) | paper (the
+    # Table 1 DE below, Eq. 13-15, for reproduction).
+    optimizer: str = "testbed"
+    lattice_spacing_m: float = 20.0  # testbed: global-stage lattice spacing h
+    testbed_population: int = 30  # testbed: JADE population
+    testbed_iterations: int = 60  # testbed: JADE generations
+    polish_iterations: int = 25  # testbed: BFGS iterations per polished candidate (0 = off)
+    strategy: str = "paper"  # paper DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
     population: int = 50
     iterations: int = 100
     scale_f: float = 0.5
@@ -392,6 +399,26 @@ def validate(cfg: DictConfig) -> None:
     _check(
         pl.strategy in ("paper", "rand1"),
         f"planner.strategy {pl.strategy!r} unknown; accepted: paper, rand1",
+    )
+    _check(
+        pl.optimizer in ("testbed", "paper"),
+        f"planner.optimizer {pl.optimizer!r} unknown; accepted: testbed, paper",
+    )
+    _check(
+        math.isfinite(pl.lattice_spacing_m) and pl.lattice_spacing_m > 0,
+        f"planner.lattice_spacing_m must be a positive number; got {pl.lattice_spacing_m}",
+    )
+    _check(
+        pl.testbed_population >= 4,
+        f"planner.testbed_population must be >= 4; got {pl.testbed_population}",
+    )
+    _check(
+        pl.testbed_iterations >= 1,
+        f"planner.testbed_iterations must be >= 1; got {pl.testbed_iterations}",
+    )
+    _check(
+        pl.polish_iterations >= 0,
+        f"planner.polish_iterations must be >= 0; got {pl.polish_iterations}",
     )
     _check(pl.population >= 4, f"planner.population must be >= 4; got {pl.population}")
     _check(pl.iterations >= 1, f"planner.iterations must be >= 1; got {pl.iterations}")

@@ -46,13 +46,13 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from auvsim.metrics import METRIC_KEYS
+from auvsim.planner_config import planner_settings
 from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world import RandomStreams, TruthWorld
 from planner.chart import Chart
-from planner.de import DESettings
 from planner.environment import ForecastMaps
-from planner.evaluate import EvaluatorSettings, path_travel_times
+from planner.evaluate import path_travel_times
 from planner.forecast import (
     ForecastSettings,
     kalman_forecast,
@@ -60,7 +60,7 @@ from planner.forecast import (
     replan_trigger,
     static_snapshot,
 )
-from planner.planners import PlannerSettings, PlanResult, canonical_planner, plan_path
+from planner.planners import PlanResult, canonical_planner, plan_path
 from planner.tracking import ObstacleTracker, TrackerSettings, VortexTracker
 
 __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "run_mission"]
@@ -160,18 +160,7 @@ class Mission:
             max_uncertainty_radius_m=float(pl.max_uncertainty_radius_m),
         )
         self.forecast_kind = pl.forecast if pl.forecast != "auto" else FORECAST_OF[self.mode]
-        self.planner_settings = PlannerSettings(
-            de=DESettings(
-                population=int(pl.population),
-                iterations=int(pl.iterations),
-                scale_f=float(pl.scale_f),
-                crossover=float(pl.crossover),
-                control_points=int(pl.control_points),
-                reuse_rate=float(pl.reuse_rate),
-                strategy=str(pl.strategy),
-            ),
-            evaluator=EvaluatorSettings(speed_mps=float(sc.speed_mps), time_mode=pl.time_mode),
-        )
+        self.planner_settings = planner_settings(pl, float(sc.speed_mps))
         self.planner_rng = streams.generator("planner")
         self.planning_chart = _inflate(world.chart, float(pl.safety_margin_m))
         self.replan_mode = ms.replan.mode

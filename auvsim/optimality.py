@@ -5,8 +5,7 @@ truth oracle: the true current and the true obstacle states, evaluated in the ev
 continuous-time mode) and compares its expected travel time with the minimum time of the
 same mission from the level-set reference (:func:`planner.optimal.minimum_time_level_set`,
 same true field, same obstacles). The ratio ``T_FCP / T*`` >= 1 is how far the planner's
-path is from the physical limit; the acceptance target (issue 5) is a median <= 1.03 over
-ten open_water worlds.
+path is from the physical limit.
 
 Arguments are Hydra-style overrides of the application config (``auvsim/conf``), plus these
 keys of this command only (taken out before composing):
@@ -17,7 +16,9 @@ keys of this command only (taken out before composing):
 * ``time_mode=continuous``: the planner's evaluator mode for the oracle forecast
   (``piecewise`` reproduces the paper's maps, then the planner's model is not the truth).
 
-Each world prints a readable line and one JSON line (keys: ``scenario, seed, fcp_expected_time_s,
+The planner is built from ``cfg.planner`` like the mission's (``planner.optimizer``,
+``planner.strategy`` and the budgets are honoured). Each world prints a readable line and one
+JSON line (keys: ``scenario, seed, optimizer, strategy, fcp_expected_time_s,
 fcp_true_time_s, level_set_time_s, ratio, grid_n, plan_cpu_s, level_set_wall_s``).
 Needs the ``oracle`` extra (``pip install -e ".[oracle]"``).
 """
@@ -42,6 +43,8 @@ class GapResult:
 
     scenario: str
     seed: int
+    optimizer: str  # planner.optimizer (testbed | paper)
+    strategy: str  # planner.strategy of the paper optimiser (paper | rand1)
     fcp_expected_time_s: float  # the planner's own expected time (oracle forecast)
     fcp_true_time_s: float  # its path re-evaluated on the truth, continuous time
     level_set_time_s: float  # the minimum time T*
@@ -69,21 +72,11 @@ def _truth_forecast(cfg, world):
 
 
 def _planner_settings(cfg, speed_mps: float, time_mode: str):
-    """FCP's settings from ``cfg.planner`` (Table 1 DE) with the evaluator's time mode."""
-    from planner.de import DESettings
-    from planner.evaluate import EvaluatorSettings
-    from planner.planners import PlannerSettings
+    """FCP's settings from ``cfg.planner`` (every key: optimizer, strategy, budgets) with the
+    evaluator's time mode."""
+    from auvsim.planner_config import planner_settings
 
-    p = cfg.planner
-    de = DESettings(
-        population=int(p.population),
-        iterations=int(p.iterations),
-        scale_f=float(p.scale_f),
-        crossover=float(p.crossover),
-        control_points=int(p.control_points),
-        reuse_rate=float(p.reuse_rate),
-    )
-    return PlannerSettings(de=de, evaluator=EvaluatorSettings(speed_mps, time_mode=time_mode))
+    return planner_settings(cfg.planner, speed_mps, time_mode=time_mode)
 
 
 def _plan_fcp(cfg, world, forecast, time_mode: str, rng: np.random.Generator):
@@ -153,6 +146,8 @@ def optimality_gap(
     return GapResult(
         scenario=str(cfg.scenario.name),
         seed=seed,
+        optimizer=str(cfg.planner.optimizer),
+        strategy=str(cfg.planner.strategy),
         fcp_expected_time_s=t_fcp,
         fcp_true_time_s=t_true,
         level_set_time_s=float(ls.time_s),
@@ -215,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         r = optimality_gap(cfg, world, grid_n=grid_n, time_mode=time_mode, seed=seed)
         results.append(r)
         print(
-            f"{r.scenario} seed {seed}: FCP (perfect forecast) {r.fcp_expected_time_s:.1f} s "
+            f"{r.scenario} seed {seed} ({r.optimizer}): FCP (perfect forecast) "
+            f"{r.fcp_expected_time_s:.1f} s "
             f"(on the truth {r.fcp_true_time_s:.1f} s), level-set minimum "
             f"{r.level_set_time_s:.1f} s ({grid_n}²), ratio {r.ratio:.4f}"
         )
@@ -224,6 +220,8 @@ def main(argv: list[str] | None = None) -> int:
         ratios = np.array([r.ratio for r in results])
         summary = {
             "scenario": results[0].scenario,
+            "optimizer": results[0].optimizer,
+            "strategy": results[0].strategy,
             "seeds": [r.seed for r in results],
             "median_ratio": float(np.median(ratios)),
             "max_ratio": float(ratios.max()),

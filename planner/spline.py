@@ -105,11 +105,11 @@ def fit_control_points(
     h = len(fixed_head)
     n_ctrl = r + h + 1
     k = min(int(degree), n_ctrl - 1)
-    design = BSpline.design_matrix(np.clip(u, 0.0, 1.0 - 1e-12), clamped_knots(n_ctrl, k), k)
-    design = design.toarray()
-    rhs = pts - design[:, -1:] * b
-    for c, point in enumerate(fixed_head):
-        rhs = rhs - design[:, c : c + 1] * point
+    knots = clamped_knots(n_ctrl, k)
+    design = BSpline.design_matrix(np.clip(u, 0.0, 1.0 - 1e-12), knots, k).toarray()
+    rhs = pts - design[:, -1:] * b - design[:, :h] @ np.vstack(fixed_head)
+    # Chord-length parameters, no parameter correction: a route fitted within a few metres
+    # is all a DE seed needs (the correction converges slowly and costs more than the fit).
     free, *_ = np.linalg.lstsq(design[:, h:-1], rhs, rcond=None)
     return free
 
