@@ -7,12 +7,15 @@ disks, 30 forecast maps 50 s apart, a 5 m chart with one static no-fly disk. DE:
 
 Printed (one JSON object; times are medians over seeds, one core):
 * plan_ms: a full ``plan_path`` (compiled evaluator).
-* reference_plan_ms: the same plan with the one-path-at-a-time Algorithm 1
+* reference_plan_ms_extrapolated: the same plan with the one-path-at-a-time Algorithm 1
   (``path_travel_time_reference``); a full run takes minutes, so ``reference_generations``
-  generations are timed and scaled to the 101 evaluated generations. The reference and the
-  fast evaluator agree to round-off, so DE follows the same trajectory with either
-  (checked: ``reference_same_trajectory``); reference_cost is therefore the cost of that
-  trajectory.
+  generations are timed and the time is *extrapolated* to the 101 evaluated generations. The
+  reference and the fast evaluator agree to round-off, so DE follows the same trajectory with
+  either (checked: ``reference_same_trajectory``).
+* reference_cost: median over seeds of the best path's travel time re-evaluated by the
+  one-path reference (measured; equal to ``cost`` when the two evaluators agree).
+* testbed_plan_ms / testbed_cost: the testbed optimiser (``planner.optimizer=testbed``:
+  lattice route -> JADE -> polish) on the same problem, timed in the same loop.
 * scipy_plan_ms: ``scipy.optimize.differential_evolution`` (rand1bin, mutation 0.5,
   recombination 0.6, maxiter 100, tol 0, polish False, vectorized) on the same objective
   from the same initial population.
@@ -105,7 +108,10 @@ def main() -> None:
     plan_path(A, B, 0.0, maps, chart, REGION, settings, np.random.default_rng(0))
 
     plan_ms, costs, scipy_ms, scipy_costs, rand1_costs = [], [], [], [], []
-    rand1 = PlannerSettings(de=DESettings(strategy="rand1"))
+    reference_costs, testbed_ms, testbed_costs = [], [], []
+    rand1 = PlannerSettings(optimizer="paper", de=DESettings(strategy="rand1"))
+    testbed = PlannerSettings(evaluator=settings.evaluator)
+    plan_path(A, B, 0.0, maps, chart, REGION, testbed, np.random.default_rng(0))  # compile
     for seed in range(args.seeds):
         rand1_costs.append(
             plan_path(
@@ -116,6 +122,13 @@ def main() -> None:
         res = plan_path(A, B, 0.0, maps, chart, REGION, settings, np.random.default_rng(seed))
         plan_ms.append(1e3 * (time.perf_counter() - t0))
         costs.append(res.expected_time_s)
+        reference_costs.append(
+            path_travel_time_reference(res.path, 0.0, maps, chart, settings.evaluator)
+        )
+        t0 = time.perf_counter()
+        tb = plan_path(A, B, 0.0, maps, chart, REGION, testbed, np.random.default_rng(seed))
+        testbed_ms.append(1e3 * (time.perf_counter() - t0))
+        testbed_costs.append(tb.expected_time_s)
 
         # scipy from the same first generation as plan_path (random + the straight seed).
         rng = np.random.default_rng(seed)
@@ -179,14 +192,18 @@ def main() -> None:
         json.dumps(
             {
                 "plan_ms": round(med, 2),
-                "reference_plan_ms": round(reference_plan_ms, 1),
+                "reference_plan_ms_extrapolated": round(reference_plan_ms, 1),
                 "scipy_plan_ms": round(float(np.median(scipy_ms)), 2),
                 "cost": float(np.median(costs)),
-                "reference_cost": float(np.median(costs)),
+                "reference_cost": float(np.median(reference_costs)),
+                "testbed_plan_ms": round(float(np.median(testbed_ms)), 2),
+                "testbed_cost": float(np.median(testbed_costs)),
+                "testbed_costs": [round(c, 2) for c in testbed_costs],
+                "testbed_plan_ms_ratio_to_paper": round(float(np.median(testbed_ms)) / med, 3),
                 "scipy_cost": float(np.median(scipy_costs)),
                 "rand1_cost": float(np.median(rand1_costs)),
                 "rand1_costs": [round(c, 2) for c in rand1_costs],
-                "speedup_vs_reference": round(reference_plan_ms / med, 1),
+                "speedup_vs_reference_extrapolated": round(reference_plan_ms / med, 1),
                 "costs": [round(c, 2) for c in costs],
                 "scipy_costs": [round(c, 2) for c in scipy_costs],
                 "plan_ms_all": [round(t, 2) for t in plan_ms],
