@@ -309,3 +309,53 @@ def test_testbed_settings_validation():
     res = plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(0))
     assert res.expected_time_s == pytest.approx(np.hypot(400, 350), rel=1e-3)
     assert control_points_to_chromosome(res.control_points).shape == (10,)
+
+
+def tiny_budget(polish_iterations: int = 25) -> PlannerSettings:
+    """The testbed with a DE stage too small to search (10 individuals, 3 generations)."""
+    tb = TestbedSettings(
+        de=JADESettings(population=10, iterations=3),
+        polish=PolishSettings(iterations=polish_iterations),
+    )
+    return replace(PlannerSettings(), testbed=tb)
+
+
+def island_in_a_vortex():
+    """A 50 m island 30 m right of the line's midpoint, inside a CCW vortex (Γ 500, δ 60).
+
+    The shorter way round is the left (the chart-route seeds go there), but the flow runs
+    against it there: the best left path takes about 1015 s, the best right one 437.7 s.
+    """
+    c = MID - 30.0 * LEFT
+    state = np.array([[c[0], c[1], 0.0, 0.0, 500.0, 60.0]])
+    fm = ForecastMaps.without_obstacles(MovingVortexField.constant_velocity(state))
+    return fm, Chart.empty(500, 500, 5.0).with_disks(c, 50.0), c
+
+
+def test_island_in_a_vortex_the_fast_side_with_every_seed():
+    fm, chart, c = island_in_a_vortex()
+    for k in range(10):
+        res = plan_path(A, B, 0.0, fm, chart, REGION, PlannerSettings(), np.random.default_rng(k))
+        r = res.path[50] - c
+        assert D[0] * r[1] - D[1] * r[0] < 0  # right of the island, with the flow
+        assert res.expected_time_s == pytest.approx(437.7, abs=0.5)
+        assert bool(chart.path_free(res.path))
+
+
+def test_global_stage_alone_finds_the_class_at_a_tiny_de_budget():
+    # 30 DE evaluations cannot cross the island: only the lattice route gets to the fast side.
+    fm, chart, _ = island_in_a_vortex()
+    for k in range(5):
+        res = plan_path(A, B, 0.0, fm, chart, REGION, tiny_budget(), np.random.default_rng(k))
+        assert res.expected_time_s == pytest.approx(437.7, abs=0.5)
+
+
+def test_local_stage_closes_the_gap_the_de_leaves():
+    # Linear shear (curved optimum): lattice seed + 30 DE evaluations are about 1 % off; the
+    # polish brings the plan to the closed form within 0.1 %.
+    closed = zermelo_linear_shear(A, B, SHEAR, 1.0).time_s
+    fm = ForecastMaps.without_obstacles(ShearCurrent(SHEAR))
+    rough = plan_path(A, B, 0.0, fm, None, REGION, tiny_budget(0), np.random.default_rng(0))
+    polished = plan_path(A, B, 0.0, fm, None, REGION, tiny_budget(), np.random.default_rng(0))
+    assert rough.expected_time_s > closed * 1.002
+    assert polished.expected_time_s == pytest.approx(closed, rel=1e-3)
