@@ -237,7 +237,8 @@ class AppConfig:
     env_seed: int | None = (
         None  # None = seed; a different value varies only the truth world's noise
     )
-    quiet: bool = False  # no progress bar or summary table
+    quiet: bool = False  # no progress bar or summary table (the run directory is still printed)
+    overwrite: bool = False  # allow writing into a run directory that already holds files
     viewer: bool = False  # open the Rerun viewer on the recording (never in CI)
 
 
@@ -326,7 +327,14 @@ def _finite(name: str, value: Any) -> None:
 
 
 def validate(cfg: DictConfig) -> None:
-    """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line)."""
+    """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line).
+
+    Every number is checked first (finite, its interval: ``auvsim.validation``), then the
+    names and kinds below, then the relations between keys and the memory estimate.
+    """
+    from auvsim import validation
+
+    validation.check_numbers(cfg)
     sc = cfg.scenario
     _check(len(sc.region) == 2, f"scenario.region must be [width, height]; got {list(sc.region)}")
     w, h = float(sc.region[0]), float(sc.region[1])
@@ -418,6 +426,8 @@ def validate(cfg: DictConfig) -> None:
     _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
     _check(0 < ms.physics_dt_s <= ms.control_dt_s, "mission needs 0 < physics_dt_s <= control_dt_s")
     _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
+    validation.check_relations(cfg)
+    validation.check_memory(cfg)
 
 
 def to_container(cfg: DictConfig) -> dict:

@@ -45,6 +45,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
+from auvsim import safeguards
 from auvsim.metrics import METRIC_KEYS
 from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
@@ -238,7 +239,10 @@ class Mission:
         bearings = heading0 + 2.0 * math.pi * np.arange(n_bear) / n_bear
         xy = self.start
         t = -float(self.cfg.mission.presense_s)
+        bar = safeguards.presense_progress(-t, self.progress)
         while t < 0.0:
+            if bar is not None:
+                bar.update(TICK_S)
             if self.sonar.due(t):
                 det = self.sonar.scan(xy, heading0, self.world.obstacle_states(t)[:, :2])
                 self.obstacle_tracker.step(
@@ -258,6 +262,8 @@ class Mission:
 
                 self.vortex_tracker.step(t, scan, in_view=seen)
             t += TICK_S
+        if bar is not None:
+            bar.close()
 
     # ------------------------------------------------------------------ planning
     def _forecast(self, t_s: float) -> ForecastMaps:
@@ -515,6 +521,11 @@ class Mission:
                     self.timing["recording"] += time.perf_counter() - t_rec
                 # Land: clearance along the tick's rows; a land cell under the hull ends the run.
                 if len(traj.t_s):
+                    failure = safeguards.left_region(
+                        traj.x, traj.y, traj.t_s, self.world.chart.bounds
+                    )
+                    if failure is not None:
+                        break
                     rows = np.stack((traj.x, traj.y), -1)
                     if not bool(np.all(self.world.chart.is_free(rows))):
                         failure = "collision with land or a no-go area"
@@ -714,12 +725,23 @@ def write_trajectory_csv(traj: Trajectory | None, path: Path) -> None:
     _atomic_write(path, buf.getvalue())
 
 
-def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: bool = False):
+def run_mission(
+    cfg,
+    world: TruthWorld,
+    run_dir: Path | None = None,
+    progress: bool = False,
+    mission: Mission | None = None,
+):
     """Fly one mission; with ``run_dir`` write metrics.json, trajectory.csv, recording.rrd.
 
     Returns the :class:`Mission` (``.metrics``, ``.trajectory_all``, ``.plans``). A failure inside
-    the run is recorded in ``metrics["failure"]``; files written so far are never lost.
+    the run is recorded in ``metrics["failure"]``; files written so far are never lost. The CLI
+    passes a ``mission`` it built before writing anything (a setup error is then bad input).
+    On SIGINT/SIGTERM (``KeyboardInterrupt``) the files are written with failure
+    ``interrupted`` and the interruption is re-raised.
     """
+    if mission is None:
+        mission = Mission(cfg, world, recorder=None, progress=progress)
     recorder = None
     if run_dir is not None:
         run_dir = Path(run_dir)
@@ -732,39 +754,23 @@ def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: b
                 recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
                 spawn_viewer=bool(cfg.get("viewer", False)),
             )
-    mission = Mission(cfg, world, recorder=recorder, progress=progress)
+    mission.recorder = recorder
+    stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
     try:
-        try:
-            mission.run()
-        except Exception as exc:  # record, never lose what was flown
-            mission.metrics = _crash_metrics(mission, exc)
-            mission.trajectory_all = (
-                Trajectory.concatenate(mission.trajectory) if mission.trajectory else None
-            )
-    finally:
+        mission.run()
+    except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
+        stop = exc
+    with safeguards.signals_deferred():
+        if stop is not None:
+            safeguards.record_stop(mission, stop)
         if recorder is not None:
             recorder.close()
-    if run_dir is not None:
-        write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
-        _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
+        if run_dir is not None:
+            write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
+            _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
+    if isinstance(stop, KeyboardInterrupt):
+        raise stop
     return mission
-
-
-def _crash_metrics(mission: Mission, exc: Exception) -> dict:
-    cfg = mission.cfg
-    base = dict.fromkeys(METRIC_KEYS)
-    base.update(
-        scenario=str(cfg.scenario.name),
-        planner=str(cfg.planner.name),
-        seed=int(cfg.seed),
-        reached_goal=False,
-        failure=f"{type(exc).__name__}: {exc}".splitlines()[0],
-        collisions=0,
-        emergency_maneuvers=0,
-        replans=mission.n_replans,
-        plans=[],
-    )
-    return base
 
 
 def summary_table(m: dict) -> str:

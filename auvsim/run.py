@@ -1,21 +1,38 @@
 """The main job: ``python -m auvsim.run scenario=luxi`` (Hydra override syntax).
 
-Composes and validates the configuration, generates the seeded truth world, flies the mission
-(``auvsim.mission``) and writes the run directory: ``config.yaml`` (resolved),
-``metrics.json``, ``trajectory.csv`` and ``recording.rrd``. A rejected configuration prints
-one line and exits with status 2 before anything is written.
+Composes and validates the configuration, generates the seeded truth world, builds the mission
+and only then writes the run directory: ``config.yaml`` (resolved), ``metrics.json``,
+``trajectory.csv`` and ``recording.rrd``. The conventions (issues 14 and 15):
+
+* bad input -> one line on stderr, exit status 2, nothing written; this covers every key of the
+  schema (``auvsim.validation``), the chart file, the run directory (a file in its way, not
+  writable, or already holding files: refused unless ``overwrite=true``);
+* a run that fails (timeout, collision, ``divergence``, ``left_region``, ...) writes its files
+  and exits 0: the failure is the result, in ``metrics.json``; an internal error inside the
+  mission is recorded there the same way (``internal error: ...``) and exits 1;
+* SIGINT/SIGTERM -> ``metrics.json`` with ``failure: "interrupted"``, the trajectory flown so
+  far, a closed recording, exit 130;
+* ``quiet=true`` prints only the run directory;
+* Hydra's own flags work: ``-m``/``--multirun`` sweeps (comma lists, ``range(...)``) into
+  ``multirun/<date>/<time>/<n>-<scenario>-<planner>-seed<seed>`` with Hydra's launcher
+  (``hydra/launcher=joblib`` or ``ray`` when those plugins are installed); ``--cfg job|hydra|all``,
+  ``--info``, ``--help`` (config groups and their options), ``--hydra-help``. Every combination
+  of a sweep is validated before its first job starts.
 
 Examples::
 
     python -m auvsim.run scenario=luxi
     python -m auvsim.run scenario=open_water planner=scp seed=7 hydra.run.dir=runs/mine
-    python -m auvsim.run scenario=open_water scenario.current.kind=uniform \\
-        scenario.current.velocity=[0.3,0.1]
+    python -m auvsim.run -m scenario=open_water planner=ocip,fcp seed=0,1 quiet=true
+    python -m auvsim.run --cfg job scenario=replanning
 """
 
 from __future__ import annotations
 
+import itertools
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +40,54 @@ from omegaconf import OmegaConf
 
 from auvsim.config import ConfigError, compose
 
-__all__ = ["main", "prepare"]
+__all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
+
+#: The files a run writes into its directory.
+OUTPUT_FILES = ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd")
+#: Hydra's command-line flags that take a value (the next argument) / that do not.
+_HYDRA_FLAGS_WITH_VALUE = {
+    "--cfg", "-c", "--package", "-p", "--info", "-i", "--config-path", "-cp",
+    "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun",
+    "--shell-completion", "-sc",
+}  # fmt: skip
+_HYDRA_FLAGS = {"--help", "-h", "--hydra-help", "--version", "--resolve", "--multirun", "-m"}
+_INFO_TOPICS = {"all", "config", "defaults", "defaults-tree", "plugins", "searchpath"}
+#: Exit status of the last Hydra job(s) (the decorated task cannot return one).
+_job_status: list[int] = []
+
+
+# --------------------------------------------------------------------------- preparation
+def build_world(cfg):
+    """The chart and the seeded truth world of a validated config; ConfigError on bad input."""
+    from auvsim.world import TruthWorld, build_chart
+
+    sc = cfg.scenario
+    try:
+        chart = build_chart(sc)
+    except MemoryError:
+        raise ConfigError(
+            f"scenario.chart {sc.chart!r}: the chart does not fit in memory"
+        ) from None
+    except Exception as exc:  # noqa: BLE001 - a user's chart file can fail in any way
+        text = str(exc).strip().splitlines()
+        why = text[0] if text else type(exc).__name__
+        if not isinstance(exc, OSError | ValueError):
+            why = f"not a readable chart ({type(exc).__name__}: {why})"
+        raise ConfigError(f"scenario.chart {sc.chart!r}: {why}") from None
+    for name in ("start", "goal"):
+        p = np.asarray(sc[name], float)
+        if not bool(chart.is_free(p)):
+            raise ConfigError(f"scenario.{name} {list(sc[name])} is on land or a no-go area")
+    try:
+        return TruthWorld.generate(
+            sc,
+            int(cfg.seed),
+            env_seed=cfg.env_seed,
+            horizon_s=float(cfg.mission.max_time_s) + 100.0,
+            chart=chart,
+        )
+    except ValueError as exc:  # e.g. obstacles that cannot be placed in their spawn box
+        raise ConfigError(f"scenario: {_one_line(exc)}") from None
 
 
 def prepare(overrides: list[str]):
@@ -31,27 +95,50 @@ def prepare(overrides: list[str]):
 
     Returns ``(cfg, world, run_dir)``; nothing has been written yet.
     """
-    from auvsim.world import TruthWorld, build_chart
-
     cfg = compose(overrides, with_hydra=True)
-    run_dir = Path(cfg.hydra.run.dir)
-    sc = cfg.scenario
+    return cfg, build_world(cfg), Path(cfg.hydra.run.dir)
+
+
+def build_mission(cfg, world, progress: bool):
+    """The :class:`auvsim.mission.Mission` (no recorder, nothing written); ConfigError if the
+    configuration cannot build one."""
+    from auvsim.mission import Mission
+
     try:
-        chart = build_chart(sc)
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"scenario.chart {sc.chart!r}: {str(exc).splitlines()[0]}") from None
-    for name in ("start", "goal"):
-        p = np.asarray(sc[name], float)
-        if not bool(chart.is_free(p)):
-            raise ConfigError(f"scenario.{name} {list(sc[name])} is on land or a no-go area")
-    world = TruthWorld.generate(
-        sc,
-        int(cfg.seed),
-        env_seed=cfg.env_seed,
-        horizon_s=float(cfg.mission.max_time_s) + 100.0,
-        chart=chart,
-    )
-    return cfg, world, run_dir
+        return Mission(cfg, world, recorder=None, progress=progress)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"the configuration cannot build the mission: {_one_line(exc)}") from None
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
+    """Refuse a run directory that cannot be written or that already holds files.
+
+    Nothing is left behind: writability is probed with a temporary directory, removed at once.
+    """
+    run_dir = Path(run_dir)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise ConfigError(f"{key} {run_dir} is a file, not a directory")
+    existing = run_dir
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ConfigError(f"{key} {run_dir}: {existing} is a file, not a directory")
+    try:
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise PermissionError(13, "Permission denied")
+        os.rmdir(tempfile.mkdtemp(prefix=".auvsim-probe-", dir=existing))
+    except OSError as exc:
+        raise ConfigError(f"{key} {run_dir} is not writable ({exc.strerror or exc})") from None
+    if run_dir.is_dir() and any(run_dir.iterdir()) and not overwrite:
+        raise ConfigError(
+            f"run directory {run_dir} already exists and holds files; choose another "
+            f"{key} or pass overwrite=true"
+        )
 
 
 def summary_lines(cfg, world) -> list[str]:
@@ -91,31 +178,218 @@ def plain_config(cfg) -> dict:
 
 
 def write_config(cfg, run_dir: Path) -> None:
+    """Write ``config.yaml`` (with ``overwrite=true``, first remove the old run's files)."""
     run_dir.mkdir(parents=True, exist_ok=True)
+    if cfg.get("overwrite", False):
+        for name in OUTPUT_FILES:
+            (run_dir / name).unlink(missing_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(plain_config(cfg)))
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if any(a in ("-h", "--help") for a in argv):
-        print(__doc__)
-        return 0
+# --------------------------------------------------------------------------- one run
+def _fly(cfg, world, mission, run_dir: Path) -> int:
+    """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
+    from auvsim.mission import run_mission, summary_table
+
     try:
-        cfg, world, run_dir = prepare(argv)
+        write_config(cfg, run_dir)
+    except OSError as exc:
+        print(f"error: cannot write the run directory {run_dir}: {exc.strerror}", file=sys.stderr)
+        return 2
+    m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
+    crashed = str(m.get("failure") or "").startswith("internal error")
+    if crashed:
+        print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
+              file=sys.stderr)  # fmt: skip
+    if cfg.quiet:
+        print(run_dir)
+    else:
+        print(summary_table(m))
+        print(f"run directory: {run_dir}")
+        for name in OUTPUT_FILES:
+            if (run_dir / name).exists():
+                print(f"  {name}")
+        if (run_dir / "recording.rrd").exists():
+            print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
+    return 1 if crashed else 0
+
+
+def run_one(overrides: list[str]) -> int:
+    """``python -m auvsim.run key=value ...`` without Hydra flags."""
+    try:
+        cfg, world, run_dir = prepare(overrides)
+        check_run_dir(run_dir, bool(cfg.overwrite))
+        mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    try:
-        from auvsim import mission
-    except ImportError:  # the mission loop is not built yet: summary only
-        mission = None
     if not cfg.quiet:
         print("\n".join(summary_lines(cfg, world)))
-    write_config(cfg, run_dir)
-    if mission is None:
-        print(f"wrote {run_dir / 'config.yaml'}")
+    return _fly(cfg, world, mission, run_dir)
+
+
+# --------------------------------------------------------------------------- Hydra flags
+def split_arguments(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(Hydra flags with their values, overrides) of a command line."""
+    flags, overrides = [], []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        name = a.split("=", 1)[0] if a.startswith("-") else a
+        if name in _HYDRA_FLAGS_WITH_VALUE:
+            flags.append(a)
+            takes_next = "=" not in a and i + 1 < len(argv)
+            if name in ("--info", "-i"):  # the topic is optional
+                takes_next = takes_next and argv[i + 1] in _INFO_TOPICS
+            if takes_next:
+                flags.append(argv[i + 1])
+                i += 1
+        elif name in _HYDRA_FLAGS:
+            flags.append(a)
+        elif a.startswith("-") and "=" not in a:
+            raise ConfigError(
+                f"unknown option {a!r}; accepted: key=value overrides and Hydra's flags "
+                "(--help, --hydra-help, -m/--multirun, --cfg job|hydra|all, --info, --resolve)"
+            )
+        else:
+            overrides.append(a)
+        i += 1
+    return flags, overrides
+
+
+def sweep_combinations(overrides: list[str]) -> list[list[str]]:
+    """Every job of a multirun: the Cartesian product of the sweep overrides (Hydra's syntax,
+    as its basic sweeper expands it)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+    except Exception as exc:  # noqa: BLE001 - Hydra's parser errors are many types
+        raise ConfigError(f"bad override: {_one_line(exc)}") from None
+    choices = []
+    for o in parsed:
+        key = o.get_key_element()
+        if o.is_sweep_override():
+            choices.append([f"{key}={v}" for v in o.sweep_string_iterator()])
+        else:
+            choices.append([o.input_line])
+    return [list(c) for c in itertools.product(*choices)]
+
+
+def _hydra_task(cfg) -> None:
+    """One job of Hydra's launcher (``-m``): the same run as without Hydra flags."""
+    from hydra.core.hydra_config import HydraConfig
+
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    try:
+        world = build_world(cfg)
+        mission = build_mission(cfg, world, progress=not cfg.quiet)
+    except ConfigError as exc:  # validated before launch; a job still fails cleanly
+        print(f"error: {exc}", file=sys.stderr)
+        _job_status.append(2)
+        return
+    _job_status.append(_fly(cfg, world, mission, run_dir))
+
+
+def app_help(overrides: list[str]) -> str:
+    """``--help``: usage, the config groups with their options, the composed config.
+
+    (Hydra's ``$APP_CONFIG_GROUPS`` would also list the schema nodes registered in its config
+    store, ``scenario_schema`` and ``planner_schema``, which are not options.)
+    """
+    from auvsim.config import CONF_DIR, known_planners, known_scenarios
+
+    experiments = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+    cfg = compose(overrides)
+    usage = __doc__.split("Examples::")[1].strip("\n")
+    return "\n".join(
+        [
+            "python -m auvsim.run: fly one AUV mission (sense, forecast, plan, fly, re-plan) in a",
+            "simulated ocean and write its run directory (config.yaml, metrics.json,",
+            "trajectory.csv, recording.rrd).",
+            "",
+            "Usage: python -m auvsim.run [group=option ...] [key=value ...] [Hydra flags]",
+            usage,
+            "",
+            "Bad input: one line on stderr, exit 2, nothing written. An existing run directory",
+            "is refused unless overwrite=true; quiet=true prints only the run directory.",
+            "Hydra flags: -m/--multirun, --cfg job|hydra|all, --info, --resolve, --hydra-help.",
+            "",
+            "== Config groups (group=option) ==",
+            f"scenario: {', '.join(known_scenarios())}   (default luxi)",
+            f"planner: {', '.join(known_planners())}   (default fcp; fep = fcp, sep = scp)",
+            f"experiment: {', '.join(experiments)}   (sweeps: python -m auvsim.experiment)",
+            "",
+            "== Config (override anything: key=value) ==",
+            OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
+            "",
+            "Every key with its unit: auvsim/config.py; accepted ranges: auvsim/validation.py.",
+        ]
+    )
+
+
+def run_hydra(flags: list[str], overrides: list[str]) -> int:
+    """Hydra's flags (``-m``, ``--cfg``, ``--info``, ``--help``, ...) after our validation."""
+    import hydra
+
+    if any(f in ("--help", "-h") for f in flags):
+        print(app_help(overrides))
         return 0
-    return mission.run_and_report(cfg, world, run_dir)
+    multirun = any(f in ("-m", "--multirun") for f in flags)
+    jobs = sweep_combinations(overrides) if multirun else [overrides]
+    shows_only = any(
+        f.split("=")[0] in ("--help", "-h", "--hydra-help", "--version") for f in flags
+    )
+    if not shows_only:
+        sweep_dir = None
+        for job in jobs:
+            mode = ["hydra.mode=MULTIRUN"] if multirun else []
+            cfg = compose(job + mode, with_hydra=True)
+            if multirun:
+                build_world(cfg)  # start/goal on land, chart files, obstacle placement
+                sweep_dir = Path(cfg.hydra.sweep.dir)
+        if multirun and sweep_dir is not None and "--cfg" not in flags and "-c" not in flags:
+            check_run_dir(sweep_dir, bool(cfg.overwrite), key="hydra.sweep.dir")
+    task = hydra.main(config_path="conf", config_name="config", version_base="1.3")(_hydra_task)
+    _job_status.clear()
+    saved = sys.argv
+    sys.argv = [saved[0] if saved else "auvsim.run", *flags, *overrides]
+    try:
+        task()
+    finally:
+        sys.argv = saved
+    return max(_job_status, default=0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from auvsim.safeguards import EXIT_INTERRUPTED, interrupt_signals
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    with interrupt_signals():
+        try:
+            flags, overrides = split_arguments(argv)
+            if flags:
+                return run_hydra(flags, overrides)
+            return run_one(overrides)
+        except ConfigError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt as exc:
+            print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except MemoryError:
+            print("error: out of memory (the estimate of auvsim.validation missed this run)",
+                  file=sys.stderr)  # fmt: skip
+            return 1
+        except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback
+            if os.environ.get("AUVSIM_TRACEBACK"):
+                raise
+            print(
+                f"error: internal error: {type(exc).__name__}: {_one_line(exc)} "
+                "(AUVSIM_TRACEBACK=1 shows the traceback)",
+                file=sys.stderr,
+            )
+            return 1
 
 
 if __name__ == "__main__":

@@ -84,6 +84,23 @@ class SimulationDiverged(RuntimeError):
     """The hull state became NaN/inf or ran away (speed or yaw rate beyond physical bounds)."""
 
 
+#: MuJoCo's warnings that mean the state is no longer physical. On a bad acceleration MuJoCo
+#: resets the state to the model's (0, 0) pose and carries on, so without this check a blow-up
+#: looks like a hull sitting at the origin (issue 14: "divergence reported as a timeout").
+_BAD_STATE_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
+#: MuJoCo warning texts of this process, newest last (captured instead of MuJoCo's default,
+#: which prints them and appends them to MUJOCO_LOG.TXT in the working directory).
+MUJOCO_WARNINGS: list[str] = []
+
+
+def _capture_mujoco_warnings(mujoco) -> None:
+    def keep(text: str) -> None:
+        MUJOCO_WARNINGS.append(str(text).strip())
+        del MUJOCO_WARNINGS[:-20]
+
+    mujoco.set_mju_user_warning(keep)
+
+
 def lamb_added_mass(a: float, b: float, mass: float, iz: float) -> tuple[float, float, float]:
     """Added mass of a prolate spheroid (semi-axes a > b) from Lamb's k-factors.
 
@@ -449,6 +466,7 @@ class VehicleSimulator:
         import mujoco
 
         self._mj = mujoco
+        _capture_mujoco_warnings(mujoco)
         self.params = params or HullParams.remus100()
         self.guidance = guidance or GuidanceSettings()
         self.physics = load_physics(self.params, physics_dt_s)
@@ -508,6 +526,23 @@ class VehicleSimulator:
         self._acc = np.zeros(3)
         self._curbuf = np.zeros(8)
         self.follower: PathFollower | None = None
+        self._bad_warnings = tuple(
+            (name[len("mjWARN_") :], self.data.warning[int(getattr(mujoco.mjtWarning, name))])
+            for name in _BAD_STATE_WARNINGS
+        )
+
+    def _check_mujoco_warnings(self, state_before: tuple[float, ...]) -> None:
+        """Raise :class:`SimulationDiverged` if MuJoCo flagged a bad state in the last step."""
+        for name, stat in self._bad_warnings:
+            if stat.number:
+                acc = ", ".join(f"{a:.3g}" for a in self._acc)
+                x, y, vx, vy = state_before
+                raise SimulationDiverged(
+                    f"MuJoCo found a NaN, inf or huge value in {name} (DOF {stat.lastinfo}) at "
+                    f"t = {self.t_s:.2f} s and reset the state; applied acceleration ({acc}) "
+                    f"[m/s2, m/s2, rad/s2], hull before the step at ({x:.1f}, {y:.1f}) m moving "
+                    f"({vx:.3g}, {vy:.3g}) m/s, energy {self._aux[hk.A_ENERGY]:.3g} J"
+                )
 
     # -- state ----------------------------------------------------------------------------
     @property
@@ -635,6 +670,7 @@ class VehicleSimulator:
                 )
             ctrl[0] = rud
             ctrl[1] = rpm
+            before = (qpos[0], qpos[1], qvel[0], qvel[1])
             t_start = self.t0_s + self._k * dt
             if kind == hk.CURRENT_VORTEX:
                 cur.prepare(t_start, self._offsets)
@@ -662,6 +698,7 @@ class VehicleSimulator:
                 qfrc[2] = mdiag[2] * acc[2]
                 mj.mj_step(m, d, nsub)
             self._k += nsub
+            self._check_mujoco_warnings(before)
             # Current and water speed at the hull at the end of the interval.
             if generic:
                 cur.expand(qpos[0], qpos[1], self.t0_s + self._k * dt)
@@ -673,7 +710,7 @@ class VehicleSimulator:
             x, y, psi = qpos[0], qpos[1], qpos[2]
             vx, vy, r = qvel[0], qvel[1], qvel[2]
             if not (
-                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1])
+                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1] + aux[hk.A_ENERGY])
                 and vx * vx + vy * vy < self.params.max_speed_mps**2
                 and abs(r) < self.params.max_yaw_rate
             ):
