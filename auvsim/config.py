@@ -424,7 +424,6 @@ def validate(cfg: DictConfig) -> None:
         f"accepted: auto, {', '.join(REPLAN_MODES)}",
     )
     _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
-    _check(0 < ms.physics_dt_s <= ms.control_dt_s, "mission needs 0 < physics_dt_s <= control_dt_s")
     _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
     validation.check_relations(cfg)
     validation.check_memory(cfg)

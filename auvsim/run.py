@@ -196,7 +196,16 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     except OSError as exc:
         print(f"error: cannot write the run directory {run_dir}: {exc.strerror}", file=sys.stderr)
         return 2
-    m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
+    try:
+        m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
+    except KeyboardInterrupt as exc:  # the files are written: say where, then stop (exit 130)
+        print(
+            f'interrupted ({exc or "SIGINT"}): metrics.json (failure "interrupted"), the '
+            f"trajectory flown so far and the closed recording are in {run_dir}",
+            file=sys.stderr,
+        )
+        exc.reported = True
+        raise
     crashed = str(m.get("failure") or "").startswith("internal error")
     if crashed:
         print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
@@ -375,7 +384,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except KeyboardInterrupt as exc:
-            print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
+            if not getattr(exc, "reported", False):
+                print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
             return EXIT_INTERRUPTED
         except MemoryError:
             print("error: out of memory (the estimate of auvsim.validation missed this run)",

@@ -466,10 +466,10 @@ class VehicleSimulator:
         import mujoco
 
         self._mj = mujoco
-        _capture_mujoco_warnings(mujoco)
         self.params = params or HullParams.remus100()
         self.guidance = guidance or GuidanceSettings()
         self.physics = load_physics(self.params, physics_dt_s)
+        _capture_mujoco_warnings(mujoco)  # after dm_control, which installs its own handler
         self.model = self.physics.model.ptr
         self.data = self.physics.data.ptr
         self.physics_dt_s = float(physics_dt_s)
