@@ -1,0 +1,126 @@
+"""Validation of every numeric key (issue 14): coverage of the schema, intervals, relations,
+the memory estimate (hand computations), and the paper's scenarios still pass."""
+
+import math
+
+import pytest
+
+from auvsim import validation
+from auvsim.config import ConfigError, compose, known_scenarios
+
+
+def test_every_numeric_key_of_the_schema_has_a_rule():
+    keys = set(validation.numeric_schema_keys())
+    # a few we know must be there (nested, list items, optional)
+    assert {
+        "seed",
+        "env_seed",
+        "scenario.current.vortices[*].gamma",
+        "mission.replan.sensing_s",
+    } <= keys
+    missing = sorted(keys - set(validation.NUMERIC_RULES))
+    assert not missing, f"numeric keys without an accepted interval in NUMERIC_RULES: {missing}"
+    stale = sorted(set(validation.NUMERIC_RULES) - keys)
+    assert not stale, f"rules for keys the schema does not have: {stale}"
+
+
+@pytest.mark.parametrize(
+    ("value", "spec", "inside"),
+    [
+        (0.0, "(0, 1]", False),
+        (1e-300, "(0, 1]", True),
+        (1.0, "(0, 1]", True),
+        (1.0 + 1e-12, "(0, 1]", False),
+        (1.0, "[0, 1)", False),
+        (0.0, "[0, 1)", True),
+        (3.0, "int [0, inf)", True),
+        (1.5, "int [0, inf)", False),
+        (-1.0, "int [0, inf)", False),
+        (-1e308, "(-inf, inf)", True),
+        (360.0, "(0, 360]", True),
+        (2.5, "(0, 2.5]", True),
+    ],
+)
+def test_interval_membership(value, spec, inside):
+    assert validation.in_interval(value, spec) is inside
+
+
+@pytest.mark.parametrize("name", known_scenarios())
+def test_the_shipped_scenarios_and_planners_pass(name):
+    for planner in ("ocip", "scp", "fcp", "sep", "fep"):
+        compose([f"scenario={name}", f"planner={planner}"])
+
+
+def test_every_rule_rejects_a_value_just_outside_it():
+    """For each scalar key with a finite bound, a value just past the bound is refused."""
+    tried = 0
+    for key, spec in validation.NUMERIC_RULES.items():
+        if "[*]" in key or key in ("env_seed",):
+            continue
+        m = validation._INTERVAL.match(spec)
+        whole, left, lo, hi, right = m.groups()
+        for bound, inclusive, step in ((lo, left == "[", -1), (hi, right == "]", +1)):
+            b = float(bound)
+            if math.isinf(b):
+                continue
+            bad = b + step * (1 if whole else (1e-9 if inclusive else 0.0))
+            if not whole and inclusive:
+                bad = b + step * max(abs(b) * 1e-6, 1e-6)
+            with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+                compose(["scenario=open_water", f"{key}={bad!r}"])
+            tried += 1
+    assert tried >= 30
+
+
+def test_memory_estimate_by_hand():
+    cfg = compose(
+        [
+            "scenario=open_water",
+            "scenario.region=[1000,600]",
+            "scenario.chart_resolution_m=5",
+            "mission.max_time_s=900",
+            "mission.control_dt_s=0.1",
+            "scenario.current.truth_dt_s=2",
+            "scenario.obstacles.truth_dt_s=1",
+            "scenario.current.random.count=3",
+            "scenario.obstacles.random.speeds_mps=[0.1,0.1]",
+        ]
+    )
+    parts = validation.estimate_memory_bytes(cfg)
+    assert parts["chart"] == 64 * 200 * 120
+    # horizon 1000 s: 501 vortex steps, 1001 obstacle steps; 3 vortices, 2 obstacles
+    assert parts["truth"] == 3 * 8 * (501 * 6 * 3 + (1001 + 501) * 4 * 2 + 501)
+    assert parts["trajectory"] == pytest.approx(2 * 8 * 18 * 9000)
+
+
+def test_memory_refusal_names_the_figure_and_the_limit(monkeypatch):
+    monkeypatch.setattr(validation, "memory_limit_bytes", lambda: 2.0**30)
+    # 2000 m x 2000 m at 1 m: 4e6 cells x 64 B = 0.238 GB: accepted under 1 GB
+    compose(["scenario=open_water", "scenario.region=[2000,2000]", "scenario.chart_resolution_m=1"])
+    # 2200 m at 0.5 m: 4400² cells x 64 B = 1.239e9 B (1.154 GB), trajectory 2·8·18·30000 B,
+    # truth 24·(3101·6·4 + 3101) B: 1.2495e9 B = 1.164 GB in all
+    with pytest.raises(ConfigError) as info:
+        compose(
+            [
+                "scenario=open_water",
+                "scenario.region=[2200,2200]",
+                "scenario.chart_resolution_m=0.5",
+            ]
+        )
+    msg = str(info.value)
+    assert "about 1.16 GB of memory (chart 1.15 GB)" in msg and "the limit 1 GB" in msg
+
+
+def test_clock_relations():
+    compose(["mission.physics_dt_s=0.05", "mission.control_dt_s=0.5"])
+    compose(["mission.physics_dt_s=0.0001", "mission.control_dt_s=0.1"])
+    for over, phrase in [
+        (
+            ["mission.physics_dt_s=0.001", "mission.control_dt_s=0.3"],
+            "must divide the 1 s loop tick",
+        ),
+        (["mission.physics_dt_s=0.04", "mission.control_dt_s=0.1"], "whole multiple"),
+        (["mission.physics_dt_s=0.5", "mission.control_dt_s=0.25"], "must be <="),
+    ]:
+        with pytest.raises(ConfigError, match=phrase):
+            compose(over)
