@@ -61,7 +61,7 @@ BAD = [
     (["scenario=nowhere"], "unknown scenario 'nowhere'; known: dynamic_obstacles, luxi"),
     (["scenario.speedd=1"], "unknown config key 'scenario.speedd'"),
     (["scenario.speed_mps=fast"], "wrong type for scenario.speed_mps"),
-    (["scenario.speed_mps=0"], "scenario.speed_mps must be > 0"),
+    (["scenario.speed_mps=0"], "scenario.speed_mps must be in (0, 2.5]"),
     (["scenario=open_water", "scenario.start=[-5,20]"], "scenario.start [-5.0, 20.0] is outside"),
     (["scenario=open_water", "scenario.goal=[450,900]"], "scenario.goal [450.0, 900.0] is outside"),
     (["scenario=luxi", "scenario.start=[1400,1100]"], "scenario.start [1400.0, 1100.0] is on land"),
