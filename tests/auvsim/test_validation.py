@@ -124,3 +124,20 @@ def test_clock_relations():
     ]:
         with pytest.raises(ConfigError, match=phrase):
             compose(over)
+
+
+def test_control_step_must_be_shorter_than_the_loop_tick():
+    """Issue 14 item 1: control_dt_s >= 1 s made advance(1 s) round to 0 steps (no progress)."""
+    for value in ("1", "2.5", "100"):
+        with pytest.raises(ConfigError, match=r"mission\.control_dt_s must be in \(0, 1\)"):
+            compose([f"mission.control_dt_s={value}", "mission.physics_dt_s=0.01"])
+
+
+def test_non_finite_numbers_are_refused_even_without_a_rule(monkeypatch):
+    rules = dict(validation.NUMERIC_RULES)
+    del rules["scenario.sensors.sonar.sigma_m"]
+    monkeypatch.setattr(validation, "NUMERIC_RULES", rules)
+    for value in ("nan", "inf", "-inf"):
+        with pytest.raises(ConfigError, match=r"sonar\.sigma_m must be a finite number"):
+            compose([f"scenario.sensors.sonar.sigma_m={value}"])
+    compose(["scenario.sensors.sonar.sigma_m=-3"])  # no rule: only finiteness is checked
