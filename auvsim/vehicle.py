@@ -526,22 +526,24 @@ class VehicleSimulator:
         self._acc = np.zeros(3)
         self._curbuf = np.zeros(8)
         self.follower: PathFollower | None = None
-        self._bad_warnings = tuple(
-            (name[len("mjWARN_") :], self.data.warning[int(getattr(mujoco.mjtWarning, name))])
-            for name in _BAD_STATE_WARNINGS
+        # Live view of MuJoCo's warning counters, and the indices of the bad-state ones.
+        self._warning_counts = self.data.warning.number
+        self._bad_warning_ids = tuple(
+            int(getattr(mujoco.mjtWarning, name)) for name in _BAD_STATE_WARNINGS
         )
 
-    def _check_mujoco_warnings(self, state_before: tuple[float, ...]) -> None:
-        """Raise :class:`SimulationDiverged` if MuJoCo flagged a bad state in the last step."""
-        for name, stat in self._bad_warnings:
-            if stat.number:
+    def _raise_mujoco_bad_state(self, state_before: tuple[float, ...]) -> None:
+        """Raise :class:`SimulationDiverged` naming MuJoCo's warning, the time and the values."""
+        for name, i in zip(_BAD_STATE_WARNINGS, self._bad_warning_ids, strict=True):
+            if self._warning_counts[i]:
                 acc = ", ".join(f"{a:.3g}" for a in self._acc)
                 x, y, vx, vy = state_before
                 raise SimulationDiverged(
-                    f"MuJoCo found a NaN, inf or huge value in {name} (DOF {stat.lastinfo}) at "
-                    f"t = {self.t_s:.2f} s and reset the state; applied acceleration ({acc}) "
-                    f"[m/s2, m/s2, rad/s2], hull before the step at ({x:.1f}, {y:.1f}) m moving "
-                    f"({vx:.3g}, {vy:.3g}) m/s, energy {self._aux[hk.A_ENERGY]:.3g} J"
+                    f"MuJoCo found a NaN, inf or huge value in {name[len('mjWARN_BAD') :]} (DOF "
+                    f"{self.data.warning[i].lastinfo}) at t = {self.t_s:.2f} s and reset the "
+                    f"state; applied acceleration ({acc}) [m/s2, m/s2, rad/s2], hull before the "
+                    f"step at ({x:.1f}, {y:.1f}) m moving ({vx:.3g}, {vy:.3g}) m/s, energy "
+                    f"{self._aux[hk.A_ENERGY]:.3g} J"
                 )
 
     # -- state ----------------------------------------------------------------------------
@@ -658,6 +660,9 @@ class VehicleSimulator:
         per_step = self.force_hold == "per_step"
         generic = kind == hk.CURRENT_TAYLOR
         count = 0
+        wc = self._warning_counts
+        w0, w1, w2, w3 = self._bad_warning_ids
+        x, y, vx, vy = qpos[0], qpos[1], qvel[0], qvel[1]
         for _ in range(n):
             if stop_at_end and self.follower is not None and self.follower.done:
                 break
@@ -670,7 +675,6 @@ class VehicleSimulator:
                 )
             ctrl[0] = rud
             ctrl[1] = rpm
-            before = (qpos[0], qpos[1], qvel[0], qvel[1])
             t_start = self.t0_s + self._k * dt
             if kind == hk.CURRENT_VORTEX:
                 cur.prepare(t_start, self._offsets)
@@ -698,7 +702,9 @@ class VehicleSimulator:
                 qfrc[2] = mdiag[2] * acc[2]
                 mj.mj_step(m, d, nsub)
             self._k += nsub
-            self._check_mujoco_warnings(before)
+            if wc[w0] or wc[w1] or wc[w2] or wc[w3]:  # MuJoCo reset a bad state (x, y, vx, vy
+                # still hold the last good one)
+                self._raise_mujoco_bad_state((x, y, vx, vy))
             # Current and water speed at the hull at the end of the interval.
             if generic:
                 cur.expand(qpos[0], qpos[1], self.t0_s + self._k * dt)
