@@ -84,6 +84,23 @@ class SimulationDiverged(RuntimeError):
     """The hull state became NaN/inf or ran away (speed or yaw rate beyond physical bounds)."""
 
 
+#: MuJoCo's warnings that mean the state is no longer physical. On a bad acceleration MuJoCo
+#: resets the state to the model's (0, 0) pose and carries on, so without this check a blow-up
+#: looks like a hull sitting at the origin (issue 14: "divergence reported as a timeout").
+_BAD_STATE_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
+#: MuJoCo warning texts of this process, newest last (captured instead of MuJoCo's default,
+#: which prints them and appends them to MUJOCO_LOG.TXT in the working directory).
+MUJOCO_WARNINGS: list[str] = []
+
+
+def _capture_mujoco_warnings(mujoco) -> None:
+    def keep(text: str) -> None:
+        MUJOCO_WARNINGS.append(str(text).strip())
+        del MUJOCO_WARNINGS[:-20]
+
+    mujoco.set_mju_user_warning(keep)
+
+
 def lamb_added_mass(a: float, b: float, mass: float, iz: float) -> tuple[float, float, float]:
     """Added mass of a prolate spheroid (semi-axes a > b) from Lamb's k-factors.
 
@@ -452,6 +469,7 @@ class VehicleSimulator:
         self.params = params or HullParams.remus100()
         self.guidance = guidance or GuidanceSettings()
         self.physics = load_physics(self.params, physics_dt_s)
+        _capture_mujoco_warnings(mujoco)  # after dm_control, which installs its own handler
         self.model = self.physics.model.ptr
         self.data = self.physics.data.ptr
         self.physics_dt_s = float(physics_dt_s)
@@ -508,6 +526,25 @@ class VehicleSimulator:
         self._acc = np.zeros(3)
         self._curbuf = np.zeros(8)
         self.follower: PathFollower | None = None
+        # Live view of MuJoCo's warning counters, and the indices of the bad-state ones.
+        self._warning_counts = self.data.warning.number
+        self._bad_warning_ids = tuple(
+            int(getattr(mujoco.mjtWarning, name)) for name in _BAD_STATE_WARNINGS
+        )
+
+    def _raise_mujoco_bad_state(self, state_before: tuple[float, ...]) -> None:
+        """Raise :class:`SimulationDiverged` naming MuJoCo's warning, the time and the values."""
+        for name, i in zip(_BAD_STATE_WARNINGS, self._bad_warning_ids, strict=True):
+            if self._warning_counts[i]:
+                acc = ", ".join(f"{a:.3g}" for a in self._acc)
+                x, y, vx, vy = state_before
+                raise SimulationDiverged(
+                    f"MuJoCo found a NaN, inf or huge value in {name[len('mjWARN_BAD') :]} (DOF "
+                    f"{self.data.warning[i].lastinfo}) at t = {self.t_s:.2f} s and reset the "
+                    f"state; applied acceleration ({acc}) [m/s2, m/s2, rad/s2], hull before the "
+                    f"step at ({x:.1f}, {y:.1f}) m moving ({vx:.3g}, {vy:.3g}) m/s, energy "
+                    f"{self._aux[hk.A_ENERGY]:.3g} J"
+                )
 
     # -- state ----------------------------------------------------------------------------
     @property
@@ -623,6 +660,9 @@ class VehicleSimulator:
         per_step = self.force_hold == "per_step"
         generic = kind == hk.CURRENT_TAYLOR
         count = 0
+        wc = self._warning_counts
+        w0, w1, w2, w3 = self._bad_warning_ids
+        x, y, vx, vy = qpos[0], qpos[1], qvel[0], qvel[1]
         for _ in range(n):
             if stop_at_end and self.follower is not None and self.follower.done:
                 break
@@ -662,6 +702,9 @@ class VehicleSimulator:
                 qfrc[2] = mdiag[2] * acc[2]
                 mj.mj_step(m, d, nsub)
             self._k += nsub
+            if wc[w0] or wc[w1] or wc[w2] or wc[w3]:  # MuJoCo reset a bad state (x, y, vx, vy
+                # still hold the last good one)
+                self._raise_mujoco_bad_state((x, y, vx, vy))
             # Current and water speed at the hull at the end of the interval.
             if generic:
                 cur.expand(qpos[0], qpos[1], self.t0_s + self._k * dt)
@@ -673,7 +716,7 @@ class VehicleSimulator:
             x, y, psi = qpos[0], qpos[1], qpos[2]
             vx, vy, r = qvel[0], qvel[1], qvel[2]
             if not (
-                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1])
+                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1] + aux[hk.A_ENERGY])
                 and vx * vx + vy * vy < self.params.max_speed_mps**2
                 and abs(r) < self.params.max_yaw_rate
             ):
