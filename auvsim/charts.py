@@ -11,6 +11,7 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
+from auvsim.resources import models_dir
 from planner.chart import Chart
 
 __all__ = [
@@ -24,8 +25,8 @@ __all__ = [
     "luxi_chart",
 ]
 
-#: The repository's ``models/`` folder (data, not code).
-MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
+#: The shipped data folder (``auvsim/models`` package data; ``models/`` in a checkout).
+MODELS_DIR = models_dir()
 LUXI_DIR = MODELS_DIR / "charts" / "luxi"
 
 #: (lon, lat) [deg] of the Luxi region's SW corner = local origin (0, 0).

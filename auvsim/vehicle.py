@@ -40,12 +40,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, fields
-from pathlib import Path
 
 import numpy as np
 
 from auvsim import hydro_kernels as hk
 from auvsim.guidance import GuidanceSettings, PathFollower, wrap_angle
+from auvsim.resources import models_dir
 from planner.currents import (
     CurrentField,
     MovingVortexField,
@@ -66,7 +66,8 @@ __all__ = [
     "load_physics",
 ]
 
-MODEL_DIR = Path(__file__).resolve().parents[1] / "models" / "th_b050r"
+#: The hull's MJCF folder (package data in a wheel, ``models/`` in a checkout).
+MODEL_DIR = models_dir() / "th_b050r"
 
 #: Every named MJCF element this module relies on, by kind (tests check they exist).
 NAMED_ELEMENTS = {
