@@ -45,6 +45,7 @@ Reading back: rerun-sdk 0.41 no longer has ``rerun.dataframe`` (``load_recording
 from __future__ import annotations
 
 import pathlib
+import sys
 from collections.abc import Sequence
 
 import numpy as np
@@ -187,7 +188,9 @@ class MissionRecorder:
         recording_name: human-readable name of the recording shown by the viewer
             (the application id is always ``"auvsim"``, so every mission shares one
             blueprint family).
-        spawn_viewer: also start a Rerun viewer and stream to it (never in tests/CI).
+        spawn_viewer: also stream live to a Rerun viewer: one already listening, or one
+            started now (:func:`auvsim.viewer.open_live_viewer`). If none can show, one line
+            on stderr says why and the file is still written.
         vehicle_flush_rows: vehicle rows buffered before they are sent (default 1000 =
             100 s at 10 Hz to a file, 50 when a viewer watches live); see :meth:`log_vehicle`.
 
@@ -205,6 +208,9 @@ class MissionRecorder:
     ) -> None:
         self.path = None if path is None else pathlib.Path(path)
         self.enabled = self.path is not None or spawn_viewer
+        #: True while a live viewer takes the stream; the reason when it cannot (one line).
+        self.live = False
+        self.viewer_message = ""
         self._rec = None
         self._closed = False
         self._chart = None
@@ -238,13 +244,25 @@ class MissionRecorder:
         # Only the simulated clock matters; wall-clock timelines would just add bytes.
         rec.set_log_time_enabled(False)
         rec.set_log_tick_enabled(False)
+        # The file first: it is the product. The live stream is added only when a viewer
+        # listens (auvsim.viewer); otherwise one line says why and the file is all there is.
         sinks = []
-        if spawn_viewer:
-            rec.spawn(connect=False)
-            sinks.append(rr.GrpcSink())
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             sinks.append(rr.FileSink(str(self.path)))
+        if spawn_viewer:
+            from auvsim.viewer import open_live_viewer
+
+            url, self.viewer_message = open_live_viewer()
+            if url is None:
+                where = f"; the recording still goes to {self.path}" if self.path else ""
+                print(f"{self.viewer_message}{where}", file=sys.stderr, flush=True)
+            else:
+                sinks.append(rr.GrpcSink(url))
+                self.live = True
+        if not sinks:  # viewer wanted, none available, and no file: recording is off
+            self.enabled = False
+            return
         rec.set_sinks(*sinks)
         rec.send_recording_name(recording_name)
         for root in _SPATIAL_ROOTS:
@@ -656,7 +674,17 @@ class MissionRecorder:
             return
         self._closed = True
         self._flush_vehicle()
-        self._rec.flush()
+        try:
+            self._rec.flush()
+        except RuntimeError as exc:  # only the live stream can fail: the file sink has its rows
+            if not self.live:
+                raise
+            print(
+                f"viewer: the live stream failed ({str(exc).splitlines()[0]}); "
+                f"the recording file is complete",
+                file=sys.stderr,
+                flush=True,
+            )
         self._rec.disconnect()
         self._rec = None
 
