@@ -93,7 +93,7 @@ TASK_COLUMNS = ("run_id", "arm", "world", "execution", "env_seed", "status", "er
 #: ``plans`` is summarised into these columns.
 PLAN_COLUMNS = ("n_plans", "plans_cpu_s", "plan_triggers")
 #: Columns that measure time on the machine and so differ between otherwise identical runs.
-TIMING_COLUMNS = ("wall_s", "planning_cpu_s", "plans_cpu_s", "harness_wall_s")
+TIMING_COLUMNS = ("wall_s", "planning_cpu_s", "plans_cpu_s", "harness_wall_s", "compile_s")
 BACKENDS = ("process", "ray", "serial")
 DEFAULT_RUN_FN = "auvsim.mission:run_from_overrides"
 #: Executions per world are numbered inside a block of this size (env_seed = block * seed + j).

@@ -1,7 +1,10 @@
-"""The ``metrics.json`` contract (``../shared/DESIGN.md``): its keys, in a fixed order.
+"""The ``metrics.json`` contract (``docs/architecture.md``): its keys, in a fixed order.
 
 All values are SI: times in seconds, energy in joules, distances in metres. ``plans`` is a
 list of ``{t_s, cpu_s, expected_time_s, trigger}``; ``failure`` is null or a short reason;
+``compile_s`` is the wall time of :func:`auvsim.warmup.warm_up` before the mission (numba
+compiling its kernels, or loading them from its disk cache; 0 when this process had already
+done it), so ``planning_cpu_s`` and ``wall_s`` never contain compilation;
 clearances are null when there is nothing to clear (no obstacles, no land). The definitions
 are in :mod:`auvsim.mission`; :mod:`auvsim.experiment` writes one ``results.csv`` row per run
 with these columns.
@@ -28,4 +31,5 @@ METRIC_KEYS = (
     "plans",
     "wall_s",
     "sim_steps",
+    "compile_s",
 )

@@ -732,6 +732,9 @@ def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: b
                 recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
                 spawn_viewer=bool(cfg.get("viewer", False)),
             )
+    from auvsim.warmup import warm_up
+
+    compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
     mission = Mission(cfg, world, recorder=recorder, progress=progress)
     try:
         try:
@@ -744,6 +747,7 @@ def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: b
     finally:
         if recorder is not None:
             recorder.close()
+    mission.metrics["compile_s"] = compile_s
     if run_dir is not None:
         write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
         _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
@@ -781,6 +785,7 @@ def summary_table(m: dict) -> str:
         ("manoeuvres", f"{m['emergency_maneuvers']} (collisions {m['collisions']})"),
         ("planning CPU", f(m["planning_cpu_s"], "{:.2f}") + " s"),
         ("wall time", f(m["wall_s"], "{:.1f}") + " s"),
+        ("compile", f(m.get("compile_s"), "{:.1f}") + " s (numba, before the mission)"),
     ]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)

@@ -471,8 +471,16 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
         clear_m = chart._edt_m  # cached on the (frozen) chart
     else:
         water, gx0, gy0, gres = np.ones((1, 1), dtype=np.bool_), 0.0, 0.0, 1.0
+        water.setflags(write=False)  # read-only like Chart.water: one compiled signature
         clear_m = np.zeros((1, 1))
     times, states, uniform = table
+    # C-contiguous float64 throughout, so numba compiles (and caches) the loop once: each
+    # other layout of an argument (a sliced forecast gives 'A') would be a full compile.
+    obs_xy, obs_v, obs_r = (
+        np.ascontiguousarray(a, dtype=float)
+        for a in (forecast.obstacle_xy, forecast.obstacle_v, forecast.no_fly_radius)
+    )
+    clear_m = np.ascontiguousarray(clear_m, dtype=float)
     out_time = np.empty(n_paths)
     out_viol = np.empty(n_paths)
     out_seg_t = np.empty((n_paths, m))
@@ -484,7 +492,7 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
         float(forecast.interval_s), int(forecast.n_maps), times, states, uniform, seg_free,
         use_grid, water, float(gx0), float(gy0), float(gres),
         bool(settings.check_no_fly and forecast.n_obstacles > 0),
-        forecast.obstacle_xy, forecast.obstacle_v, forecast.no_fly_radius,
+        obs_xy, obs_v, obs_r,
         out_time, out_viol, out_seg_t, out_entry, out_ok, clear_m,
     )  # fmt: skip
     return PathEvaluation(out_time, out_viol, out_seg_t, out_entry, out_ok, 1)

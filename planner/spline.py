@@ -288,6 +288,9 @@ def sample_paths(
         pts = np.empty((p_count, n_samples, 2))
         kmax = np.empty(p_count)
         excess = np.empty(p_count)
+        # C-contiguous copies: one compiled signature whether P is 1 (slices already
+        # contiguous) or more (strided slices), instead of a second full compile.
+        x, y, x1, y1, x2, y2 = (np.ascontiguousarray(c) for c in (x, y, x1, y1, x2, y2))
         _curvature_and_resample(
             x, y, x1, y1, x2, y2, n_samples, float(r_min_m), du, pts, kmax, excess
         )

@@ -12,7 +12,7 @@ import pytest
 from auvsim.mission import METRIC_KEYS, run_from_overrides
 
 SCENARIOS = ["open_water", "dynamic_obstacles", "replanning", "luxi"]
-TIMING_KEYS = {"wall_s", "planning_cpu_s"}
+TIMING_KEYS = {"wall_s", "planning_cpu_s", "compile_s"}
 
 
 def _strip_timing(m: dict) -> dict:

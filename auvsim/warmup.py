@@ -1,0 +1,117 @@
+"""Compile (or load from numba's on-disk cache) every numba kernel a mission calls, up front.
+
+Why: numba compiles a kernel at its first call. Without a warm-up that first call falls
+inside the first DE plan, so the first run's ``planning_cpu_s`` carried about 3 s of
+compilation (3.3 s against 0.4 s on later runs), and the first ``advance`` of the hull
+carried the hull kernels' compilation. :func:`warm_up` makes those first calls on a tiny
+problem built from the same public classes a mission uses (a :class:`planner.chart.Chart`
+with land, forecast maps of a moving Lamb-Oseen vortex and one obstacle, a DE plan from
+rest and a re-plan with a heading, the travel time of a kept path, a hull flying a path in
+a vortex current), so every argument type matches the mission's and the mission itself
+compiles nothing. Its wall time is the run's ``compile_s``.
+
+Every kernel is declared with ``cache=True``: the machine code is kept on disk (by numba in
+``__pycache__`` beside the module, or in its per-user cache directory when the installed
+package is read-only; ``NUMBA_CACHE_DIR`` overrides both), so only the first run after an
+install compiles and later runs load (``compile_s`` of a few tenths of a second).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+__all__ = ["numba_kernels", "warm_up"]
+
+_DONE = False
+
+
+def numba_kernels() -> dict:
+    """Every numba dispatcher a mission calls, by qualified name (tests count signatures)."""
+    from auvsim import hydro_kernels as hk
+    from planner import evaluate, spline
+
+    found = {}
+    for mod in (hk, evaluate, spline):
+        for name, obj in vars(mod).items():
+            if hasattr(obj, "signatures") and hasattr(obj, "py_func"):
+                found[f"{mod.__name__}.{name}"] = obj
+    return found
+
+
+def _warm_planner() -> None:
+    from planner.chart import Chart
+    from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
+    from planner.de import DESettings
+    from planner.environment import ForecastMaps
+    from planner.evaluate import EvaluatorSettings, path_travel_times
+    from planner.forecast import ForecastSettings, oracle_forecast
+    from planner.planners import PlannerSettings, plan_path
+
+    water = np.ones((20, 20), bool)
+    water[8:12, 8:12] = False  # land in the middle: the grid branch of the evaluator runs
+    chart = Chart(water, (0.0, 0.0), 5.0)
+    bounds = chart.bounds
+    vortex = MovingVortexField(np.array([0.0]), np.array([[[30.0, 70.0, 0.05, 0.0, 20.0, 10.0]]]))
+    current = SumCurrent((vortex, UniformCurrent((0.05, 0.0))))
+
+    def obstacles(t):
+        return np.array([[80.0, 20.0 + 0.05 * t, 0.0, 0.05]])
+
+    for time_mode in ("piecewise", "continuous"):
+        settings = PlannerSettings(
+            de=DESettings(population=6, iterations=2, control_points=3),
+            evaluator=EvaluatorSettings(speed_mps=1.0, time_mode=time_mode),
+        )
+        forecast = oracle_forecast(
+            current, obstacles, np.array([3.0]), 0.0, ForecastSettings(n_maps=4)
+        )
+        rng = np.random.default_rng(0)  # its own stream: the mission's streams are untouched
+        first = plan_path((5.0, 5.0), (95.0, 95.0), 0.0, forecast, chart, bounds, settings, rng)
+        plan_path(
+            (5.0, 5.0), (95.0, 95.0), 10.0, forecast, chart, bounds, settings, rng,
+            warm_start=(first.population, first.costs) if first.population is not None else None,
+            seed_control_points=np.array([[[30.0, 20.0], [60.0, 40.0], [80.0, 70.0]]]),
+            start_heading_rad=0.3,
+        )  # fmt: skip
+        path_travel_times(
+            np.array([[[5.0, 5.0], [50.0, 5.0], [95.0, 95.0]]]),
+            0.0, forecast, chart, settings.evaluator,
+        )  # fmt: skip
+        # The static snapshot's maps (SCP/SEP) and no obstacles at all (open water).
+        empty = ForecastMaps(
+            current, 0.0, 50.0, np.zeros((4, 0, 2)), np.zeros((4, 0, 2)), np.zeros((4, 0))
+        )
+        plan_path((5.0, 5.0), (95.0, 95.0), 0.0, empty, None, bounds, settings, rng)
+
+
+def _warm_vehicle() -> None:
+    from auvsim.vehicle import VehicleSimulator
+    from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
+
+    one = MovingVortexField(np.array([0.0]), np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]))
+    many = MovingVortexField(
+        np.array([0.0, 100.0]),
+        np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]], [[45.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]),
+    )
+    for current in (SumCurrent((one, UniformCurrent((0.05, 0.0)))), many, UniformCurrent((0.1, 0))):
+        sim = VehicleSimulator(current, np.zeros(2), 0.0, start_speed_mps=1.0)
+        sim.set_path(np.array([[0.0, 0.0], [30.0, 0.0], [60.0, 10.0]]))
+        sim.advance(2.0)
+
+
+def warm_up(force: bool = False) -> float:
+    """Make the first call of every mission kernel now -> wall seconds spent (``compile_s``).
+
+    Idempotent within a process: a second call returns 0.0 at once (the kernels are
+    compiled) unless ``force``. Uses its own random generator and touches no global state.
+    """
+    global _DONE
+    if _DONE and not force:
+        return 0.0
+    t0 = time.perf_counter()
+    _warm_planner()
+    _warm_vehicle()
+    _DONE = True
+    return time.perf_counter() - t0

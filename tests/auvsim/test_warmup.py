@@ -1,0 +1,67 @@
+"""First run: numba compiles before the mission, never inside it (issue 15 item 3)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from auvsim.warmup import numba_kernels, warm_up
+
+#: Runs in a fresh interpreter, so no earlier test has compiled anything: warm up, note every
+#: kernel's compiled signatures, fly the missions, print the signatures the missions added.
+_PROBE = """
+import json, sys
+from auvsim.warmup import numba_kernels, warm_up
+compile_s = warm_up()
+kernels = numba_kernels()
+before = {name: set(map(str, k.signatures)) for name, k in kernels.items()}
+from auvsim.mission import run_from_overrides
+metrics = [run_from_overrides(over.split()) for over in sys.argv[1:]]
+added = {name: sorted(set(map(str, k.signatures)) - before[name]) for name, k in kernels.items()}
+print(json.dumps({"compile_s": compile_s, "added": {k: v for k, v in added.items() if v},
+                  "counts": {k: len(v) for k, v in before.items()},
+                  "second": warm_up(), "metrics_compile_s": [m["compile_s"] for m in metrics]}))
+"""
+
+
+def test_every_mission_kernel_is_known():
+    names = set(numba_kernels())
+    for must in (
+        "auvsim.hydro_kernels.predict_interval",
+        "auvsim.hydro_kernels.current_at",
+        "auvsim.hydro_kernels.project_on_path",
+        "planner.evaluate._algorithm1_compiled",
+        "planner.spline._curvature_and_resample",
+    ):
+        assert must in names
+
+
+def test_warm_up_is_idempotent_in_a_process():
+    warm_up()
+    assert warm_up() == 0.0
+
+
+@pytest.mark.slow
+def test_missions_after_the_warm_up_compile_nothing():
+    """Luxi (chart, FEP re-planning) and the replanning scenario (obstacles, SEP-free FCP):
+    after warm_up() neither adds a compiled specialisation to any kernel, so neither the
+    first plan's planning_cpu_s nor the physics contain compilation."""
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE, "scenario=luxi mission.record=false",
+         "scenario=replanning planner=scp mission.record=false"],
+        capture_output=True, text=True, check=True, timeout=900,
+    )  # fmt: skip
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    assert res["added"] == {}, res["added"]
+    # At most one specialisation per kernel: each extra layout of an argument would be another
+    # full compile on the first run. (Kernels only called from other kernels, and step_force,
+    # used by force_hold=per_step alone, may show 0: a cached caller carries them inside.)
+    counts = res["counts"]
+    assert max(counts.values()) == 1, counts
+    for top in ("predict_interval", "current_at", "cv_nodes", "project_on_path"):
+        assert counts[f"auvsim.hydro_kernels.{top}"] == 1
+    assert counts["planner.evaluate._algorithm1_compiled"] == 1
+    assert counts["planner.spline._curvature_and_resample"] == 1
+    assert res["compile_s"] > 0.0 and res["second"] == 0.0
+    assert res["metrics_compile_s"] == [0.0, 0.0]  # warmed up before: nothing left to do
