@@ -44,7 +44,6 @@ def _warm_planner() -> None:
     from planner.chart import Chart
     from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
     from planner.de import DESettings
-    from planner.environment import ForecastMaps
     from planner.evaluate import EvaluatorSettings, path_travel_times
     from planner.forecast import ForecastSettings, oracle_forecast
     from planner.planners import PlannerSettings, plan_path
@@ -59,46 +58,39 @@ def _warm_planner() -> None:
     def obstacles(t):
         return np.array([[80.0, 20.0 + 0.05 * t, 0.0, 0.05]])
 
-    for time_mode in ("piecewise", "continuous"):
-        settings = PlannerSettings(
-            de=DESettings(population=6, iterations=2, control_points=3),
-            evaluator=EvaluatorSettings(speed_mps=1.0, time_mode=time_mode),
-        )
-        forecast = oracle_forecast(
-            current, obstacles, np.array([3.0]), 0.0, ForecastSettings(n_maps=4)
-        )
-        rng = np.random.default_rng(0)  # its own stream: the mission's streams are untouched
-        first = plan_path((5.0, 5.0), (95.0, 95.0), 0.0, forecast, chart, bounds, settings, rng)
-        plan_path(
-            (5.0, 5.0), (95.0, 95.0), 10.0, forecast, chart, bounds, settings, rng,
-            warm_start=(first.population, first.costs) if first.population is not None else None,
-            seed_control_points=np.array([[[30.0, 20.0], [60.0, 40.0], [80.0, 70.0]]]),
-            start_heading_rad=0.3,
-        )  # fmt: skip
-        path_travel_times(
-            np.array([[[5.0, 5.0], [50.0, 5.0], [95.0, 95.0]]]),
-            0.0, forecast, chart, settings.evaluator,
-        )  # fmt: skip
-        # The static snapshot's maps (SCP/SEP) and no obstacles at all (open water).
-        empty = ForecastMaps(
-            current, 0.0, 50.0, np.zeros((4, 0, 2)), np.zeros((4, 0, 2)), np.zeros((4, 0))
-        )
-        plan_path((5.0, 5.0), (95.0, 95.0), 0.0, empty, None, bounds, settings, rng)
+    # One problem is enough: a kernel's compiled signature depends on argument types and
+    # layouts, not on values (piecewise or continuous maps, obstacles or none, are flags and
+    # sizes), and every caller passes C-contiguous float64 arrays and a read-only water grid.
+    settings = PlannerSettings(
+        de=DESettings(population=6, iterations=2, control_points=3),
+        evaluator=EvaluatorSettings(speed_mps=1.0),
+    )
+    forecast = oracle_forecast(current, obstacles, np.array([3.0]), 0.0, ForecastSettings(n_maps=4))
+    rng = np.random.default_rng(0)  # its own stream: the mission's streams are untouched
+    first = plan_path((5.0, 5.0), (95.0, 95.0), 0.0, forecast, chart, bounds, settings, rng)
+    plan_path(
+        (5.0, 5.0), (95.0, 95.0), 10.0, forecast, chart, bounds, settings, rng,
+        warm_start=(first.population, first.costs) if first.population is not None else None,
+        seed_control_points=np.array([[[30.0, 20.0], [60.0, 40.0], [80.0, 70.0]]]),
+        start_heading_rad=0.3,
+    )  # fmt: skip
+    path_travel_times(  # one path (a re-plan's "carry on" check)
+        np.array([[[5.0, 5.0], [50.0, 5.0], [95.0, 95.0]]]), 0.0, forecast, chart,
+        settings.evaluator,
+    )  # fmt: skip
 
 
 def _warm_vehicle() -> None:
     from auvsim.vehicle import VehicleSimulator
     from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
 
-    one = MovingVortexField(np.array([0.0]), np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]))
-    many = MovingVortexField(
-        np.array([0.0, 100.0]),
-        np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]], [[45.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]),
-    )
-    for current in (SumCurrent((one, UniformCurrent((0.05, 0.0)))), many, UniformCurrent((0.1, 0))):
-        sim = VehicleSimulator(current, np.zeros(2), 0.0, start_speed_mps=1.0)
-        sim.set_path(np.array([[0.0, 0.0], [30.0, 0.0], [60.0, 10.0]]))
-        sim.advance(2.0)
+    # A constant-velocity vortex (the compiled cv_nodes path) plus a uniform part; the
+    # kernels' signatures are the same for every kind of current.
+    vortex = MovingVortexField(np.array([0.0]), np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]))
+    current = SumCurrent((vortex, UniformCurrent((0.05, 0.0))))
+    sim = VehicleSimulator(current, np.zeros(2), 0.0, start_speed_mps=1.0)
+    sim.set_path(np.array([[0.0, 0.0], [30.0, 0.0], [60.0, 10.0]]))
+    sim.advance(2.0)
 
 
 def warm_up(force: bool = False) -> float:
