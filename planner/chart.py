@@ -36,7 +36,6 @@ from os import PathLike
 from pathlib import Path
 
 import numpy as np
-from matplotlib.path import Path as MplPath
 from scipy.ndimage import distance_transform_edt
 
 __all__ = [
@@ -457,6 +456,9 @@ class Chart:
         self, shapes: Sequence[tuple[np.ndarray, Sequence[np.ndarray]]], touch: bool
     ) -> np.ndarray:
         """Land mask of polygons-with-holes [(exterior (n, 2), [hole (m, 2), ...]), ...]."""
+        # Imported here: matplotlib costs about 0.25 s to import and only polygon charts need it.
+        from matplotlib.path import Path as MplPath
+
         ny, nx = self.water.shape
         res = self.resolution_m
         x0, y0 = self.origin_xy

@@ -1,0 +1,28 @@
+"""Import-time work (issue 15 item 3): heavy packages load only where they are needed."""
+
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("jax", "ray", "matplotlib", "rerun", "hj_reachability", "pandas")
+
+
+def _loaded_after(module: str) -> set[str]:
+    code = (
+        f"import sys; import {module}\n"
+        "print(','.join(sorted({k.split('.')[0] for k in sys.modules})))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return set(out.stdout.strip().split(","))
+
+
+@pytest.mark.parametrize("module", ["auvsim.mission", "auvsim.world", "planner.planners"])
+def test_the_mission_loads_no_plotting_jax_ray_or_rerun(module):
+    assert _loaded_after(module).isdisjoint(HEAVY), _loaded_after(module) & set(HEAVY)
+
+
+def test_the_cli_module_loads_no_simulator_before_the_config_is_checked():
+    """`python -m auvsim.run` with a bad override must answer without MuJoCo or numba."""
+    loaded = _loaded_after("auvsim.run")
+    assert loaded.isdisjoint({*HEAVY, "mujoco", "numba", "dm_control", "scipy"}), loaded
