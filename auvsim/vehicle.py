@@ -9,8 +9,9 @@ V_c(x, y, t) of any :class:`planner.currents.CurrentField` and written into
     qfrc_applied = M_mj q̈_fossen + qfrc_bias         (qfrc_bias = 0 for this model)
 
 so that MuJoCo, which only knows the rigid-body mass, produces exactly the acceleration of
-the model with added mass (``reference/hydrodynamics.md`` §2-3 explain why MuJoCo's own
-fluid model cannot be used). The model (:func:`auvsim.hydro_kernels.hull_acceleration`):
+the model with added mass (why MuJoCo's own fluid model cannot be used: the "Physics and
+numerics notes" of ``docs/architecture.md``). The model
+(:func:`auvsim.hydro_kernels.hull_acceleration`):
 
     ν_r = ν - ν_c,   M ν̇_r + C(ν_r) ν_r + D(ν_r) ν_r = τ_rudder + τ_propeller,
     ν̇ = ν̇_c + M⁻¹(τ - C ν_r - D ν_r)

@@ -4,7 +4,7 @@ A path ``P = {p_0, ..., p_{n-1}}`` (a polyline; here the arc-length samples of a
 walked segment by segment from ``t_start_s``. For segment i the vehicle, holding water speed
 ``V_a``, crabs so that its ground velocity stays on the segment (Eq. 3). With the unit
 tangent t̂ and left normal n̂ of the segment and the current split as c_t = V_c·t̂,
-c_n = V_c·n̂ (``reference/hydrodynamics.md`` §4)::
+c_n = V_c·n̂ (``docs/architecture.md``, "Speed over ground")::
 
     |V_g| = sqrt(V_a² - c_n²) + c_t            t_i = |p_{i+1} - p_i| / |V_g|     (Eq. 27)
 

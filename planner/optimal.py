@@ -19,9 +19,9 @@ The level-set solver uses ``hj_reachability`` (JAX), an optional extra: ``pip in
 ".[oracle]"``. JAX is imported only inside :func:`minimum_time_level_set`, so importing this
 module (and the closed forms) never needs it.
 
-Settings that are accurate enough (``shared/reference/algorithms.md`` §1): WENO5 + TVD-RK3
-(``accuracy="very_high"``); never first order (+15-21 % off). The start disk of radius r0
-gives the front a head start of about r0 / ground speed, which is added back here.
+Settings that are accurate enough (``docs/architecture.md``, "The minimum-time reference"):
+WENO5 + TVD-RK3 (``accuracy="very_high"``); never first order (+15-21 % off). The start disk
+of radius r0 gives the front a head start of about r0 / ground speed, which is added back here.
 """
 
 from __future__ import annotations

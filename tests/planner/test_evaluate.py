@@ -89,7 +89,7 @@ def test_uniform_current_straight_line_closed_form(backend):
     c, a, b = np.array([0.5, -0.3]), np.array([50.0, 50.0]), np.array([450.0, 400.0])
     fm = ForecastMaps.without_obstacles(UniformCurrent(tuple(c)))
     d = b - a
-    # Zermelo, uniform current (reference/algorithms.md §1): 525.948 s for this case.
+    # Zermelo, uniform current (docs/architecture.md, "The minimum-time reference"): 525.948 s for this case.
     closed = (-(c @ d) + np.sqrt((c @ d) ** 2 + (1 - c @ c) * (d @ d))) / (1 - c @ c)
     assert closed == pytest.approx(525.948, abs=1e-3)
     t = path_travel_times(straight(a, b)[None], 0.0, fm, backend=backend)

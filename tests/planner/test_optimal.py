@@ -1,6 +1,6 @@
 """Tests of planner.optimal: Zermelo closed forms and the level-set minimum-time reference.
 
-Worked values from ``shared/reference/algorithms.md`` §1: uniform current c = (0.5, -0.3),
+Worked values from ``docs/architecture.md`` ("The minimum-time reference"): uniform current c = (0.5, -0.3),
 F = 1, (50, 50) -> (450, 400): T = 525.948 s; linear shear u = 0.0015 y: T = 431.739 s.
 """
 
