@@ -381,7 +381,14 @@ class Mission:
         with self._timed("recording"):
             i = len(self.plans) - 1
             self.recorder.log_plan(t_s, i, path, trigger, expected)
-            self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
+            self.recorder.log_forecast(
+                i,
+                forecast,
+                self.world.chart.bounds,
+                vortex_tracks=self.vortex_tracker.tracks,  # the forecast's 2-sigma circles
+                obstacle_tracks=self.obstacle_tracker.tracks,
+                truth_obstacle_xy=self.world.obstacle_states(t_s)[:, :2],  # track names
+            )
             self.recorder.log_planning_time(t_s, self.plans[-1].cpu_s)
 
     def _replan_due(self, t_s: float) -> bool:

@@ -54,9 +54,11 @@ __all__ = [
     "ENTITY_PATHS",
     "TIMELINE",
     "MissionRecorder",
+    "TruthNames",
     "covariance_ellipses",
     "entity_paths",
     "plan_indices",
+    "playback_speed",
     "read_entity_rows",
     "read_trajectory",
 ]
@@ -71,6 +73,8 @@ ENTITY_PATHS: dict[str, str] = {
     "region": "world/region",
     "start": "world/start",
     "goal": "world/goal",
+    "start_label": "world/labels/start",
+    "goal_label": "world/labels/goal",
     "current_truth": "world/current/truth",
     "vortices_truth": "world/vortices/truth",
     "vortices_estimate": "world/vortices/estimate",
@@ -82,15 +86,32 @@ ENTITY_PATHS: dict[str, str] = {
     "plan_path": "plan/{i}/path",
     "forecast_current": "plan/{i}/forecast/current",
     "forecast_no_fly": "plan/{i}/forecast/no_fly",
+    "forecast_vortices": "plan/{i}/forecast/vortices",
+    "forecast_vortex_cov": "plan/{i}/forecast/vortex_cov",
+    "forecast_obstacles": "plan/{i}/forecast/obstacles",
+    "forecast_obstacle_cov": "plan/{i}/forecast/obstacle_cov",
+    "forecast_note": "plan/{i}/forecast/note",
     "trajectory": "vehicle/trajectory",
     "pose": "vehicle/pose",
     "speed": "metrics/speed_mps",
     "cross_track": "metrics/cross_track_m",
     "energy": "metrics/energy_j",
     "planning_cpu": "metrics/planning_cpu_s",
+    "planning_cpu_bars": "metrics/planning_cpu_per_plan_s",
     "plan_expected_time": "metrics/plan_expected_time_s",
     "events": "events",
 }
+
+#: The entities of one plan's forecast (cleared together when a newer plan replaces it).
+_FORECAST_KEYS = (
+    "forecast_current",
+    "forecast_no_fly",
+    "forecast_vortices",
+    "forecast_vortex_cov",
+    "forecast_obstacles",
+    "forecast_obstacle_cov",
+    "forecast_note",
+)
 
 #: Spatial roots that get the north-up mirror.
 _SPATIAL_ROOTS = ("world", "plan", "vehicle")
@@ -124,6 +145,13 @@ _PLAN_PALETTE = (
     (23, 190, 207),
 )
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
+_FORECAST_RGB = (235, 140, 40)  # the forecast's predicted positions and their 2-sigma circles
+
+#: chi-square 99 % quantile with 2 degrees of freedom: a track within this squared
+#: Mahalanobis distance of a true object is taken to follow it (display names only).
+_NAME_GATE = 9.2103
+#: The default playback speed makes a mission last about this long in the viewer [s].
+PLAYBACK_TARGET_S = 60.0
 
 Bounds = tuple[tuple[float, float], tuple[float, float]]
 
@@ -180,6 +208,65 @@ def _as_rows(a: np.ndarray, cols: int, what: str) -> np.ndarray:
     return arr
 
 
+def playback_speed(duration_s: float, target_s: float = PLAYBACK_TARGET_S) -> float:
+    """Default viewer playback speed: simulated seconds per wall second so that a mission of
+    ``duration_s`` plays in about ``target_s``; a whole number, at least 1."""
+    if not np.isfinite(duration_s) or duration_s <= 0:
+        return 1.0
+    return float(max(1, round(duration_s / target_s)))
+
+
+def _squared_mahalanobis(means: np.ndarray, covs: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(M, 2) means with (M, 2, 2) covariances against (K, 2) points -> (M, K) d²."""
+    d = points[None, :, :] - means[:, None, :]  # (M, K, 2)
+    cov = 0.5 * (covs + np.swapaxes(covs, -1, -2)) + 1e-9 * np.eye(2)
+    sol = np.linalg.solve(cov[:, None, :, :], d[..., None])[..., 0]
+    return np.einsum("mki,mki->mk", d, sol)
+
+
+class TruthNames:
+    """Display names of tracks: the number of the true object a track follows, as the
+    terminal prints it ("obstacle 2"), or "track <id>" while it follows none.
+
+    The recording is made by the simulator, which knows the truth; the tracker does not,
+    and nothing here reaches it. A track gets the number of the nearest true object (squared
+    Mahalanobis distance under its covariance) once that distance is within the 99 % gate,
+    and keeps it for the rest of the run, so a name never jumps between objects.
+    """
+
+    def __init__(self, noun: str) -> None:
+        self.noun = noun
+        self._truth_of: dict[int, int] = {}
+
+    def names(self, track_ids, means, covs, truth_xy) -> list[str]:
+        ids = [int(i) for i in np.asarray(track_ids).reshape(-1)]
+        m = np.asarray(means, float).reshape(-1, 2)
+        truth = np.asarray(truth_xy, float).reshape(-1, 2)
+        new = [k for k, i in enumerate(ids) if i not in self._truth_of]
+        if new and truth.shape[0]:
+            c = np.asarray(covs, float).reshape(-1, 2, 2)
+            d2 = _squared_mahalanobis(m[new], c[new], truth)
+            for row, k in enumerate(new):
+                best = int(np.argmin(d2[row]))
+                if d2[row, best] <= _NAME_GATE:
+                    self._truth_of[ids[k]] = best
+        return [
+            f"{self.noun} {self._truth_of[i]}" if i in self._truth_of else f"track {i}" for i in ids
+        ]
+
+
+def _vortex_field_states(field, t_s: float) -> np.ndarray:
+    """(V, 6) vortex states of every MovingVortexField inside ``field`` at ``t_s``."""
+    stack, rows = [field], []
+    while stack:
+        f = stack.pop(0)
+        if hasattr(f, "fields"):
+            stack[:0] = list(f.fields)
+        elif hasattr(f, "states_at"):
+            rows.append(np.asarray(f.states_at(float(t_s)), float).reshape(-1, 6))
+    return np.concatenate(rows) if rows else np.zeros((0, 6))
+
+
 class MissionRecorder:
     """Rerun recording of one mission (see the module docstring for the entity layout).
 
@@ -217,6 +304,11 @@ class MissionRecorder:
         self._arrow_scale_s: float | None = None  # display seconds per (m/s), fixed at first use
         self._pose_len_m = 10.0
         self._forecast_times: dict[int, np.ndarray] = {}
+        self._obstacle_names = TruthNames("obstacle")
+        self._cpu_per_plan: list[float] = []
+        self._bounds: Bounds | None = None
+        self._t_first, self._t_last = np.inf, -np.inf  # logged sim-time span [s]
+        self._vehicle_first, self._vehicle_last = np.inf, -np.inf  # the vehicle's rows [s]
         self._arrow_origins: dict[str, np.ndarray] = {}  # last origins logged per entity
         # Vehicle rows wait here and go out as one chunk per entity (see log_vehicle).
         if vehicle_flush_rows is None:
@@ -274,6 +366,7 @@ class MissionRecorder:
         t = float(t_s)
         if not np.isfinite(t):
             raise ValueError(f"recording time t_s must be finite; got {t_s}")
+        self._t_first, self._t_last = min(self._t_first, t), max(self._t_last, t)
         self._rec.set_time(TIMELINE, duration=t)
 
     def _arrows(
@@ -366,7 +459,23 @@ class MissionRecorder:
             rr.Points2D([g], radii=marker, colors=(200, 0, 0), labels=["goal"]),
             static=True,
         )
-        rec.send_blueprint(self.blueprint(chart.bounds), make_active=True, make_default=True)
+        # The viewer writes a point's label over the point itself, where a large marker
+        # hides it: the readable labels sit on tiny points 2.5 marker radii north.
+        for key, p, text, colour in (
+            ("start_label", s, "start", (0, 110, 0)),
+            ("goal_label", g, "goal", (160, 0, 0)),
+        ):
+            rec.log(
+                _path_for(key),
+                rr.Points2D(
+                    [p + (0.0, 2.5 * marker)], radii=0.5, colors=colour, labels=[text],
+                    show_labels=True,
+                ),
+                static=True,
+            )  # fmt: skip
+        self._bounds = chart.bounds
+        if self.live:  # a live viewer needs its layout now; a file gets it at close()
+            rec.send_blueprint(self.blueprint(chart.bounds), make_active=True, make_default=True)
 
     @staticmethod
     def _coastline(chart) -> list[np.ndarray]:
@@ -383,8 +492,13 @@ class MissionRecorder:
         ys = y0 + (np.arange(ny) + 0.5) * res
         return [ln for ln in contourpy.contour_generator(xs, ys, water).lines(0.5) if len(ln) > 1]
 
-    def blueprint(self, bounds: Bounds | None = None):
-        """The default layout: the map (2-D, world metres) beside metrics and events."""
+    def blueprint(self, bounds: Bounds | None = None, speed: float = 1.0):
+        """The default layout: the map (2-D, world metres) beside metrics and events.
+
+        ``speed`` is the default playback speed (simulated seconds per second; see
+        :func:`playback_speed`). Planning CPU is a bar per plan, not a time series: a
+        mission has one to a few plans, and a one-point time series shows nothing.
+        """
         import rerun.blueprint as rrb
 
         rr = self._rr
@@ -409,15 +523,20 @@ class MissionRecorder:
         )
         series = [
             rrb.TimeSeriesView(origin="/" + ENTITY_PATHS[k], name=ENTITY_PATHS[k].split("/")[-1])
-            for k in ("speed", "cross_track", "energy", "planning_cpu")
+            for k in ("speed", "cross_track", "energy")
         ]
+        cpu = rrb.BarChartView(
+            origin="/" + ENTITY_PATHS["planning_cpu_bars"], name="planning CPU per plan (s)"
+        )
         return rrb.Blueprint(
             rrb.Horizontal(
                 map_view,
-                rrb.Vertical(*series, rrb.TextLogView(origin="/events", name="events")),
+                rrb.Vertical(*series, cpu, rrb.TextLogView(origin="/events", name="events")),
                 column_shares=[3, 2],
             ),
-            collapse_panels=True,
+            rrb.BlueprintPanel(state="collapsed"),
+            rrb.SelectionPanel(state="collapsed"),
+            rrb.TimePanel(state="collapsed", timeline=TIMELINE, playback_speed=float(speed)),
         )
 
     # ------------------------------------------------------------------ environment
@@ -441,21 +560,46 @@ class MissionRecorder:
         self._log_arrows(entity, pts, vec, _TRUTH_CURRENT_RGB)
 
     def log_forecast(
-        self, plan_index: int, forecast, bounds: Bounds, grid_n: int = 12, max_maps: int = 10
+        self,
+        plan_index: int,
+        forecast,
+        bounds: Bounds,
+        grid_n: int = 12,
+        max_maps: int | None = None,
+        vortex_tracks=None,
+        obstacle_tracks=None,
+        truth_obstacle_xy=None,
     ) -> None:
-        """The first ``max_maps`` forecast maps of plan ``plan_index``, each at its map time.
+        """The forecast maps of plan ``plan_index`` (all, or the first ``max_maps``), each at
+        its map time, so playing the timeline animates what the planner expects.
 
-        Map ``j`` is logged at ``t_j = start_time_s + j T_s`` (Section 3.3): current arrows
-        of the predicted field at ``t_j`` under ``plan/{i}/forecast/current`` and the no-fly
-        disks of map ``j`` under ``plan/{i}/forecast/no_fly``. Forecasts of other plans are
-        cleared from ``start_time_s`` on (at that time and at each of their own later map
-        times, so only the newest forecast is ever shown).
+        Map ``j`` is logged at ``t_j = start_time_s + j T_s`` (Section 3.3):
+
+        * ``plan/{i}/forecast/current``: arrows of the predicted current at ``t_j``;
+        * ``plan/{i}/forecast/no_fly``: the no-fly disks of map ``j`` (Eq. 8 radii);
+        * ``plan/{i}/forecast/vortices`` and ``.../obstacles``: the predicted vortex centres
+          (from the forecast's current field) and obstacle centres, and under
+          ``.../vortex_cov`` and ``.../obstacle_cov`` their 2-sigma ellipses. The
+          covariances come from the tracks at plan time (``vortex_tracks``,
+          ``obstacle_tracks``: :class:`planner.tracking.Track` lists in the forecast's order):
+          predicted to ``t_j`` for a Kalman forecast (Eq. 20-24: the circles grow), held at
+          their plan-time value for the static snapshot (SCP/SEP freeze the environment);
+          none for the oracle. ``truth_obstacle_xy`` (K, 2), the true obstacle centres at
+          plan time, lets the tracks be named after the obstacles they follow
+          (:class:`TruthNames`) from the first plan on.
+
+        A forecast without any vortex has a zero current, which draws no arrows; a note on
+        the map and a line in the event log say so. Forecasts of other plans are cleared
+        from ``start_time_s`` on (at that time and at each of their own later map times, so
+        only the newest forecast is ever shown).
         """
         if self._rec is None:
             return
+        from planner.forecast import predict_tracks
+
         rr = self._rr
         rec = self._rec
-        n = int(min(forecast.n_maps, max_maps))
+        n = int(forecast.n_maps if max_maps is None else min(forecast.n_maps, max_maps))
         t0 = float(forecast.start_time_s)
         times = t0 + np.arange(n) * float(forecast.interval_s)
         for k, old_times in list(self._forecast_times.items()):
@@ -463,12 +607,32 @@ class MissionRecorder:
                 continue
             for t in np.concatenate(([t0], old_times[old_times > t0])):
                 self._at(t)
-                rec.log(f"plan/{k}/forecast", rr.Clear(recursive=True))
+                for key in _FORECAST_KEYS:
+                    rec.log(_path_for(key, k), rr.Clear(recursive=False))
             del self._forecast_times[k]
             self._arrow_origins.pop(_path_for("forecast_current", k), None)
         self._forecast_times[plan_index] = times
         cur = _path_for("forecast_current", plan_index)
         nf = _path_for("forecast_no_fly", plan_index)
+        kind = str(getattr(forecast, "kind", ""))
+        grows = kind.startswith("kalman")
+        frozen = kind.startswith("static")
+        vt = list(vortex_tracks or [])
+        ot = list(obstacle_tracks or [])
+        ids = [tr.id for tr in ot]
+        if ot and truth_obstacle_xy is not None:
+            x_now, p_now = predict_tracks(ot, t0)
+            self._obstacle_names.names(ids, x_now[:, :2], p_now[:, :2, :2], truth_obstacle_xy)
+        n_vortex = _vortex_field_states(forecast.current, t0).shape[0]
+        if n_vortex == 0:
+            note = f"plan {plan_index}: the forecast knows no vortex, its current is zero"
+            self._at(t0)
+            rec.log(_path_for("events"), rr.TextLog(note, level="INFO"))
+            (x0, _), (_, y1) = bounds
+            rec.log(
+                _path_for("forecast_note", plan_index),
+                rr.Points2D([(x0, y1)], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
+            )
         for j, t in enumerate(times):
             pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
             self._at(t)
@@ -482,6 +646,41 @@ class MissionRecorder:
                     colors=_NO_FLY_RGB,
                 ),
             )
+            t_cov = t if grows else t0
+            centres = _vortex_field_states(forecast.current, t)[:, :2]
+            rec.log(
+                _path_for("forecast_vortices", plan_index),
+                rr.Points2D(
+                    centres, colors=_FORECAST_RGB, radii=-3.0,
+                    labels=[f"forecast vortex {v}" for v in range(len(centres))],
+                ),
+            )  # fmt: skip
+            if (grows or frozen) and len(vt) == len(centres) and len(vt):
+                _, P = predict_tracks(vt, t_cov)
+                rec.log(
+                    _path_for("forecast_vortex_cov", plan_index),
+                    rr.LineStrips2D(
+                        covariance_ellipses(centres, P[:, :2, :2]), colors=_FORECAST_RGB
+                    ),
+                )
+            oxy = np.asarray(forecast.obstacle_xy[j], float).reshape(-1, 2)
+            cov = None
+            if (grows or frozen) and len(ot) == len(oxy) and len(ot):
+                cov = predict_tracks(ot, t_cov)[1][:, :2, :2]
+            names = (
+                self._obstacle_names.names(ids, oxy, cov, np.zeros((0, 2)))
+                if cov is not None
+                else [f"forecast obstacle {k}" for k in range(len(oxy))]
+            )
+            rec.log(
+                _path_for("forecast_obstacles", plan_index),
+                rr.Points2D(oxy, colors=_FORECAST_RGB, radii=-3.0, labels=names),
+            )
+            if cov is not None:
+                rec.log(
+                    _path_for("forecast_obstacle_cov", plan_index),
+                    rr.LineStrips2D(covariance_ellipses(oxy, cov), colors=_FORECAST_RGB),
+                )
 
     def log_vortices(self, t_s: float, truth_states, est_means, est_covs) -> None:
         """True vortex centres and estimates with their 2-sigma ellipses.
@@ -497,17 +696,27 @@ class MissionRecorder:
         means = _as_rows(est_means, 2, "est_means")
         covs = np.asarray(est_covs, float).reshape(-1, 2, 2)
         self._at(t_s)
+        # Numbered as the terminal's summary numbers them ("vortex 2"); an estimate carries
+        # the number of the true vortex inside its 99 % gate, if any.
         self._rec.log(
             _path_for("vortices_truth"),
             rr.Points2D(
                 truth[:, :2],
                 colors=_TRUTH_RGB,
                 radii=-4.0,
-                labels=[f"Γ={g:.3g}" for g in truth[:, 4]],
+                labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
             ),
         )
+        names = ["vortex estimate"] * len(means)
+        if len(means) and len(truth):
+            d2 = _squared_mahalanobis(means, covs, truth[:, :2])
+            names = [
+                f"vortex {int(np.argmin(r))} est." if r.min() <= _NAME_GATE else "vortex estimate"
+                for r in d2
+            ]
         self._rec.log(
-            _path_for("vortices_estimate"), rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-4.0)
+            _path_for("vortices_estimate"),
+            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-4.0, labels=names),
         )
         self._rec.log(
             _path_for("vortices_estimate_cov"),
@@ -554,11 +763,10 @@ class MissionRecorder:
                 centers=truth[:, :2], half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB
             ),
         )
+        names = self._obstacle_names.names(ids, means, track_covs, truth[:, :2])
         rec.log(
             _path_for("obstacles_tracks"),
-            rr.Points2D(
-                means, colors=_ESTIMATE_RGB, radii=-3.0, labels=[f"track {int(i)}" for i in ids]
-            ),
+            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-3.0, labels=names),
         )
         rec.log(
             _path_for("obstacles_track_cov"),
@@ -637,6 +845,8 @@ class MissionRecorder:
         )
         self._vehicle_buf.clear()
         self._vehicle_rows = 0
+        self._vehicle_first = min(self._vehicle_first, float(t[0]))
+        self._vehicle_last = max(self._vehicle_last, float(t[-1]))
         index = [rr.TimeColumn(TIMELINE, duration=t)]
         rec.send_columns(
             _path_for("trajectory"), indexes=index, columns=rr.Points2D.columns(positions=p)
@@ -652,11 +862,25 @@ class MissionRecorder:
         )
 
     def log_planning_time(self, t_s: float, cpu_s: float) -> None:
-        """CPU time of one (re-)plan [s] as the scalar ``metrics/planning_cpu_s`` at ``t_s``."""
+        """CPU time of one (re-)plan [s]: the scalar ``metrics/planning_cpu_s`` at ``t_s``, the
+        bar chart ``metrics/planning_cpu_per_plan_s`` of every plan so far, and an event."""
         if self._rec is None:
             return
+        rr = self._rr
         self._at(t_s)
-        self._rec.log(_path_for("planning_cpu"), self._rr.Scalars(float(cpu_s)))
+        self._rec.log(_path_for("planning_cpu"), rr.Scalars(float(cpu_s)))
+        # The readable form: one bar per plan so far (plan index on the x axis), and a line.
+        self._cpu_per_plan.append(float(cpu_s))
+        self._rec.log(
+            _path_for("planning_cpu_bars"),
+            rr.BarChart(np.array(self._cpu_per_plan), color=_PLAN_PALETTE[0]),
+        )
+        self._rec.log(
+            _path_for("events"),
+            rr.TextLog(
+                f"plan {len(self._cpu_per_plan) - 1}: planning CPU {cpu_s:.3f} s", level="INFO"
+            ),
+        )
 
     def log_event(self, t_s: float, text: str, level: str = "INFO") -> None:
         """A line in the ``events`` text log (level: TRACE, DEBUG, INFO, WARN, ERROR, CRITICAL)."""
@@ -674,6 +898,16 @@ class MissionRecorder:
             return
         self._closed = True
         self._flush_vehicle()
+        if not self.live:  # now the span is known: a playback speed for about a minute
+            # The mission is the vehicle's rows; forecast maps reach past the arrival.
+            span = self._vehicle_last - self._vehicle_first
+            if not np.isfinite(span):
+                span = self._t_last - self._t_first
+            self._rec.send_blueprint(
+                self.blueprint(self._bounds, speed=playback_speed(span)),
+                make_active=True,
+                make_default=True,
+            )
         try:
             self._rec.flush()
         except RuntimeError as exc:  # only the live stream can fail: the file sink has its rows

@@ -114,7 +114,11 @@ def _f32(a) -> np.ndarray:
 def test_every_entity_is_present(recorded):
     path, _ = recorded
     found = entity_paths(path)
-    expected = {p.format(i=i) for p in ENTITY_PATHS.values() for i in range(3)}
+    # The forecast's 2-sigma ellipses need tracks and vortices: test_forecast_motion_*.
+    conditional = {"forecast_vortex_cov", "forecast_obstacle_cov"}
+    expected = {
+        p.format(i=i) for k, p in ENTITY_PATHS.items() if k not in conditional for i in range(3)
+    }
     assert expected <= found, sorted(expected - found)
 
 
@@ -167,13 +171,15 @@ def test_older_forecasts_are_cleared_from_the_next_plan_on(recorded):
     path, _ = recorded
     # Plan 1 starts at 7 s: plan 0 is cleared at 7 s and at its own later map times
     # (0, 5, ..., 45 s -> 10, 15, ..., 45 s), so its later maps never show again.
-    t0, flags = read_entity_rows(path, "plan/0/forecast", "Clear:is_recursive")
-    np.testing.assert_allclose(t0, [7.0, *np.arange(10.0, 46.0, 5.0)], atol=1e-9)
-    assert all(f == [True] for f in flags)
-    t1, _ = read_entity_rows(path, "plan/1/forecast", "Clear:is_recursive")
-    np.testing.assert_allclose(t1, [14.0, *np.arange(17.0, 53.0, 5.0)], atol=1e-9)
-    t2, _ = read_entity_rows(path, "plan/2/forecast", "Clear:is_recursive")
-    assert t2.size == 0
+    # Every entity of the forecast gets a flat clear (recursive clears are deprecated).
+    for sub in ("current", "no_fly", "vortices", "obstacles", "note"):
+        t0, flags = read_entity_rows(path, f"plan/0/forecast/{sub}", "Clear:is_recursive")
+        np.testing.assert_allclose(t0, [7.0, *np.arange(10.0, 46.0, 5.0)], atol=1e-9)
+        assert all(f == [False] for f in flags)
+        t1, _ = read_entity_rows(path, f"plan/1/forecast/{sub}", "Clear:is_recursive")
+        np.testing.assert_allclose(t1, [14.0, *np.arange(17.0, 53.0, 5.0)], atol=1e-9)
+        t2, _ = read_entity_rows(path, f"plan/2/forecast/{sub}", "Clear:is_recursive")
+        assert t2.size == 0
 
 
 def test_track_ellipses_are_two_sigma(recorded):
@@ -184,7 +190,8 @@ def test_track_ellipses_are_two_sigma(recorded):
     _, means = read_entity_rows(path, ENTITY_PATHS["obstacles_tracks"], "Points2D:positions")
     _, labels = read_entity_rows(path, ENTITY_PATHS["obstacles_tracks"], "Points2D:labels")
     assert len(strips) == N_ROWS // CHUNK
-    assert labels[0] == ["track 3", "track 7"]
+    # Each track sits 0.5 m from a true obstacle: it is named after it (TruthNames).
+    assert labels[0] == ["obstacle 0", "obstacle 1"]
     for c, (row, m) in enumerate(zip(strips, means, strict=True)):
         for k, (strip, mk) in enumerate(zip(row, m, strict=True)):
             d = np.array(strip) - np.array(mk)
