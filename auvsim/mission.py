@@ -376,7 +376,14 @@ class Mission:
         with self._timed("recording"):
             i = len(self.plans) - 1
             self.recorder.log_plan(t_s, i, path, trigger, expected)
-            self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
+            self.recorder.log_forecast(
+                i,
+                forecast,
+                self.world.chart.bounds,
+                vortex_tracks=self.vortex_tracker.tracks,  # the forecast's 2-sigma circles
+                obstacle_tracks=self.obstacle_tracker.tracks,
+                truth_obstacle_xy=self.world.obstacle_states(t_s)[:, :2],  # track names
+            )
             self.recorder.log_planning_time(t_s, self.plans[-1].cpu_s)
 
     def _replan_due(self, t_s: float) -> bool:
@@ -745,6 +752,9 @@ def run_mission(
             )
     mission.recorder = recorder
     stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
+    from auvsim.warmup import warm_up
+
+    compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
     try:
         mission.run()
     except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
@@ -754,6 +764,7 @@ def run_mission(
             safeguards.record_stop(mission, stop)
         if recorder is not None:
             recorder.close()
+        mission.metrics["compile_s"] = compile_s
         if run_dir is not None:
             write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
             _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
@@ -776,6 +787,7 @@ def summary_table(m: dict) -> str:
         ("manoeuvres", f"{m['emergency_maneuvers']} (collisions {m['collisions']})"),
         ("planning CPU", f(m["planning_cpu_s"], "{:.2f}") + " s"),
         ("wall time", f(m["wall_s"], "{:.1f}") + " s"),
+        ("compile", f(m.get("compile_s"), "{:.1f}") + " s (numba, before the mission)"),
     ]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)

@@ -9,8 +9,9 @@ V_c(x, y, t) of any :class:`planner.currents.CurrentField` and written into
     qfrc_applied = M_mj q̈_fossen + qfrc_bias         (qfrc_bias = 0 for this model)
 
 so that MuJoCo, which only knows the rigid-body mass, produces exactly the acceleration of
-the model with added mass (``reference/hydrodynamics.md`` §2-3 explain why MuJoCo's own
-fluid model cannot be used). The model (:func:`auvsim.hydro_kernels.hull_acceleration`):
+the model with added mass (why MuJoCo's own fluid model cannot be used: the "Physics and
+numerics notes" of ``docs/architecture.md``). The model
+(:func:`auvsim.hydro_kernels.hull_acceleration`):
 
     ν_r = ν - ν_c,   M ν̇_r + C(ν_r) ν_r + D(ν_r) ν_r = τ_rudder + τ_propeller,
     ν̇ = ν̇_c + M⁻¹(τ - C ν_r - D ν_r)
@@ -40,12 +41,12 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, fields
-from pathlib import Path
 
 import numpy as np
 
 from auvsim import hydro_kernels as hk
 from auvsim.guidance import GuidanceSettings, PathFollower, wrap_angle
+from auvsim.resources import models_dir
 from planner.currents import (
     CurrentField,
     MovingVortexField,
@@ -66,7 +67,8 @@ __all__ = [
     "load_physics",
 ]
 
-MODEL_DIR = Path(__file__).resolve().parents[1] / "models" / "th_b050r"
+#: The hull's MJCF folder (package data in a wheel, ``models/`` in a checkout).
+MODEL_DIR = models_dir() / "th_b050r"
 
 #: Every named MJCF element this module relies on, by kind (tests check they exist).
 NAMED_ELEMENTS = {
