@@ -170,6 +170,22 @@ class PathFollower:
         self.yaw_rate_cmd = 0.0
         self._u_int = 0.0
 
+    def continue_from(self, previous: PathFollower) -> None:
+        """Take over the autopilot state of the follower of the previous path.
+
+        Heading reference, commanded yaw rate, crab-angle estimate (``clos``/``alos``) and the
+        rate and speed integrators carry over, so a path swapped in every few seconds (the
+        Gymnasium environment's actions) does not restart the loops; the cross-track
+        integral of ILOS belongs to the old path and starts from zero.
+        """
+        self.heading_ref = previous.heading_ref
+        self.yaw_rate_ref = previous.yaw_rate_ref
+        self.yaw_rate_cmd = previous.yaw_rate_cmd
+        self._beta_hat = previous._beta_hat
+        self._crab = previous._crab
+        self._r_int = previous._r_int
+        self._u_int = previous._u_int
+
     # -- geometry -------------------------------------------------------------------------
     def _project(self, x: float, y: float) -> None:
         """Nearest point on the path in a window ahead of the last segment (keeps progress

@@ -1,0 +1,442 @@
+"""The mission's 1-s tick, driven from outside: what the Gymnasium environment steps.
+
+:class:`SteppedMission` runs the same world, hull, guidance, sensors and trackers as
+:meth:`auvsim.mission.Mission.run` (it builds them with the ``Mission`` constructor, so the RNG
+streams of :class:`auvsim.world.RandomStreams` are the mission's: ``sonar``, ``hadcp``,
+``planner``), and replays the mission's tick in the same order:
+
+1. timeout check, then the hull flies ``TICK_S`` = 1 s along the path it was given;
+2. land under the hull ends the run; land clearance;
+3. obstacle clearance, collisions (per contact), threats within ``mission.safety_distance_m``
+   -> an emergency manoeuvre (the evasive path overrides the commanded path, 30 s penalty);
+4. arrival: the first 10 Hz row inside ``mission.goal_radius_m``;
+5. end of the emergency (obstacle clear again, or 30 s);
+6. sensing: the due sensors scan and the trackers absorb the scans (Sec. 3.2);
+7. with a *reference planner*: the paper's re-planning schedule (Eq. 35 trigger with a
+   sensing period before it, the end of an emergency, the end of the path).
+
+The difference to the mission is who steers. The mission hands the planned path to the
+guidance; here :meth:`SteppedMission.command_path` takes any path (the environment's action),
+and the reference plan, when one is kept, is only offered (:meth:`plan_lookahead_point`).
+Its progress is measured by projecting the hull onto it, as the guidance would.
+
+Sensing: ``"duty_cycle"`` is the mission's (pre-departure, then only before a re-plan and
+during an emergency); ``"continuous"`` keeps the sensors on all the time (what a learned
+policy that reads the estimates needs).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from auvsim.guidance import PathFollower
+from auvsim.hydro_kernels import project_on_path
+from auvsim.metrics import METRIC_KEYS
+from auvsim.mission import EMERGENCY_MAX_S, LEAD_IN_M, TICK_S, Mission, PlanLog
+from auvsim.vehicle import SimulationDiverged, Trajectory
+from auvsim.world import TruthWorld
+from planner.evaluate import path_travel_times
+from planner.forecast import predict_tracks
+
+__all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents"]
+
+SENSING_MODES = ("duty_cycle", "continuous")
+
+
+class PlanCursor:
+    """Progress of the hull along a planned polyline (n, 2) [m].
+
+    The projection is the guidance's (:func:`auvsim.hydro_kernels.project_on_path` in a
+    window ahead of the last segment), so progress is monotone and equals what the path
+    follower would report when flying this path.
+    """
+
+    def __init__(self, path_xy: np.ndarray, lookahead_m: float, end_tolerance_m: float) -> None:
+        path = np.asarray(path_xy, dtype=float)
+        seg_len = np.hypot(*np.diff(path, axis=0).T)
+        path = path[np.concatenate(([True], seg_len > 1e-9))]
+        self.path = path
+        self._seg = np.diff(path, axis=0)
+        self._len = np.hypot(self._seg[:, 0], self._seg[:, 1])
+        self._s = np.concatenate(([0.0], np.cumsum(self._len)))
+        self.length_m = float(self._s[-1])
+        self._window_m = 3.0 * lookahead_m + 5.0
+        self._end_tol = end_tolerance_m
+        self._i = 0
+        self._out = np.zeros(3)
+        self.progress_m = 0.0
+        self.done = False
+
+    def update(self, xy: np.ndarray) -> float:
+        """Project the position (2,) [m]; returns the arc-length progress [m]."""
+        if len(self._seg) == 0:
+            self.done = True
+            return 0.0
+        hi = int(np.searchsorted(self._s, self._s[self._i] + self._window_m))
+        lo = max(self._i - 1, 0)
+        hi = min(max(hi, self._i + 2), self._seg.shape[0])
+        project_on_path(
+            self.path, self._seg, self._len, lo, hi, float(xy[0]), float(xy[1]), self._out
+        )
+        self._i = int(self._out[0])
+        self.progress_m = float(self._s[self._i] + self._out[1] * self._len[self._i])
+        if self.progress_m >= self.length_m - self._end_tol:
+            self.done = True
+        return self.progress_m
+
+    def point_at(self, s_m: float) -> np.ndarray:
+        """The point of the polyline at arc length ``s_m`` (clamped to its ends) (2,) [m]."""
+        s = min(max(s_m, 0.0), self.length_m)
+        return np.array(
+            [np.interp(s, self._s, self.path[:, 0]), np.interp(s, self._s, self.path[:, 1])]
+        )
+
+    def rest(self, from_xy: np.ndarray) -> np.ndarray | None:
+        """The path still ahead, starting at ``from_xy`` -> (m, 2), or None when < 1 m is left."""
+        s0 = min(self.progress_m, self.length_m)
+        if self.length_m - s0 < 1.0:
+            return None
+        q = np.concatenate(([s0], self._s[self._s > s0]))
+        out = np.column_stack(
+            (np.interp(q, self._s, self.path[:, 0]), np.interp(q, self._s, self.path[:, 1]))
+        )
+        out[0] = from_xy
+        return out
+
+    def control_points(self, skip_m: float, r: int) -> np.ndarray:
+        """``r`` points spread along the path beyond progress + ``skip_m`` -> (1, r, 2)."""
+        s0 = min(self.progress_m + skip_m, self.length_m)
+        q = s0 + (self.length_m - s0) * np.arange(1, r + 1) / (r + 1)
+        xy = np.stack(
+            (np.interp(q, self._s, self.path[:, 0]), np.interp(q, self._s, self.path[:, 1])), -1
+        )
+        return xy[None]
+
+
+@dataclass
+class TickEvents:
+    """What happened in one tick (the environment turns it into reward and termination)."""
+
+    elapsed_s: float = 0.0  # simulated time flown in the tick (to the arrival row at the goal)
+    new_manoeuvres: int = 0
+    new_collisions: int = 0
+    reached_goal: bool = False
+    failure: str | None = None  # land, divergence, timeout, no feasible path
+    emergency_ended: bool = False
+    plan_changed: bool = False
+
+
+class SteppedMission:
+    """The mission loop one tick at a time, with the path to fly given from outside.
+
+    Args:
+        cfg: the composed config (``auvsim.config.compose``); ``cfg.seed`` is the world's.
+        world: the truth world for that seed.
+        reference_planner: keep the configured planner's plan up to date on the mission's
+            schedule (departure, re-plan triggers, after emergencies, at the path end).
+        sensing: one of :data:`SENSING_MODES`.
+    """
+
+    def __init__(self, cfg, world: TruthWorld, *, reference_planner: bool, sensing: str) -> None:
+        if sensing not in SENSING_MODES:
+            raise ValueError(f"sensing must be one of {SENSING_MODES}; got {sensing!r}")
+        # The Mission constructor is the builder of the onboard components: the same sensors,
+        # trackers, forecast and planner settings and RNG streams as `python -m auvsim.run`.
+        self.m = Mission(cfg, world)
+        self.cfg, self.world, self.ms = cfg, world, self.m.ms
+        self.vehicle = self.m.vehicle
+        self.goal = self.m.goal
+        self.reference_planner = reference_planner
+        self.sensing = sensing
+        self.t_s = 0.0
+        self.failure: str | None = None
+        self.reached = False
+        self.arrival_t = math.nan
+        self.penalty_s = 0.0
+        self.collisions = 0
+        self.manoeuvres = 0
+        self._in_contact: set[int] = set()
+        self._cooldown: set[int] = set()
+        self.emergency_until = -1.0
+        self.emergency_obstacle = -1
+        self.sensing_until = -math.inf
+        self._replan_at: float | None = None
+        self._replan_trigger = ""
+        self.min_obstacle_clearance = math.inf
+        self.min_land_clearance = math.inf
+        self.trajectory: list[Trajectory] = []
+        self.plans: list[PlanLog] = []
+        self.cursor: PlanCursor | None = None
+        self._last_plan = None
+        self._last_plan_t = 0.0
+        self._last_expected_arrival = math.inf
+        g = self.vehicle.guidance
+        self._lookahead_m, self._end_tol = float(g.lookahead_m), float(g.end_tolerance_m)
+
+    # ------------------------------------------------------------------ start
+    def start(self) -> None:
+        """Pre-departure sensing, then (with a reference planner) the departure plan."""
+        self.m._presense()
+        heading = self.vehicle.heading_rad
+        far = self.vehicle.position + 1e4 * np.array([math.cos(heading), math.sin(heading)])
+        self.vehicle.set_path(np.stack((self.vehicle.position, far)))  # until the first action
+        if self.reference_planner:
+            first = self._plan(0.0, "departure")
+            if not first.feasible:
+                self.failure = f"no feasible path at departure ({first.message})"
+
+    @property
+    def done(self) -> bool:
+        return self.reached or self.failure is not None
+
+    @property
+    def in_emergency(self) -> bool:
+        return self.emergency_obstacle >= 0
+
+    # ------------------------------------------------------------------ steering
+    def command_path(self, path_xy: np.ndarray, speed_mps: float | None = None) -> None:
+        """Fly ``path_xy`` (n, 2) [m] from now on (ignored during an emergency manoeuvre).
+
+        The autopilot's state carries over (:meth:`PathFollower.continue_from`), so the heading
+        reference and crab estimate do not restart at every action.
+        """
+        if self.in_emergency:
+            return
+        v = self.vehicle
+        if speed_mps is not None and abs(speed_mps - v.guidance.speed_mps) > 1e-12:
+            v.guidance = replace(v.guidance, speed_mps=float(speed_mps))
+        follower = PathFollower(path_xy, v.guidance)
+        if v.follower is not None:
+            follower.continue_from(v.follower)
+        v.follower = follower
+
+    def plan_lookahead_point(self, lookahead_m: float) -> np.ndarray | None:
+        """The reference plan's point ``lookahead_m`` beyond the hull's progress, or None."""
+        if self.cursor is None:
+            return None
+        return self.cursor.point_at(self.cursor.progress_m + lookahead_m)
+
+    # ------------------------------------------------------------------ the tick
+    def tick(self) -> TickEvents:
+        """One mission tick (``TICK_S``); see the module docstring for the order."""
+        ev = TickEvents()
+        if self.done:
+            return ev
+        ms, m, w = self.ms, self.m, self.world
+        t_before = self.t_s
+        if self.t_s >= ms.max_time_s:
+            self.failure = ev.failure = f"timeout after {ms.max_time_s:g} s"
+            return ev
+        try:
+            traj = self.vehicle.advance(TICK_S)
+            if len(traj.t_s) == 0:
+                traj = self.vehicle.advance(TICK_S)
+        except SimulationDiverged as exc:
+            self.failure = ev.failure = f"divergence: {exc}"
+            return ev
+        self.trajectory.append(traj)
+        t = self.t_s = self.vehicle.t_s
+        ev.elapsed_s = t - t_before
+        xy = self.vehicle.position
+        if self.cursor is not None:
+            self.cursor.update(xy)
+        if len(traj.t_s):
+            rows = np.stack((traj.x, traj.y), -1)
+            if not bool(np.all(w.chart.is_free(rows))):
+                self.failure = ev.failure = "collision with land or a no-go area"
+                return ev
+            self.min_land_clearance = min(
+                self.min_land_clearance, float(w.chart.clearance(rows).min())
+            )
+        safety = float(ms.safety_distance_m)
+        clear = m._obstacle_clearance(traj)
+        if clear.size:
+            self.min_obstacle_clearance = min(self.min_obstacle_clearance, float(clear.min()))
+            worst = clear.min(axis=0)
+            for k in np.flatnonzero(worst < 0.0):
+                if k not in self._in_contact:
+                    self.collisions += 1
+                    ev.new_collisions += 1
+                    self._in_contact.add(int(k))
+            self._in_contact &= set(np.flatnonzero(worst < 0.0).tolist())
+            self._cooldown -= set(np.flatnonzero(worst > safety + 10.0).tolist())
+            if safety > 0 and self.emergency_until < t:
+                threats = [
+                    int(k) for k in np.flatnonzero(worst <= safety) if k not in self._cooldown
+                ]
+                if threats:
+                    k = threats[int(np.argmin(worst[threats]))]
+                    self.manoeuvres += 1
+                    ev.new_manoeuvres += 1
+                    self.penalty_s += float(ms.emergency_penalty_s)
+                    self._cooldown.add(k)
+                    self.emergency_obstacle = k
+                    self.emergency_until = t + EMERGENCY_MAX_S
+                    self.vehicle.set_path(m._evasive_path(t, k))
+                    self.sensing_until = max(self.sensing_until, self.emergency_until)
+        if len(traj.t_s):
+            d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
+            inside = np.flatnonzero(d_goal <= ms.goal_radius_m)
+            if inside.size:
+                self.reached = ev.reached_goal = True
+                self.arrival_t = float(traj.t_s[inside[0]])
+                ev.elapsed_s = self.arrival_t - t_before
+                return ev
+        if self.emergency_obstacle >= 0:
+            far = clear.size == 0 or clear[-1, self.emergency_obstacle] > safety + 10.0
+            if far or t >= self.emergency_until:
+                self.emergency_obstacle = -1
+                self.emergency_until = t
+                ev.emergency_ended = True
+                if self.reference_planner:
+                    self._replan_at, self._replan_trigger = t, "after_emergency"
+        if self.sensing == "continuous" or t <= self.sensing_until:
+            m._sense(t, xy, self.vehicle.heading_rad)
+        if self.reference_planner:
+            self._replanning(t, ev)
+        return ev
+
+    # ------------------------------------------------------------------ reference plan
+    def _replanning(self, t: float, ev: TickEvents) -> None:
+        """The mission's re-plan schedule (triggers, sensing before a re-plan, path end)."""
+        if self._replan_at is None and self.emergency_obstacle < 0:
+            if self._replan_due(t):
+                self.sensing_until = t + float(self.ms.replan.sensing_s)
+                self._replan_at = self.sensing_until
+                self._replan_trigger = self.m.replan_mode
+            elif self.cursor is not None and self.cursor.done:
+                self._replan_at, self._replan_trigger = t, "path_end"
+        if self._replan_at is not None and t >= self._replan_at and self.emergency_obstacle < 0:
+            self._replan_at = None
+            before = self.cursor
+            result = self._plan(t, self._replan_trigger)
+            ev.plan_changed = self.cursor is not before
+            if not result.feasible and (self.cursor is None or self.cursor.done):
+                xy = self.vehicle.position
+                self.failure = ev.failure = f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
+
+    def _replan_due(self, t_s: float) -> bool:
+        rp = self.ms.replan
+        mode = self.m.replan_mode
+        if mode == "none" or len(self.plans) - 1 >= rp.max_replans:
+            return False
+        if self._last_expected_arrival - t_s < rp.min_remaining_s:
+            return False
+        if mode == "interval":
+            return t_s - self._last_plan_t >= rp.interval_s
+        return self.m._trace_trigger(t_s, float(rp.trigger_trace_m2))
+
+    def _plan(self, t_s: float, trigger: str):
+        """Forecast and plan from here to the goal, as ``Mission._plan`` does.
+
+        A re-plan leaves along the current heading (lead-in control point), is warm-started
+        (Eq. 34) and seeded with the rest of the current plan, and the rest of the current plan
+        is kept when, on the new forecast, it is no slower than the new path.
+        """
+        m = self.m
+        xy = self.vehicle.position
+        forecast = m._forecast(t_s)
+        chart = m.planning_chart if bool(m.planning_chart.is_free(xy)) else self.world.chart
+        heading = seed = None
+        if self.plans:
+            heading = self.vehicle.heading_rad
+            if self.cursor is not None:
+                seed = self.cursor.control_points(LEAD_IN_M, int(self.cfg.planner.control_points))
+        warm = None
+        if self._last_plan is not None and self._last_plan.population is not None:
+            warm = (self._last_plan.population, self._last_plan.costs)
+        result = m._plan_path(xy, t_s, forecast, chart, warm, seed, heading)
+        expected, path = result.expected_time_s, result.path
+        if self.plans and self.cursor is not None:
+            rest = self.cursor.rest(xy)
+            if rest is not None and np.hypot(*(rest[-1] - self.goal)) < 1e-6:
+                t_rest = float(
+                    path_travel_times(
+                        rest[None], t_s, forecast, chart, m.planner_settings.evaluator
+                    )[0]
+                )
+                if math.isfinite(t_rest) and t_rest <= expected:
+                    result = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
+                    expected, path, trigger = t_rest, rest, f"{trigger}:kept"
+        self.plans.append(PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path))
+        if result.feasible:
+            self._last_expected_arrival = t_s + expected
+            self._last_plan = result
+            self._last_plan_t = t_s
+            if not trigger.endswith(":kept"):
+                self.cursor = PlanCursor(path, self._lookahead_m, self._end_tol)
+                self.cursor.update(xy)
+        return result
+
+    # ------------------------------------------------------------------ estimates
+    def current_estimate(self, xy: np.ndarray) -> np.ndarray:
+        """Onboard current estimate at points (P, 2) [m] -> (P, 2) [m/s].
+
+        The Lamb-Oseen field (Eq. 10) of the confirmed vortex tracks predicted to now (CV
+        centres, held Γ and δ), the field the FCP forecast starts from; zero with no track.
+        """
+        pts = np.asarray(xy, dtype=float).reshape(-1, 2)
+        tracks = self.m.vortex_tracker.tracks
+        if not tracks:
+            return np.zeros_like(pts)
+        states, _ = predict_tracks(tracks, self.t_s)  # (V, 6): x, y, vx, vy, Γ, δ
+        d = pts[:, None, :] - states[None, :, 0:2]  # (P, V, 2)
+        r2 = np.maximum((d**2).sum(-1), 1e-12)
+        delta = np.maximum(states[None, :, 5], 1e-3)
+        k = states[None, :, 4] / (2.0 * np.pi * r2) * (-np.expm1(-r2 / delta**2))
+        return np.stack(((-k * d[..., 1]).sum(1), (k * d[..., 0]).sum(1)), -1)
+
+    def obstacle_estimates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Confirmed obstacle tracks predicted to now -> states (K, 4) [m, m/s], P (K, 4, 4)."""
+        return predict_tracks(self.m.obstacle_tracker.tracks, self.t_s)
+
+    # ------------------------------------------------------------------ metrics
+    def metrics(self, planner_name: str, wall_s: float) -> dict:
+        """The ``metrics.json`` fields (definitions in :mod:`auvsim.mission`)."""
+        traj = Trajectory.concatenate(self.trajectory) if self.trajectory else None
+        feasible = [p for p in self.plans if p.feasible]
+        latest = feasible[-1] if feasible else (self.plans[-1] if self.plans else None)
+        expected = (latest.t_s + latest.expected_time_s) if latest is not None else math.inf
+        path_len = 0.0
+        if traj is not None and len(traj.t_s) > 1:
+            path_len = float(np.hypot(np.diff(traj.x), np.diff(traj.y)).sum())
+        sim_time = self.arrival_t if self.reached else float(self.vehicle.t_s)
+        out = {
+            "scenario": str(self.cfg.scenario.name),
+            "planner": planner_name,
+            "seed": int(self.cfg.seed),
+            "reached_goal": bool(self.reached),
+            "failure": self.failure,
+            "expected_time_s": _finite_or_none(expected),
+            "execution_time_s": sim_time + self.penalty_s,
+            "sim_time_s": sim_time,
+            "penalty_time_s": self.penalty_s,
+            "energy_j": float(self.vehicle.energy_j),
+            "path_length_m": path_len,
+            "min_obstacle_clearance_m": _finite_or_none(self.min_obstacle_clearance),
+            "min_land_clearance_m": _finite_or_none(self.min_land_clearance),
+            "collisions": self.collisions,
+            "emergency_maneuvers": self.manoeuvres,
+            "replans": max(0, len(self.plans) - 1),
+            "planning_cpu_s": float(sum(p.cpu_s for p in self.plans)),
+            "plans": [
+                {
+                    "t_s": p.t_s,
+                    "cpu_s": p.cpu_s,
+                    "expected_time_s": _finite_or_none(p.expected_time_s),
+                    "trigger": p.trigger,
+                }
+                for p in self.plans
+            ],
+            "wall_s": wall_s,
+            "sim_steps": int(round(sim_time / float(self.ms.physics_dt_s))),
+        }
+        assert tuple(out) == METRIC_KEYS
+        return out
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None

@@ -1,0 +1,364 @@
+"""``auvsim/*-v0``: the testbed's missions as a Gymnasium environment.
+
+One episode is one mission of :mod:`auvsim.mission`: the same seeded truth world
+(:class:`auvsim.world.TruthWorld`), MuJoCo hull, course-LOS guidance, sonar + H-ADCP and
+PMHT/Kalman trackers, stepped one decision period (``decision_period_s``, default 5 s) at a
+time. Inside a step the mission's 1-s tick runs (:class:`auvsim.envs.loop.SteppedMission`).
+
+Action (``action=``):
+
+* ``"course"``: ``Box([-π], [π])``, the commanded course over ground χ [rad, ENU, counter-
+  clockwise from east]; the hull follows the straight line from its position along χ;
+* ``"course_speed"``: ``Box([-π, v_min], [π, v_max])``, course [rad] and water speed [m/s];
+* ``"waypoint"``: ``Box(-R, R, (2,))``, a waypoint offset (east, north) [m] from the hull;
+  it flies the line through the waypoint and on along it.
+
+During an emergency manoeuvre (an obstacle within ``mission.safety_distance_m``) the
+evasive manoeuvre overrides the action, as in the mission.
+
+Observation (a ``Dict``; float32; ENU axes; relative vectors point from the hull):
+
+========================  ===========  ==================================================
+key                       shape        meaning [unit]
+========================  ===========  ==================================================
+``pose``                  (3,)         x, y [m], heading ψ [rad, (-π, π]]
+``velocity``              (3,)         velocity over ground east, north [m/s], yaw rate [rad/s]
+``goal``                  (2,)         goal - position [m]
+``current``               (2,)         onboard current estimate at the hull [m/s]
+``current_grid``          (G, G, 2)    the estimate on a G x G grid centred on the hull,
+                                       spacing ``grid_spacing_m``; [i, j] is at offset
+                                       ((j - (G-1)/2)·h east, (i - (G-1)/2)·h north) [m/s]
+``obstacles``             (K, 4)       nearest confirmed obstacle tracks predicted to now:
+                                       relative position [m], velocity [m/s]; zeros if masked
+``obstacle_cov``          (K, 2, 2)    their position covariance P_xy [m²]
+``obstacle_mask``         (K,)         1 for a real track, 0 for padding
+``land_clearance``        (1,)         distance to the nearest land cell [m], capped at 1000
+``plan``                  (2,)         reference plan's point ``plan_lookahead_m`` ahead of
+                                       the hull's progress, minus the position [m]
+``plan_valid``            (1,)         1 when the env keeps a reference plan (``planner=``)
+``emergency``             (1,)         1 while an emergency manoeuvre overrides the action
+``time``                  (1,)         mission time since departure [s]
+========================  ===========  ==================================================
+
+The estimates are the onboard ones (tracks, never the truth): the current is the Lamb-Oseen
+field (Eq. 10) of the vortex tracks predicted to now, the obstacles the Kalman tracks
+predicted to now (Eq. 6-7).
+
+Reward, in seconds of mission time (so that minus the return is the paper's execution time
+plus the penalties): ``-elapsed`` each step, ``-emergency_penalty_s`` (30 s) per emergency
+manoeuvre, ``-collision_penalty`` per new obstacle contact, ``-land_penalty`` on hitting land
+(which ends the run), ``+goal_bonus`` on arrival. ``terminated``: goal reached, land hit, or the
+simulation diverged / no path left; ``truncated``: ``mission.max_time_s`` reached. On the last
+step ``info`` carries every ``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
+
+Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
+overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
+from the environment's generator.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from omegaconf import OmegaConf
+
+from auvsim.config import ConfigError
+from auvsim.envs.loop import SENSING_MODES, SteppedMission
+
+__all__ = ["ACTION_KINDS", "AUVOceanEnv"]
+
+ACTION_KINDS = ("course", "course_speed", "waypoint")
+LAND_CLEARANCE_CAP_M = 1000.0
+
+
+def _fail(message: str) -> None:
+    raise ConfigError(message)
+
+
+class AUVOceanEnv(gym.Env):
+    """A mission of the testbed as a Gymnasium environment (see the module docstring).
+
+    Args:
+        scenario: a scenario name (``auvsim/conf/scenario/*.yaml``).
+        overrides: further Hydra overrides, as for ``python -m auvsim.run``.
+        decision_period_s: simulated time per step [s] (a whole number of 1-s ticks).
+        action: one of :data:`ACTION_KINDS`.
+        planner: keep this planner's plan as a reference (``"fcp"``, ``"scp"``, ... as
+            ``planner=``), offered in ``obs["plan"]``; ``None`` for none (faster).
+        sensing: ``"duty_cycle"`` (the mission's) or ``"continuous"``; default: the mission's
+            with a reference planner, continuous without.
+        n_obstacles: K, the tracked obstacles in the observation.
+        grid_size, grid_spacing_m: G and h of ``current_grid``.
+        plan_lookahead_m: how far ahead along the reference plan ``obs["plan"]`` points [m].
+        speed_range_mps: (v_min, v_max) of the ``course_speed`` action [m/s].
+        waypoint_range_m: R of the ``waypoint`` action [m].
+        collision_penalty, land_penalty, goal_bonus: reward terms [s].
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenario: str = "open_water",
+        overrides: list[str] | tuple[str, ...] = (),
+        *,
+        decision_period_s: float = 5.0,
+        action: str = "course",
+        planner: str | None = None,
+        sensing: str | None = None,
+        n_obstacles: int = 4,
+        grid_size: int = 5,
+        grid_spacing_m: float = 50.0,
+        plan_lookahead_m: float = 20.0,
+        speed_range_mps: tuple[float, float] = (0.5, 1.5),
+        waypoint_range_m: float = 100.0,
+        collision_penalty: float = 300.0,
+        land_penalty: float = 3000.0,
+        goal_bonus: float = 1000.0,
+        render_mode: str | None = None,
+    ) -> None:
+        from auvsim.run import prepare
+
+        if not isinstance(scenario, str) or not scenario:
+            _fail(f"scenario must be a scenario name; got {scenario!r}")
+        if isinstance(overrides, str) or not all(isinstance(o, str) for o in overrides):
+            _fail(f"overrides must be a list of 'key=value' strings; got {overrides!r}")
+        overrides = list(overrides)
+        for o in overrides:
+            if o.split("=", 1)[0].lstrip("+~") in ("scenario", "planner"):
+                _fail(f"override {o!r}: give the scenario and planner as arguments, not overrides")
+        if not (decision_period_s >= 1.0 and float(decision_period_s).is_integer()):
+            _fail(
+                f"decision_period_s must be a whole number of seconds >= 1; got {decision_period_s!r}"
+            )
+        if action not in ACTION_KINDS:
+            _fail(f"action must be one of {', '.join(ACTION_KINDS)}; got {action!r}")
+        if sensing is not None and sensing not in SENSING_MODES:
+            _fail(f"sensing must be one of {', '.join(SENSING_MODES)}; got {sensing!r}")
+        if sensing == "duty_cycle" and planner is None:
+            _fail("sensing='duty_cycle' wakes the sensors before re-plans: it needs a planner")
+        for name, value in (("n_obstacles", n_obstacles), ("grid_size", grid_size)):
+            if not (isinstance(value, int | np.integer) and value >= 1):
+                _fail(f"{name} must be an integer >= 1; got {value!r}")
+        lo, hi = (float(v) for v in speed_range_mps)
+        if not 0.0 < lo < hi:
+            _fail(
+                f"speed_range_mps must be (v_min, v_max) with 0 < v_min < v_max; got {speed_range_mps!r}"
+            )
+        for name, value in (
+            ("grid_spacing_m", grid_spacing_m),
+            ("plan_lookahead_m", plan_lookahead_m),
+            ("waypoint_range_m", waypoint_range_m),
+        ):
+            if not (math.isfinite(value) and value > 0):
+                _fail(f"{name} must be a finite number > 0; got {value!r}")
+        if render_mode is not None:
+            _fail(
+                f"render_mode must be None (record with `python -m auvsim.run`); got {render_mode!r}"
+            )
+        over = [f"scenario={scenario}", "mission.record=false", "quiet=true", *overrides]
+        if planner is not None:
+            over.append(f"planner={planner}")
+        cfg, world, _ = prepare(over)  # raises ConfigError: unknown scenario, bad override
+        self.cfg = cfg
+        self._chart = world.chart
+        self._world_cache = {int(cfg.seed): world}
+        self.scenario = str(cfg.scenario.name)
+        self.decision_period_s = float(decision_period_s)
+        self.action_kind = action
+        self.planner = None if planner is None else str(cfg.planner.name)
+        self.sensing = sensing or ("duty_cycle" if planner is not None else "continuous")
+        self.n_obstacles = int(n_obstacles)
+        self.grid_size = int(grid_size)
+        self.grid_spacing_m = float(grid_spacing_m)
+        self.plan_lookahead_m = float(plan_lookahead_m)
+        self.collision_penalty = float(collision_penalty)
+        self.land_penalty = float(land_penalty)
+        self.goal_bonus = float(goal_bonus)
+        self.render_mode = None
+        self.emergency_penalty_s = float(cfg.mission.emergency_penalty_s)
+        g = self.grid_size
+        offsets = self.grid_spacing_m * (np.arange(g) - (g - 1) / 2.0)
+        ex, ny = np.meshgrid(offsets, offsets)  # [i, j] -> (east offset j, north offset i)
+        self._grid_offsets = np.stack((ex, ny), -1).reshape(-1, 2)
+        self._line_m = 3.0 * self.decision_period_s * hi + 100.0  # never ends within a step
+
+        if action == "course":
+            self.action_space = spaces.Box(-np.pi, np.pi, (1,), np.float32)
+        elif action == "course_speed":
+            self.action_space = spaces.Box(
+                np.array([-np.pi, lo], np.float32), np.array([np.pi, hi], np.float32)
+            )
+        else:
+            r = float(waypoint_range_m)
+            self.action_space = spaces.Box(-r, r, (2,), np.float32)
+        inf = np.inf
+        k = self.n_obstacles
+
+        def box(shape, low=-inf, high=inf):
+            return spaces.Box(low, high, shape, np.float32)
+
+        self.observation_space = spaces.Dict(
+            {
+                "pose": spaces.Box(
+                    np.array([-inf, -inf, -np.pi], np.float32),
+                    np.array([inf, inf, np.pi], np.float32),
+                ),
+                "velocity": box((3,)),
+                "goal": box((2,)),
+                "current": box((2,)),
+                "current_grid": box((g, g, 2)),
+                "obstacles": box((k, 4)),
+                "obstacle_cov": box((k, 2, 2)),
+                "obstacle_mask": spaces.MultiBinary(k),
+                "land_clearance": box((1,), 0.0, LAND_CLEARANCE_CAP_M),
+                "plan": box((2,)),
+                "plan_valid": spaces.MultiBinary(1),
+                "emergency": spaces.MultiBinary(1),
+                "time": box((1,), 0.0),
+            }
+        )
+        self.mission: SteppedMission | None = None
+        self._seeded = False
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is None and not self._seeded:
+            seed = int(self.cfg.seed)  # the first unseeded reset is the configured world
+        super().reset(seed=seed)
+        self._seeded = True
+        world_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
+        cfg = self.cfg.copy()
+        OmegaConf.update(cfg, "seed", world_seed)
+        self._wall0 = time.perf_counter()
+        self.mission = SteppedMission(
+            cfg,
+            self._world(cfg, world_seed),
+            reference_planner=self.planner is not None,
+            sensing=self.sensing,
+        )
+        self.mission.start()
+        self._ended = False
+        return self._observation(), self._info(final=self.mission.done)
+
+    def step(self, action):
+        ms = self.mission
+        if ms is None:
+            raise RuntimeError("call reset() before step()")
+        if self._ended:
+            raise RuntimeError("the episode has ended: call reset()")
+        self._apply(action)
+        reward = 0.0
+        n_ticks = int(self.decision_period_s)
+        for _ in range(n_ticks):
+            ev = ms.tick()
+            reward -= ev.elapsed_s
+            reward -= self.emergency_penalty_s * ev.new_manoeuvres
+            reward -= self.collision_penalty * ev.new_collisions
+            if ev.reached_goal:
+                reward += self.goal_bonus
+            if ev.failure == "collision with land or a no-go area":
+                reward -= self.land_penalty
+            # The policy takes over again at once when the onboard situation changes.
+            if ms.done or ev.emergency_ended or ev.plan_changed:
+                break
+        truncated = ms.failure is not None and ms.failure.startswith("timeout")
+        terminated = ms.done and not truncated
+        self._ended = terminated or truncated
+        return self._observation(), float(reward), terminated, truncated, self._info(self._ended)
+
+    # ------------------------------------------------------------------ internals
+    def _world(self, cfg, seed: int):
+        world = self._world_cache.get(seed)
+        if world is None:
+            from auvsim.world import TruthWorld
+
+            world = TruthWorld.generate(
+                cfg.scenario,
+                seed,
+                env_seed=cfg.env_seed,
+                horizon_s=float(cfg.mission.max_time_s) + 100.0,
+                chart=self._chart,
+            )
+            self._world_cache = {seed: world}  # keep one: a repeated seed skips regeneration
+        return world
+
+    def _apply(self, action) -> None:
+        a = np.asarray(action, dtype=float).reshape(-1)
+        if a.shape != self.action_space.shape or not np.all(np.isfinite(a)):
+            raise ValueError(
+                f"action must be a finite array of shape {self.action_space.shape}; got {action!r}"
+            )
+        a = np.clip(a, self.action_space.low, self.action_space.high)
+        ms = self.mission
+        xy = ms.vehicle.position
+        speed = None
+        if self.action_kind == "waypoint":
+            dist = float(np.hypot(a[0], a[1]))
+            if dist < 1e-6:  # no offset: hold the present heading
+                a = np.array([math.cos(ms.vehicle.heading_rad), math.sin(ms.vehicle.heading_rad)])
+                dist = 1.0
+            unit = a[:2] / dist
+            path = np.stack((xy, xy + a[:2], xy + a[:2] + self._line_m * unit))
+        else:
+            chi = float(a[0])
+            if self.action_kind == "course_speed":
+                speed = float(a[1])
+            path = np.stack((xy, xy + self._line_m * np.array([math.cos(chi), math.sin(chi)])))
+        ms.command_path(path, speed)
+
+    def _observation(self) -> dict:
+        ms = self.mission
+        v = ms.vehicle
+        xy = v.position
+        vg = v.ground_velocity
+        k = self.n_obstacles
+        states, P = ms.obstacle_estimates()
+        obstacles = np.zeros((k, 4))
+        cov = np.zeros((k, 2, 2))
+        mask = np.zeros(k, np.int8)
+        if len(states):
+            order = np.argsort(np.hypot(*(states[:, :2] - xy).T), kind="stable")[:k]
+            n = len(order)
+            obstacles[:n, :2] = states[order, :2] - xy
+            obstacles[:n, 2:] = states[order, 2:4]
+            cov[:n] = P[order, :2, :2]
+            mask[:n] = 1
+        pts = np.vstack((xy[None], xy + self._grid_offsets))
+        cur = ms.current_estimate(pts)
+        g = self.grid_size
+        plan_point = ms.plan_lookahead_point(self.plan_lookahead_m)
+        land = float(self._chart.clearance(xy))
+        f32 = np.float32
+        return {
+            "pose": np.array([xy[0], xy[1], v.heading_rad], f32),
+            "velocity": np.array([vg[0], vg[1], v.yaw_rate], f32),
+            "goal": (ms.goal - xy).astype(f32),
+            "current": cur[0].astype(f32),
+            "current_grid": cur[1:].reshape(g, g, 2).astype(f32),
+            "obstacles": obstacles.astype(f32),
+            "obstacle_cov": cov.astype(f32),
+            "obstacle_mask": mask,
+            "land_clearance": np.array([min(land, LAND_CLEARANCE_CAP_M)], f32),
+            "plan": (np.zeros(2) if plan_point is None else plan_point - xy).astype(f32),
+            "plan_valid": np.array([plan_point is not None], np.int8),
+            "emergency": np.array([ms.in_emergency], np.int8),
+            "time": np.array([max(ms.t_s, 0.0)], f32),
+        }
+
+    def _info(self, final: bool) -> dict:
+        ms = self.mission
+        info = {
+            "t_s": ms.t_s,
+            "emergency": ms.in_emergency,
+            "replans": max(0, len(ms.plans) - 1),
+            "world_seed": int(ms.cfg.seed),
+        }
+        if final:
+            name = self.planner if self.planner is not None else "policy"
+            info.update(ms.metrics(name, time.perf_counter() - self._wall0))
+        return info
