@@ -213,11 +213,13 @@ class SteppedMission:
             follower.continue_from(v.follower)
         v.follower = follower
 
-    def plan_lookahead_point(self, lookahead_m: float) -> np.ndarray | None:
-        """The reference plan's point ``lookahead_m`` beyond the hull's progress, or None."""
+    def plan_points(self, lookahead_m: float) -> np.ndarray | None:
+        """The reference plan's points at the hull's progress and ``lookahead_m`` beyond it
+        -> (2, 2) [m], or None without a plan."""
         if self.cursor is None:
             return None
-        return self.cursor.point_at(self.cursor.progress_m + lookahead_m)
+        s = self.cursor.progress_m
+        return np.stack((self.cursor.point_at(s), self.cursor.point_at(s + lookahead_m)))
 
     # ------------------------------------------------------------------ the tick
     def tick(self) -> TickEvents:

@@ -71,7 +71,7 @@ from auvsim.envs.loop import SENSING_MODES, SteppedMission
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
-ACTION_KINDS = ("course", "course_speed", "waypoint")
+ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
 LAND_CLEARANCE_CAP_M = 1000.0
 
 
@@ -113,7 +113,7 @@ class AUVOceanEnv(gym.Env):
         n_obstacles: int = 4,
         grid_size: int = 5,
         grid_spacing_m: float = 50.0,
-        plan_lookahead_m: float = 20.0,
+        plan_lookahead_m: float = 5.0,
         speed_range_mps: tuple[float, float] = (0.5, 1.5),
         waypoint_range_m: float = 100.0,
         collision_penalty: float = 300.0,
@@ -193,9 +193,12 @@ class AUVOceanEnv(gym.Env):
             self.action_space = spaces.Box(
                 np.array([-np.pi, lo], np.float32), np.array([np.pi, hi], np.float32)
             )
-        else:
+        elif action == "waypoint":
             r = float(waypoint_range_m)
             self.action_space = spaces.Box(-r, r, (2,), np.float32)
+        else:
+            r = float(waypoint_range_m)
+            self.action_space = spaces.Box(-r, r, (2, 2), np.float32)
         inf = np.inf
         k = self.n_obstacles
 
@@ -216,7 +219,7 @@ class AUVOceanEnv(gym.Env):
                 "obstacle_cov": box((k, 2, 2)),
                 "obstacle_mask": spaces.MultiBinary(k),
                 "land_clearance": box((1,), 0.0, LAND_CLEARANCE_CAP_M),
-                "plan": box((2,)),
+                "plan": box((2, 2)),
                 "plan_valid": spaces.MultiBinary(1),
                 "emergency": spaces.MultiBinary(1),
                 "time": box((1,), 0.0),
@@ -288,7 +291,9 @@ class AUVOceanEnv(gym.Env):
         return world
 
     def _apply(self, action) -> None:
-        a = np.asarray(action, dtype=float).reshape(-1)
+        a = np.asarray(action, dtype=float)
+        if a.size == int(np.prod(self.action_space.shape)):
+            a = a.reshape(self.action_space.shape)
         if a.shape != self.action_space.shape or not np.all(np.isfinite(a)):
             raise ValueError(
                 f"action must be a finite array of shape {self.action_space.shape}; got {action!r}"
@@ -297,7 +302,15 @@ class AUVOceanEnv(gym.Env):
         ms = self.mission
         xy = ms.vehicle.position
         speed = None
-        if self.action_kind == "waypoint":
+        if self.action_kind == "line":
+            d = a[1] - a[0]
+            dist = float(np.hypot(d[0], d[1]))
+            if dist < 1e-6:
+                d = np.array([math.cos(ms.vehicle.heading_rad), math.sin(ms.vehicle.heading_rad)])
+                dist = 1.0
+            unit = d / dist
+            path = np.stack((xy + a[0], xy + a[1], xy + a[1] + self._line_m * unit))
+        elif self.action_kind == "waypoint":
             dist = float(np.hypot(a[0], a[1]))
             if dist < 1e-6:  # no offset: hold the present heading
                 a = np.array([math.cos(ms.vehicle.heading_rad), math.sin(ms.vehicle.heading_rad)])
@@ -331,7 +344,7 @@ class AUVOceanEnv(gym.Env):
         pts = np.vstack((xy[None], xy + self._grid_offsets))
         cur = ms.current_estimate(pts)
         g = self.grid_size
-        plan_point = ms.plan_lookahead_point(self.plan_lookahead_m)
+        plan_points = ms.plan_points(self.plan_lookahead_m)
         land = float(self._chart.clearance(xy))
         f32 = np.float32
         return {
@@ -344,8 +357,8 @@ class AUVOceanEnv(gym.Env):
             "obstacle_cov": cov.astype(f32),
             "obstacle_mask": mask,
             "land_clearance": np.array([min(land, LAND_CLEARANCE_CAP_M)], f32),
-            "plan": (np.zeros(2) if plan_point is None else plan_point - xy).astype(f32),
-            "plan_valid": np.array([plan_point is not None], np.int8),
+            "plan": (np.zeros((2, 2)) if plan_points is None else plan_points - xy).astype(f32),
+            "plan_valid": np.array([plan_points is not None], np.int8),
             "emergency": np.array([ms.in_emergency], np.int8),
             "time": np.array([max(ms.t_s, 0.0)], f32),
         }
