@@ -161,7 +161,10 @@ def test_current_observation_is_the_lamb_oseen_field_of_the_tracks_and_near_the_
     assert len(tracks) == 4  # four vortices, all confirmed after pre-departure sensing
     xy = obs["pose"][:2].astype(float)
     pts = xy + np.array([[dx, dy] for dy in (-40.0, 0.0, 40.0) for dx in (-40.0, 0.0, 40.0)])
-    ref = sum(lamb_oseen_velocity(pts, tr.x[:2], tr.x[4], tr.x[5]) for tr in tracks)
+    # Centres drift on at their estimated velocity from the last scan (t < 0) to now (t = 0).
+    ref = sum(
+        lamb_oseen_velocity(pts, tr.x[:2] - tr.t_s * tr.x[2:4], tr.x[4], tr.x[5]) for tr in tracks
+    )
     np.testing.assert_allclose(obs["current_grid"].reshape(-1, 2), ref, atol=1e-6)
     np.testing.assert_allclose(obs["current_grid"][1, 1], obs["current"], atol=1e-7)
     truth = ms.world.current.velocity(pts, 0.0)
@@ -198,7 +201,7 @@ def test_plan_cursor_progress_points_and_rest():
     assert not c.done
     c.update(np.array([10.5, 9.5]))
     assert c.done and c.progress_m == pytest.approx(19.5)
-    np.testing.assert_allclose(c.control_points(0.0, 1), [[[10.0, 0.25]]])
+    np.testing.assert_allclose(c.control_points(0.0, 1), [[[10.0, 9.75]]])
 
 
 def test_path_follower_continue_from_keeps_the_autopilot_state():

@@ -1,0 +1,132 @@
+"""Gymnasium environment benchmark: steps per second and simulated seconds per wall second.
+
+Prints one JSON object, measured side by side in one run on the same scenario and seeds:
+
+* ``single``: one env (no reference planner, continuous sensing, greedy policy), steps/s and
+  ``rtf`` = simulated seconds per wall second at the decision period (target >= 1000);
+* ``single_duty_cycle``: the same with the mission's sensing duty cycle and the FCP reference
+  plan (the plan-following baseline's setting; planning time included);
+* ``physics_only``: the hull and guidance alone flying the same world (no sensing, no
+  observation): the ceiling of any environment step, and the single env's share of it;
+* ``vector_2proc``: ``gymnasium.vector.AsyncVectorEnv`` with two processes (steps/s counts
+  the steps of both envs), and its ratio to ``single``.
+
+Resets are outside the timed loop except where an episode ends inside it (auto-reset).
+Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import warnings
+
+
+def _make(scenario: str, period: float, planner: str | None):
+    import gymnasium as gym
+
+    import auvsim.envs  # noqa: F401
+
+    return gym.make(
+        "auvsim/Scenario-v0", scenario=scenario, decision_period_s=period, planner=planner
+    )
+
+
+def _single(scenario, period, steps, planner, policy_cls):
+    env = _make(scenario, period, planner)
+    policy = policy_cls(env.action_space)
+    obs, _ = env.reset(seed=0)
+    env.step(policy(obs))  # warm-up (numba, first plan)
+    sim0 = env.unwrapped.mission.t_s
+    sim = 0.0
+    seed = 1
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        obs, _, term, trunc, _ = env.step(policy(obs))
+        if term or trunc:
+            sim += env.unwrapped.mission.t_s - sim0
+            obs, _ = env.reset(seed=seed)
+            seed += 1
+            sim0 = env.unwrapped.mission.t_s
+    wall = time.perf_counter() - t0
+    sim += env.unwrapped.mission.t_s - sim0
+    return {
+        "steps_per_s": round(steps / wall, 1),
+        "rtf": round(sim / wall, 1),
+        "wall_s": round(wall, 2),
+    }
+
+
+def _physics_only(scenario, period, steps):
+    """The hull and guidance alone in the same world (the ceiling of any env step)."""
+    import numpy as np
+
+    env = _make(scenario, period, None)
+    env.reset(seed=0)
+    vehicle = env.unwrapped.mission.vehicle
+    xy = vehicle.position
+    vehicle.set_path(np.stack((xy, xy + [1e4, 1e4])))
+    vehicle.advance(period)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        for _ in range(int(period)):
+            vehicle.advance(1.0)
+    wall = time.perf_counter() - t0
+    return {"rtf": round(steps * period / wall, 1), "wall_s": round(wall, 2)}
+
+
+def _vector(scenario, period, steps, n):
+    from gymnasium.vector import AsyncVectorEnv
+
+    from auvsim.envs import GreedyHeadingPolicy
+
+    venv = AsyncVectorEnv([lambda: _make(scenario, period, None) for _ in range(n)])
+    try:
+        policy = GreedyHeadingPolicy(venv.single_action_space)
+        obs, _ = venv.reset(seed=list(range(n)))
+        obs, *_ = venv.step(policy(obs))
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            obs, *_ = venv.step(policy(obs))
+        wall = time.perf_counter() - t0
+    finally:
+        venv.close()
+    total = steps * n
+    return {
+        "steps_per_s": round(total / wall, 1),
+        "rtf": round(total * period / wall, 1),
+        "wall_s": round(wall, 2),
+    }
+
+
+def main() -> None:
+    warnings.filterwarnings("ignore")
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenario", default="open_water")
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--period", type=float, default=5.0)
+    args = ap.parse_args()
+    from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy
+
+    single = _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+    duty = _single(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
+    vec = _vector(args.scenario, args.period, args.steps // 2, 2)
+    physics = _physics_only(args.scenario, args.period, args.steps)
+    out = {
+        "scenario": args.scenario,
+        "decision_period_s": args.period,
+        "single": single,
+        "single_duty_cycle": duty,
+        "vector_2proc": vec,
+        "vector_over_single": round(vec["steps_per_s"] / single["steps_per_s"], 2),
+        "physics_only": physics,
+        "single_over_physics_only": round(single["rtf"] / physics["rtf"], 2),
+        "target_rtf": 1000.0,
+        "single_meets_target": single["rtf"] >= 1000.0,
+    }
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
