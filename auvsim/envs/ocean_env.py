@@ -133,7 +133,7 @@ class AUVOceanEnv(gym.Env):
                 _fail(f"override {o!r}: give the scenario and planner as arguments, not overrides")
         if not (decision_period_s >= 1.0 and float(decision_period_s).is_integer()):
             _fail(
-                f"decision_period_s must be a whole number of seconds >= 1; got {decision_period_s!r}"
+                f"decision_period_s must be a whole number of seconds >= 1; got {decision_period_s}"
             )
         if action not in ACTION_KINDS:
             _fail(f"action must be one of {', '.join(ACTION_KINDS)}; got {action!r}")
@@ -147,7 +147,7 @@ class AUVOceanEnv(gym.Env):
         lo, hi = (float(v) for v in speed_range_mps)
         if not 0.0 < lo < hi:
             _fail(
-                f"speed_range_mps must be (v_min, v_max) with 0 < v_min < v_max; got {speed_range_mps!r}"
+                f"speed_range_mps must be (v_min, v_max), 0 < v_min < v_max; got {speed_range_mps}"
             )
         for name, value in (
             ("grid_spacing_m", grid_spacing_m),
@@ -158,7 +158,7 @@ class AUVOceanEnv(gym.Env):
                 _fail(f"{name} must be a finite number > 0; got {value!r}")
         if render_mode is not None:
             _fail(
-                f"render_mode must be None (record with `python -m auvsim.run`); got {render_mode!r}"
+                f"render_mode must be None (record with python -m auvsim.run); got {render_mode!r}"
             )
         over = [f"scenario={scenario}", "mission.record=false", "quiet=true", *overrides]
         if planner is not None:

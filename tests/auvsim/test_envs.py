@@ -7,7 +7,7 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-import auvsim.envs  # noqa: E402  (registers the ids)
+import auvsim.envs  # noqa: E402, F401  (registers the ids)
 from auvsim.config import ConfigError  # noqa: E402
 from auvsim.envs import ENV_IDS, GreedyHeadingPolicy, PlanFollowingPolicy  # noqa: E402
 from auvsim.envs.loop import PlanCursor  # noqa: E402
