@@ -45,7 +45,8 @@ def main() -> None:
         ("fcp-follow", follow, PlanFollowingPolicy(follow.action_space)),
         ("greedy", greedy, GreedyHeadingPolicy(greedy.action_space)),
     ]
-    print(f"{'seed':>4}  {'policy':<11} {'goal':<5} {'exec s':>8} {'manoeuv':>7} {'coll':>4} {'return':>9}")
+    head = ("seed", "policy", "goal", "exec s", "manoeuv", "coll", "return")
+    print("{:>4}  {:<11} {:<5} {:>8} {:>7} {:>4} {:>9}".format(*head))
     for seed in args.seeds:
         for name, env, policy in policies:
             ret, m = run_episode(env, policy, seed)
