@@ -35,7 +35,8 @@ def test_check_env_passes_for_every_registered_id(env_id):
     from gymnasium.utils.env_checker import check_env
 
     kwargs = {"scenario": "dynamic_obstacles"} if ENV_IDS[env_id] is None else {}
-    env = gym.make(env_id, **kwargs)
+    # A short pre-departure sensing keeps the checker's dozen resets fast; the API is the same.
+    env = gym.make(env_id, overrides=["mission.presense_s=20"], **kwargs)
     check_env(env.unwrapped, skip_render_check=True)
     assert env.unwrapped.scenario == (ENV_IDS[env_id] or "dynamic_obstacles")
 
