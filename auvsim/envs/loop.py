@@ -299,6 +299,10 @@ class SteppedMission:
             m._sense(t, xy, self.vehicle.heading_rad)
         if self.reference_planner:
             self._replanning(t, ev)
+        if not self.done and t >= ms.max_time_s:
+            # The mission notices at the start of its next tick; nothing happens in between,
+            # so ending now gives the same metrics and no empty last step.
+            self.failure = ev.failure = f"timeout after {ms.max_time_s:g} s"
         return ev
 
     # ------------------------------------------------------------------ reference plan

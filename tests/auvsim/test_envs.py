@@ -109,6 +109,21 @@ def test_reward_sums_to_minus_execution_time_plus_bonus_and_info_has_the_metrics
         env.step(np.zeros(1, np.float32))
 
 
+def test_land_ends_the_run_with_the_land_penalty_and_time_limit_truncates():
+    env = gym.make("auvsim/Luxi-v0", land_penalty=3000.0, goal_bonus=1000.0)
+    rewards, obs, info, term, trunc = _episode(env, GreedyHeadingPolicy(env.action_space), 0)
+    assert term and not trunc and not info["reached_goal"]
+    assert info["failure"] == "collision with land or a no-go area"
+    assert sum(rewards) == pytest.approx(
+        -3000.0 - info["execution_time_s"] - 300.0 * info["collisions"], abs=1e-9
+    )
+    assert obs[-2]["land_clearance"][0] < 30.0  # the clearance fell before the hit
+    env = gym.make("auvsim/OpenWater-v0", overrides=["mission.max_time_s=50"])
+    rewards, _, info, term, trunc = _episode(env, GreedyHeadingPolicy(env.action_space), 0)
+    assert trunc and not term and len(rewards) == 10 and rewards == [-5.0] * 10
+    assert info["failure"] == "timeout after 50 s" and info["sim_time_s"] == pytest.approx(50.0)
+
+
 def test_emergency_manoeuvre_costs_30_s_and_overrides_the_action():
     obstacle = ["scenario.obstacles.explicit=[{x:250.0,y:225.0,radius:5.0}]"]
     env = gym.make("auvsim/OpenWater-v0", overrides=STILL + obstacle, collision_penalty=300.0)
