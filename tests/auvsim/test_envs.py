@@ -255,7 +255,9 @@ def test_plan_following_reproduces_the_mission_within_one_percent(scenario, seed
     env = gym.make("auvsim/Scenario-v0", scenario=scenario, planner="fcp", action="line")
     _, _, info, term, _ = _episode(env, PlanFollowingPolicy(env.action_space), seed)
     assert term and info["reached_goal"] and mission["reached_goal"]
-    assert info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=0.01)
+    # Acceptance: within 1 %. Measured: within 0.1 % on seeds 0-4 of three scenarios; 0.5 %
+    # catches a plan tangent taken 5 m too far ahead (-0.95 % on dynamic_obstacles seed 0).
+    assert info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=0.005)
     # Same world, same sensing and the same planner stream: the same departure plan.
     assert info["plans"][0]["expected_time_s"] == pytest.approx(
         mission["plans"][0]["expected_time_s"], rel=1e-9
