@@ -4,8 +4,10 @@ Prints one JSON object, measured side by side in one run on the same scenario an
 
 * ``single``: one env (no reference planner, continuous sensing, greedy policy), steps/s and
   ``rtf`` = simulated seconds per wall second at the decision period (target >= 1000);
-* ``single_duty_cycle``: the same with the mission's sensing duty cycle and the FCP reference
-  plan (the plan-following baseline's setting; planning time included);
+* ``single_sensors_duty_cycle``: the same with the mission's sensing duty cycle (sensors on
+  before departure and in emergencies only);
+* ``single_fcp_plan_following``: the duty cycle with the FCP reference plan and the
+  plan-following policy (the baseline's setting; planning time included);
 * ``physics_only``: the hull and guidance alone flying the same world (no sensing, no
   observation): the ceiling of any environment step, and the single env's share of it;
 * ``vector_2proc``: ``gymnasium.vector.AsyncVectorEnv`` with two processes (steps/s counts
@@ -23,18 +25,22 @@ import time
 import warnings
 
 
-def _make(scenario: str, period: float, planner: str | None):
+def _make(scenario: str, period: float, planner: str | None, sensing: str | None = None):
     import gymnasium as gym
 
     import auvsim.envs  # noqa: F401
 
     return gym.make(
-        "auvsim/Scenario-v0", scenario=scenario, decision_period_s=period, planner=planner
+        "auvsim/Scenario-v0",
+        scenario=scenario,
+        decision_period_s=period,
+        planner=planner,
+        sensing=sensing,
     )
 
 
-def _single(scenario, period, steps, planner, policy_cls):
-    env = _make(scenario, period, planner)
+def _single(scenario, period, steps, planner, policy_cls, sensing=None):
+    env = _make(scenario, period, planner, sensing)
     policy = policy_cls(env.action_space)
     obs, _ = env.reset(seed=0)
     env.step(policy(obs))  # warm-up (numba, first plan)
@@ -110,6 +116,9 @@ def main() -> None:
     from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy
 
     single = _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+    quiet = _single(
+        args.scenario, args.period, args.steps, None, GreedyHeadingPolicy, sensing="duty_cycle"
+    )
     duty = _single(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vec = _vector(args.scenario, args.period, args.steps // 2, 2)
     physics = _physics_only(args.scenario, args.period, args.steps)
@@ -117,7 +126,8 @@ def main() -> None:
         "scenario": args.scenario,
         "decision_period_s": args.period,
         "single": single,
-        "single_duty_cycle": duty,
+        "single_sensors_duty_cycle": quiet,
+        "single_fcp_plan_following": duty,
         "vector_2proc": vec,
         "vector_over_single": round(vec["steps_per_s"] / single["steps_per_s"], 2),
         "physics_only": physics,

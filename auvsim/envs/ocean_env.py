@@ -89,8 +89,10 @@ class AUVOceanEnv(gym.Env):
         action: one of :data:`ACTION_KINDS`.
         planner: keep this planner's plan as a reference (``"fcp"``, ``"scp"``, ... as
             ``planner=``), offered in ``obs["plan"]``; ``None`` for none (faster).
-        sensing: ``"duty_cycle"`` (the mission's) or ``"continuous"``; default: the mission's
-            with a reference planner, continuous without.
+        sensing: ``"duty_cycle"`` (the mission's: before departure, before each re-plan of
+            the reference planner and during emergencies; without a planner the estimates
+            are then the pre-departure ones predicted on) or ``"continuous"``; default: the
+            mission's with a reference planner, continuous without.
         n_obstacles: K, the tracked obstacles in the observation.
         grid_size, grid_spacing_m: G and h of ``current_grid``.
         plan_lookahead_m: how far ahead along the reference plan ``obs["plan"]`` points [m].
@@ -139,8 +141,6 @@ class AUVOceanEnv(gym.Env):
             _fail(f"action must be one of {', '.join(ACTION_KINDS)}; got {action!r}")
         if sensing is not None and sensing not in SENSING_MODES:
             _fail(f"sensing must be one of {', '.join(SENSING_MODES)}; got {sensing!r}")
-        if sensing == "duty_cycle" and planner is None:
-            _fail("sensing='duty_cycle' wakes the sensors before re-plans: it needs a planner")
         for name, value in (("n_obstacles", n_obstacles), ("grid_size", grid_size)):
             if not (isinstance(value, int | np.integer) and value >= 1):
                 _fail(f"{name} must be an integer >= 1; got {value!r}")
