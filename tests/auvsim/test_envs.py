@@ -206,6 +206,20 @@ def test_obstacle_observation_is_the_nearest_tracks_masked():
         assert np.all(np.linalg.eigvalsh(cov.astype(float)) > 0)
 
 
+def test_sensing_duty_cycle_keeps_the_pre_departure_estimates_continuous_updates_them():
+    last_scan = {}
+    for sensing in ("duty_cycle", "continuous"):
+        env = gym.make("auvsim/OpenWater-v0", sensing=sensing)
+        env.reset(seed=1)
+        for _ in range(6):
+            obs, *_ = env.step(np.array([0.7], np.float32))
+        last_scan[sensing] = max(tr.t_s for tr in env.unwrapped.mission.m.vortex_tracker.tracks)
+    assert last_scan["duty_cycle"] < 0.0  # the last H-ADCP scan was before departure
+    assert last_scan["continuous"] >= 20.0  # 10 s H-ADCP period: scans at 20 s and 30 s
+    with pytest.raises(ConfigError, match="duty_cycle, continuous"):
+        gym.make("auvsim/OpenWater-v0", sensing="sometimes")
+
+
 def test_plan_cursor_progress_points_and_rest():
     path = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
     c = PlanCursor(path, lookahead_m=15.0, end_tolerance_m=1.0)
