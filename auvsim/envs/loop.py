@@ -277,7 +277,12 @@ class SteppedMission:
                     self._cooldown.add(k)
                     self.emergency_obstacle = k
                     self.emergency_until = t + EMERGENCY_MAX_S
-                    self.vehicle.set_path(m._evasive_path(t, k))
+                    evasive = m._evasive_path(t, k)
+                    self.vehicle.set_path(evasive)
+                    if self.reference_planner:
+                        # As in the mission, the evasive path becomes the path being flown: the
+                        # re-plan after it is seeded from it and cannot keep it (no goal).
+                        self.cursor = PlanCursor(evasive, self._lookahead_m, self._end_tol)
                     self.sensing_until = max(self.sensing_until, self.emergency_until)
         if len(traj.t_s):
             d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
