@@ -20,6 +20,15 @@ guidance; here :meth:`SteppedMission.command_path` takes any path (the environme
 and the reference plan, when one is kept, is only offered (:meth:`plan_lookahead_point`).
 Its progress is measured by projecting the hull onto it, as the guidance would.
 
+What it takes from :mod:`auvsim.mission` (no change there; after a restructuring of the
+mission these are the hooks to re-attach): the ``Mission`` constructor as the builder of the
+components (``vehicle``, ``sonar``, ``hadcp``, ``obstacle_tracker``, ``vortex_tracker``,
+``planning_chart``, ``planner_settings``, ``replan_mode``, ``ms``, ``goal``), its steps
+``_presense``, ``_sense``, ``_forecast``, ``_plan_path``, ``_trace_trigger``,
+``_evasive_path``, ``_obstacle_clearance``, and ``TICK_S``, ``EMERGENCY_MAX_S``, ``LEAD_IN_M``,
+``PlanLog``. The slow test ``test_plan_following_reproduces_the_mission_within_one_percent``
+fails if the two loops drift apart.
+
 Sensing: ``"duty_cycle"`` is the mission's (pre-departure, then only before a re-plan and
 during an emergency); ``"continuous"`` keeps the sensors on all the time (what a learned
 policy that reads the estimates needs).
