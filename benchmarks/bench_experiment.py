@@ -15,11 +15,16 @@ import argparse
 import csv
 import json
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 from auvsim import experiment as ex
+
+# The synthetic stand-in lives with the tests (it is not part of the product).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "auvsim"))
+from synthetic_mission import synthetic_run  # noqa: E402
 
 
 def _rows(out: Path) -> list[dict]:
@@ -54,7 +59,7 @@ def main() -> None:
     if reason is None:
         run_fn, extra, mission = ex.resolve_run_fn(None), [], "real"
     else:
-        run_fn, extra, mission = ex.synthetic_run, [f"synthetic.work_s={args.work_s}"], "synthetic"
+        run_fn, extra, mission = synthetic_run, [f"synthetic.work_s={args.work_s}"], "synthetic"
 
     out: dict = {
         "experiment": spec.name,

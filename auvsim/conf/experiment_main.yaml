@@ -11,7 +11,10 @@ backend: process    # process | ray | serial
 ray_address: null   # an existing Ray cluster ("auto", "ray://head:10001"); null = local Ray
 out_dir: null       # null = runs/experiments/<name>/<timestamp>; an existing dir is resumed
 resume: null        # a previous sweep directory: finish its missing runs with its own settings
-run_fn: null        # "module:function"; null = auvsim.mission:run_from_overrides
+run_fn: null        # "mission" or "module:function"; null = the mission (auvsim.mission)
+grid: null          # {key: [values]}: every cell flies every arm on the same worlds (replaces
+                    # the experiment's own grid), e.g.
+                    # 'grid={scenario.current.random.drift_speed_mps:[0.05,0.1,0.2]}'
 extra: []           # overrides appended to every run, e.g. 'extra=["mission.replan.S=5"]'
 save_runs: false    # keep each mission's run directory (metrics.json, recording.rrd, ...)
 retry_errors: false # on resume, also redo runs whose function raised

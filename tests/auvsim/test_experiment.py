@@ -1,7 +1,7 @@
 """Monte Carlo harness: statistics by hand, paired seeds, summaries, failures, resume, backends.
 
-The mission is replaced by ``auvsim.experiment.synthetic_run`` (deterministic, module-level, so
-it pickles for the process and Ray backends).
+The mission is replaced by ``synthetic_mission.synthetic_run`` (in this directory: deterministic,
+module-level, so it pickles for the process and Ray backends).
 """
 
 from __future__ import annotations
@@ -23,8 +23,14 @@ from scipy import stats as st
 
 from auvsim import experiment as ex
 from auvsim import stats
+from auvsim.experiment.summary import _failure_kind as failure_kind
 
-SYN = ex.synthetic_run
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))  # synthetic_mission; spawned workers inherit sys.path
+from synthetic_mission import synthetic_run  # noqa: E402
+
+SYN = synthetic_run
+SYN_FN = "run_fn=synthetic_mission:synthetic_run"
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -313,7 +319,7 @@ def test_failure_reasons_are_counted_by_kind():
         "divergence: NaN in qvel at t=12.5",
         "timeout after 3000 s",
     ]
-    assert [ex._failure_kind(k) for k in kinds] == [
+    assert [failure_kind(k) for k in kinds] == [
         "no feasible path at departure",
         "no feasible path at departure",
         "divergence",
@@ -434,6 +440,13 @@ def test_process_and_ray_give_identical_results(tmp_path):
 # ---------------------------------------------------------------------------- CLI
 
 
+def cli_env() -> dict[str, str]:
+    """The environment of a CLI subprocess: this checkout and the synthetic mission importable."""
+    root = str(HERE.parents[1])
+    old = os.environ.get("PYTHONPATH", "")
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, str(HERE), old) if p)}
+
+
 def cli(*args: str, cwd: Path, **kw) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "auvsim.experiment", *args],
@@ -441,6 +454,7 @@ def cli(*args: str, cwd: Path, **kw) -> subprocess.CompletedProcess:
         capture_output=True,
         text=True,
         timeout=120,
+        env=cli_env(),
         **kw,
     )
 
@@ -452,9 +466,7 @@ def test_cli_bad_name_is_one_line_and_exit_2(tmp_path):
         "auvsim.experiment: unknown experiment 'tabel2'; known experiments: "
         "luxi, replanning, safety, table2"
     ]
-    p = cli(
-        "experiment=table2", "backend=mpi", "run_fn=auvsim.experiment:synthetic_run", cwd=tmp_path
-    )
+    p = cli("experiment=table2", "backend=mpi", SYN_FN, cwd=tmp_path)
     assert p.returncode == 2 and "backend must be one of" in p.stderr
     assert not (tmp_path / "runs").exists()
 
@@ -466,7 +478,7 @@ def test_cli_killed_midway_then_resumed(tmp_path):
         "runs=4",
         "workers=1",
         "progress=false",
-        "run_fn=auvsim.experiment:synthetic_run",
+        SYN_FN,
         'extra=["synthetic.work_s=0.25"]',
         f"out_dir={out}",
     ]
@@ -476,6 +488,7 @@ def test_cli_killed_midway_then_resumed(tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
+        env=cli_env(),
     )
     try:
         deadline = time.monotonic() + 60
@@ -489,7 +502,7 @@ def test_cli_killed_midway_then_resumed(tmp_path):
         proc.wait()
     n_first = len(list((out / "results").glob("*.json")))
     assert 3 <= n_first < 12
-    p = cli(f"resume={out}", "progress=false", cwd=tmp_path)
+    p = cli(f"resume={out}", "progress=false", SYN_FN, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     log = (out / "sweep.log").read_text().splitlines()
     assert log[-2].endswith(f"{n_first}/12 stored, running {12 - n_first}")
