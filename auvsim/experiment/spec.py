@@ -371,7 +371,7 @@ class ExperimentSpec:
 
 
 def known_experiments() -> list[str]:
-    """Names of the experiments shipped in ``auvsim/conf/experiment/``."""
+    """Names of the experiments (and suites, such as ``paper``) in ``auvsim/conf/experiment/``."""
     return sorted(p.stem for p in EXPERIMENT_DIR.glob("*.yaml"))
 
 
@@ -383,7 +383,13 @@ def load_experiment(name: str) -> ExperimentSpec:
     if name not in names:
         raise ValueError(f"unknown experiment {name!r}; known experiments: {', '.join(names)}")
     cfg = OmegaConf.load(EXPERIMENT_DIR / f"{name}.yaml")
-    return ExperimentSpec.from_mapping(OmegaConf.to_container(cfg, resolve=True))
+    d = OmegaConf.to_container(cfg, resolve=True)
+    if "suite" in d:
+        raise ValueError(
+            f"experiment {name!r} is a suite of experiments; run it with "
+            f"python -m auvsim.experiment experiment={name}"
+        )
+    return ExperimentSpec.from_mapping(d)
 
 
 # --------------------------------------------------------------------------------------------
