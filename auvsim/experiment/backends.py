@@ -216,15 +216,7 @@ def run_ray(run_fn, todo, run_dir, workers, address, record) -> None:
         raise ValueError("backend=ray needs Ray: pip install 'auvsim[ray]'") from None
     started = not ray.is_initialized()
     if started:
-        kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
-        if address:
-            check_ray_address(address)
-            try:
-                ray.init(address=address, **kw)
-            except Exception as e:  # noqa: BLE001 - Ray raises several types for one cause
-                raise ValueError(f"ray_address={address!r}: {one_line(e)}") from None
-        else:
-            ray.init(num_cpus=workers, **kw)
+        connect_ray(address, workers)
     try:
         task_fn = _ray_task()
         fn_ref = ray.put(run_fn)
@@ -259,6 +251,28 @@ def _ray_task():
 
     # max_retries: a worker that dies (segfault) is retried once, then reported as an error.
     return ray.remote(num_cpus=1, max_retries=1)(execute_task)
+
+
+def connect_ray(address: str | None, workers: int) -> None:
+    """``ray.init``: an existing cluster at ``address`` (checked first by
+    :func:`check_ray_address`) or a local instance with ``workers`` CPUs.
+
+    Raises:
+        ValueError: one line, when Ray is missing or the cluster refuses us.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("backend=ray needs Ray: pip install 'auvsim[ray]'") from None
+    kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+    if not address:
+        ray.init(num_cpus=workers, logging_level="warning", **kw)
+        return
+    check_ray_address(address)
+    try:
+        ray.init(address=address, logging_level="warning", **kw)
+    except Exception as e:  # noqa: BLE001 - Ray raises several types for one cause
+        raise ValueError(f"ray_address={address!r}: {one_line(e)}") from None
 
 
 def check_ray_address(address: str, timeout_s: float = RAY_CONNECT_TIMEOUT_S) -> None:

@@ -20,7 +20,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from auvsim.experiment.backends import BACKENDS, check_ray_address
+from auvsim.experiment.backends import BACKENDS, connect_ray
 from auvsim.experiment.runfns import resolve_run_fn, run_fn_for_resume
 from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_experiments
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
@@ -126,16 +126,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         spec = spec.with_sizes(runs=runs, executions=executions)
         check_grid_config(spec)
         if cfg.backend == "ray" and cfg.ray_address:
-            check_ray_address(str(cfg.ray_address))
+            connect_ray(str(cfg.ray_address), workers)  # fails in seconds, before any write
         prepare_out_dir(out_dir)
     except (ValueError, TypeError, KeyError, json.JSONDecodeError, UnicodeDecodeError) as e:
         return _fail(" ".join(str(e).split()) if isinstance(e, ValueError) else one_line(e))
-    cells = f" × {len(spec.cells)} cells" if spec.grid else ""
-    print(
-        f"experiment {spec.name}: {spec.runs} worlds × {spec.executions} × {len(spec.arms)} arms"
-        f"{cells} -> {out_dir}",
-        file=sys.stderr,
-    )
     try:
         res = run_sweep(
             spec,
@@ -149,6 +143,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             retry_errors=bool(cfg.retry_errors),
             progress=bool(cfg.progress),
             figures=bool(cfg.figures),
+            announce=lambda msg: print(msg, file=sys.stderr),
         )
     except KeyboardInterrupt:
         print(

@@ -11,7 +11,7 @@ every session, even an interrupted one. The directory is locked for the session.
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -69,6 +69,7 @@ def run_sweep(
     progress: bool = True,
     mp_start: str = "spawn",
     figures: bool = True,
+    announce: Callable[[str], None] | None = None,
 ) -> SweepResult:
     """Fly every run of ``spec`` that ``out_dir`` does not hold yet, then write the outputs.
 
@@ -88,6 +89,8 @@ def run_sweep(
         progress: show a tqdm progress bar.
         mp_start: multiprocessing start method of the process backend (spawn or forkserver).
         figures: draw the PNG figures.
+        announce: called with a one-line plan of the session once the directory is locked and
+            found compatible (the CLI prints it), before any run.
 
     Raises:
         ValueError: bad backend/workers, or ``out_dir`` holding a different sweep.
@@ -106,18 +109,24 @@ def run_sweep(
     with SweepLock(out_dir):
         return _run_locked(
             spec, out_dir, run_fn, backend, workers, ray_address, extra_overrides, save_runs,
-            retry_errors, progress, mp_start, figures,
+            retry_errors, progress, mp_start, figures, announce,
         )  # fmt: skip
 
 
 def _run_locked(
     spec, out_dir, run_fn, backend, workers, ray_address, extra_overrides, save_runs,
-    retry_errors, progress, mp_start, figures,
+    retry_errors, progress, mp_start, figures, announce,
 ) -> SweepResult:  # fmt: skip
     store = ResultStore(out_dir)
     tasks = plan_runs(spec, extra_overrides)
     done, damaged = store.scan()
     _check_compatible(done, tasks, out_dir)
+    if announce is not None:
+        cells = f" × {len(spec.cells)} cells" if spec.grid else ""
+        announce(
+            f"experiment {spec.name}: {spec.runs} worlds × {spec.executions} × "
+            f"{len(spec.arms)} arms{cells} -> {out_dir}"
+        )
     if damaged:
         names = ", ".join(f"{n} ({why})" for n, why in damaged.items())
         msg = f"damaged result records, flown again: {names}"
