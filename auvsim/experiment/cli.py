@@ -88,7 +88,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
             cfg = compose(config_name="experiment_main", overrides=argv)
-        grid = OmegaConf.to_container(cfg.grid, resolve=True) if cfg.grid is not None else None
+        grid = cfg.grid
+        if OmegaConf.is_config(grid):
+            grid = OmegaConf.to_container(grid, resolve=True)
     except (HydraException, OmegaConfBaseException, ValueError) as e:
         return _fail(one_line(e))
     try:

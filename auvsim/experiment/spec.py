@@ -112,7 +112,8 @@ def _scalar(key: str, v: Any) -> Any:
 
 
 def parse_grid(grid: Any) -> tuple[GridAxis, ...]:
-    """``{key: [v1, v2, ...], ...}`` -> axes, in the mapping's order (the first varies slowest).
+    """``{key: [v1, v2, ...], ...}`` (or ``[[key, [v1, ...]], ...]``) -> axes, in order (the
+    first varies slowest).
 
     Raises:
         ValueError: one line naming the bad key or value (not a mapping, an empty list, a value
@@ -120,10 +121,16 @@ def parse_grid(grid: Any) -> tuple[GridAxis, ...]:
     """
     if grid is None:
         return ()
-    if not isinstance(grid, Mapping):
+    if isinstance(grid, (list, tuple)) and all(
+        isinstance(p, (list, tuple)) and len(p) == 2 for p in grid
+    ):
+        pairs = list(grid)  # [[key, values], ...]: how sweep.json keeps the axes' order
+    elif isinstance(grid, Mapping):
+        pairs = list(grid.items())
+    else:
         raise ValueError(f"grid must be a mapping {{key: [values]}}, got {grid!r}")
     axes = []
-    for key, values in grid.items():
+    for key, values in pairs:
         key = str(key)
         parts = key.split(".")
         if not all(p.isidentifier() for p in parts):
@@ -365,7 +372,8 @@ class ExperimentSpec:
             "reached_only": self.reached_only,
             "level": self.level,
             "notes": self.notes,
-            "grid": {a.key: list(a.values) for a in self.grid},
+            # Pairs, not a mapping: sweep.json is written with sorted keys, the axes keep order.
+            "grid": [[a.key, list(a.values)] for a in self.grid],
             "fixed_layout": self.fixed_layout,
         }
 

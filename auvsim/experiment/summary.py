@@ -79,7 +79,7 @@ def summarise(
     figures, paired comparisons, the safety-rate table/curve (Fig. 10) if configured, and for a
     grid sweep one entry per cell (:func:`summarise_cells`). ``run_fn`` names the function that
     produced the rows ("module:function")."""
-    out = _summarise_flat(replace(spec, grid=()), rows)
+    out = _summarise_flat(replace(spec, grid=(), figures=()), rows)
     if spec.grid:  # pooling cells would average different oceans: per cell only
         out["means"], out["comparisons"] = [], []
     out["run_fn"] = run_fn
@@ -98,7 +98,7 @@ def summarise_cells(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> 
     """Per grid cell: its values, run counts, means and paired comparisons (each flagged
     ``significant`` when the difference's interval excludes zero). Worlds are paired inside a
     cell (the same seeds in every cell, so cells are also paired with each other)."""
-    flat = replace(spec, grid=())
+    flat = replace(spec, grid=(), figures=())
     cells = []
     for c, cell in enumerate(spec.cells):
         s = _summarise_flat(flat, [r for r in rows if r.get("cell") == c])
