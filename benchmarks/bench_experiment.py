@@ -7,6 +7,12 @@ per run) is used and ``"mission": "synthetic"`` says so, with the probe's error.
 
     python benchmarks/bench_experiment.py                       # table2, 30 worlds (90 runs)
     python benchmarks/bench_experiment.py --runs 4 --synthetic  # harness only
+    python benchmarks/bench_experiment.py --paper --no-sweeps   # experiment=paper, paper sizes
+    python benchmarks/bench_experiment.py --paper --paper-runs 2 --synthetic --no-sweeps
+
+``--paper`` adds ``paper_wall_s``: the wall time of ``python -m auvsim.experiment
+experiment=paper workers=2`` (all four experiments at the paper's sizes unless ``--paper-runs``
+shrinks every part), with ``paper_runs`` (missions flown) and ``paper_mission``.
 """
 
 from __future__ import annotations
@@ -45,6 +51,28 @@ def _probe(spec: ex.ExperimentSpec) -> str | None:
     return None if rec["status"] == "ok" else rec["error"]
 
 
+def _paper(out_dir: Path, run_fn, extra, mission: str, runs: int | None) -> dict:
+    """Wall time of the paper suite (workers=2, process pool), timed around the whole call."""
+    from omegaconf import OmegaConf
+
+    from auvsim.experiment import paper
+
+    exp = OmegaConf.to_container(OmegaConf.load(ex.spec.EXPERIMENT_DIR / "paper.yaml"))
+    t0 = time.perf_counter()
+    rep = paper.run_paper(
+        exp, out_dir, run_fn=run_fn, workers=2, runs=runs, extra_overrides=extra,
+        progress=False,
+    )  # fmt: skip
+    return {
+        "paper_wall_s": round(time.perf_counter() - t0, 3),
+        "paper_runs": sum(e["runs"] for e in rep["experiments"]),
+        "paper_sizes": {
+            e["experiment"]: [e["worlds"], e["executions"]] for e in rep["experiments"]
+        },
+        "paper_mission": mission,
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--experiment", default="table2")
@@ -52,6 +80,9 @@ def main() -> None:
     ap.add_argument("--synthetic", action="store_true", help="skip the real mission")
     ap.add_argument("--work-s", type=float, default=0.5, help="CPU s per synthetic run")
     ap.add_argument("--no-ray", action="store_true")
+    ap.add_argument("--no-sweeps", action="store_true", help="skip the backend comparison")
+    ap.add_argument("--paper", action="store_true", help="also time experiment=paper")
+    ap.add_argument("--paper-runs", type=int, default=None, help="worlds per part (smoke)")
     args = ap.parse_args()
 
     spec = ex.load_experiment(args.experiment).with_sizes(runs=args.runs)
@@ -74,6 +105,10 @@ def main() -> None:
     tables = {}
     with tempfile.TemporaryDirectory(prefix="bench_experiment_") as tmp:
         configs = [("process", 1), ("process", 2)] + ([] if args.no_ray else [("ray", 2)])
+        if args.no_sweeps:
+            configs = []
+        if args.paper:
+            out.update(_paper(Path(tmp) / "paper", run_fn, extra, mission, args.paper_runs))
         for backend, workers in configs:
             key = f"{backend}_w{workers}"
             d = Path(tmp) / key
@@ -111,8 +146,9 @@ def main() -> None:
         out["speedup_ray_w2_vs_process_w1"] = round(
             out["process_w1_wall_s"] / out["ray_w2_wall_s"], 3
         )
-    first = next(iter(tables.values()))
-    out["identical_results_apart_from_timing"] = all(t == first for t in tables.values())
+    if tables:
+        first = next(iter(tables.values()))
+        out["identical_results_apart_from_timing"] = all(t == first for t in tables.values())
     print(json.dumps(out))
 
 

@@ -30,6 +30,18 @@ sys.path.insert(0, str(HERE))  # synthetic_mission; spawned workers inherit sys.
 from synthetic_mission import synthetic_run  # noqa: E402
 
 SYN = synthetic_run
+KNOWN = [
+    "luxi",
+    "paper",
+    "replanning",
+    "safety",
+    "sensitivity",
+    "sensitivity_obstacles",
+    "table2",
+    "table2_fixed_layout",
+    "table2_hadcp300",
+    "table2_scp_departure",
+]
 SYN_FN = "run_fn=synthetic_mission:synthetic_run"
 
 
@@ -114,7 +126,7 @@ def test_wilson_and_safety_rate_by_hand():
 
 
 def test_known_experiments_and_paired_seeds():
-    assert ex.known_experiments() == ["luxi", "replanning", "safety", "table2"]
+    assert ex.known_experiments() == KNOWN
     spec = small("replanning", runs=2, executions=3)
     tasks = ex.plan_runs(spec, extra_overrides=["mission.x=1"])
     assert len(tasks) == 2 * 3 * 3
@@ -139,15 +151,19 @@ def test_known_experiments_and_paired_seeds():
     # One execution per world: no env_seed override at all (the mission's default).
     assert all(t.env_seed is None for t in ex.plan_runs(small("table2", 2)))
     # The spec round-trips through its mapping (what sweep.json stores).
-    for name in ex.known_experiments():
+    for name in set(ex.known_experiments()) - {"paper"}:  # paper is a suite, not one spec
         s = ex.load_experiment(name)
         assert ex.ExperimentSpec.from_mapping(json.loads(json.dumps(s.to_mapping()))) == s
 
 
-@pytest.mark.parametrize("name", ["table2", "safety", "replanning", "luxi"])
+@pytest.mark.parametrize(
+    "name",
+    ["table2", "safety", "replanning", "luxi", "table2_hadcp300", "table2_scp_departure"],
+)
 def test_experiment_overrides_compose_under_the_app_schema(name):
     """The arms' override keys (opaque strings to the harness) exist in auvsim's config."""
-    config = pytest.importorskip("auvsim.config")
+    from auvsim import config
+
     spec = small(name, runs=1, executions=2)
     for t in ex.plan_runs(spec)[: len(spec.arms)]:
         cfg = config.compose(list(t.overrides))
@@ -420,16 +436,22 @@ def test_same_seeds_same_table_across_backends_and_workers(tmp_path):
 
 @pytest.mark.slow
 def test_process_and_ray_give_identical_results(tmp_path):
-    pytest.importorskip("ray")
+    import ray  # a hard test dependency (auvsim[ray]); fail loudly if missing
+
+    # Ray's workers do not inherit sys.path: give them the synthetic mission's directory.
+    os.environ["PYTHONPATH"] = os.pathsep.join([str(HERE), *sys.path])
     spec = small("table2", runs=2)
     p, r = tmp_path / "process", tmp_path / "ray"
     extra = ["synthetic.fail_seeds=1"]
     ex.run_sweep(
         spec, p, run_fn=SYN, backend="process", workers=2, extra_overrides=extra, progress=False
     )
-    res = ex.run_sweep(
-        spec, r, run_fn=SYN, backend="ray", workers=2, extra_overrides=extra, progress=False
-    )
+    try:
+        res = ex.run_sweep(
+            spec, r, run_fn=SYN, backend="ray", workers=2, extra_overrides=extra, progress=False
+        )
+    finally:
+        ray.shutdown()
     assert len(res.executed) == 6
     rp, rr = read_csv(p / "results.csv"), read_csv(r / "results.csv")
     assert len(rp) == 6 and sum(x["status"] == "error" for x in rr) == 3
@@ -463,8 +485,7 @@ def test_cli_bad_name_is_one_line_and_exit_2(tmp_path):
     p = cli("experiment=tabel2", cwd=tmp_path)
     assert p.returncode == 2
     assert p.stderr.strip().splitlines() == [
-        "auvsim.experiment: unknown experiment 'tabel2'; known experiments: "
-        "luxi, replanning, safety, table2"
+        "auvsim.experiment: unknown experiment 'tabel2'; known experiments: " + ", ".join(KNOWN)
     ]
     p = cli("experiment=table2", "backend=mpi", SYN_FN, cwd=tmp_path)
     assert p.returncode == 2 and "backend must be one of" in p.stderr
