@@ -80,7 +80,11 @@ def test_grid_2x2_runs_2_gives_4_cells_of_paired_rows_with_grid_columns(tmp_path
         {DRIFT: 0.3, DELTA: [20, 40]},
         {DRIFT: 0.3, DELTA: [80, 160]},
     ]
-    assert "## Grid" in (out / "summary.md").read_text()
+    md = (out / "summary.md").read_text()
+    assert "## Grid" in md
+    # The summary names the function that produced it: a stand-in never passes for the mission.
+    assert s["run_fn"] == "synthetic_mission:synthetic_run"
+    assert "**Run function: `synthetic_mission:synthetic_run`, not the testbed's mission" in md
 
 
 def test_grid_cells_summary_matches_results_csv_by_hand(tmp_path):
