@@ -172,6 +172,10 @@ class PlanResult:
         violation_m: the best path's violation in metres (0 when feasible).
         min_radius_m: the best path's tightest turning radius [m].
         history: (G + 1,) best penalised cost per generation.
+        stages: the testbed optimiser's stage report (``lattice_time_s``: the global route's
+            time on the lattice model [s], ``lattice_nodes``: nodes it settled,
+            ``de_best_s``: the DE stage's best penalised cost [s], ``polish_iterations``);
+            empty for the paper optimiser.
     """
 
     path: np.ndarray
@@ -186,6 +190,7 @@ class PlanResult:
     violation_m: float = 0.0
     min_radius_m: float = np.inf
     history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    stages: dict = field(default_factory=dict)
 
 
 def chromosome_bounds(bounds, r: int) -> tuple[np.ndarray, np.ndarray]:
@@ -324,12 +329,13 @@ def plan_path(
         if seed_control_points is None
         else list(np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2))
     )
+    stages: dict = {}
     if settings.optimizer == "paper":
         result = _paper_search(
             objective, a, b, lower, upper, settings, rng, warm_start, seeds, chart_routes
         )
     else:
-        result, _ = testbed_search(
+        result, stages = testbed_search(
             objective,
             a,
             b,
@@ -382,6 +388,7 @@ def plan_path(
         violation_m=float(violation[0]),
         min_radius_m=min_radius,
         history=result.history,
+        stages=stages,
     )
 
 

@@ -309,6 +309,7 @@ def test_testbed_settings_validation():
     res = plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(0))
     assert res.expected_time_s == pytest.approx(np.hypot(400, 350), rel=1e-3)
     assert control_points_to_chromosome(res.control_points).shape == (10,)
+    assert set(res.stages) == {"lattice_time_s", "lattice_nodes", "de_best_s", "polish_iterations"}
 
 
 def tiny_budget(polish_iterations: int = 25) -> PlannerSettings:
