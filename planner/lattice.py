@@ -236,7 +236,21 @@ def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
         b = np.stack((x0 + ti * h, y0 + tj * h), axis=-1)
         a = np.broadcast_to(a, b.shape)
         free = np.zeros(ok.shape, bool)
-        free[ok] = np.asarray(chart.segment_free(a[ok], b[ok]), bool)
+        sa, sb = a[ok], b[ok]
+        clear = np.zeros(sa.shape[0], bool)  # nothing is provably clear without a bound
+        if hasattr(chart, "clearance") and hasattr(chart, "resolution_m"):
+            # Provably clear edges skip the exact walk: every point of the edge is within
+            # half its length of the midpoint, and the distance transform is measured
+            # between cell centres (each at most res/sqrt(2) from the points they stand for).
+            mid = 0.5 * (sa + sb)
+            half = 0.5 * np.hypot(*(sb - sa).T)
+            slack = np.sqrt(2.0) * float(chart.resolution_m)
+            clear = np.asarray(chart.clearance(mid)) - slack > half
+        exact = ~clear
+        verdict = clear.copy()
+        if exact.any():
+            verdict[exact] = np.asarray(chart.segment_free(sa[exact], sb[exact]), bool)
+        free[ok] = verdict
         ok &= free
     if len(_EDGE_CACHE) >= _EDGE_CACHE_SIZE:
         _EDGE_CACHE.pop(next(iter(_EDGE_CACHE)))

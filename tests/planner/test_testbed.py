@@ -360,3 +360,24 @@ def test_local_stage_closes_the_gap_the_de_leaves():
     polished = plan_path(A, B, 0.0, fm, None, REGION, tiny_budget(), np.random.default_rng(0))
     assert rough.expected_time_s > closed * 1.002
     assert polished.expected_time_s == pytest.approx(closed, rel=1e-3)
+
+
+def test_lattice_edge_shortcut_agrees_with_the_exact_walk():
+    # The distance-transform shortcut must mark exactly the edges the supercover walk does.
+    import planner.lattice as lat
+
+    water = np.ones((100, 100), bool)
+    water[30:60, 40:45] = False
+    water[70:72, 10:90] = False
+    chart = Chart(water, (0.0, 0.0), 5.0).with_disks((120.0, 380.0), 33.0)
+
+    class WalkOnly:  # the same chart without its distance transform
+        def __init__(self, c):
+            self.water = c.water
+            self.segment_free = c.segment_free
+
+    x0, y0, nx, ny, _, _ = lat._lattice(A, REGION, 10.0)
+    fast = lat._open_edges(chart, x0, y0, 10.0, nx, ny)
+    exact = lat._open_edges(WalkOnly(chart), x0, y0, 10.0, nx, ny)
+    np.testing.assert_array_equal(fast, exact)
+    assert 0 < fast.sum() < fast.size
