@@ -226,8 +226,13 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
 def run_one(overrides: list[str]) -> int:
     """``python -m auvsim.run key=value ...`` without Hydra flags."""
     try:
-        cfg, world, run_dir = prepare(overrides)
+        cfg = compose(overrides, with_hydra=True)
+        run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
+        if not cfg.quiet and _many_movers(cfg) > SLOW_WORLD_MOVERS:
+            print(f"generating the truth world: {_many_movers(cfg)} vortices and obstacles "
+                  f"over {cfg.mission.max_time_s + 100:g} s ...", flush=True)  # fmt: skip
+        world = build_world(cfg)
         mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -235,6 +240,19 @@ def run_one(overrides: list[str]) -> int:
     if not cfg.quiet:
         print("\n".join(summary_lines(cfg, world)))
     return _fly(cfg, world, mission, run_dir)
+
+
+#: Above this many vortices + obstacles the world generation takes seconds (the speed cap is
+#: checked on a 101² grid over the horizon): the CLI says what it is doing.
+SLOW_WORLD_MOVERS = 100
+
+
+def _many_movers(cfg) -> int:
+    cur, obs = cfg.scenario.current, cfg.scenario.obstacles
+    n_vort = 0
+    if cur.kind == "vortices":
+        n_vort = len(cur.vortices) if cur.vortices else int(cur.random.count)
+    return n_vort + (len(obs.explicit) if obs.explicit else len(obs.random.speeds_mps))
 
 
 # --------------------------------------------------------------------------- Hydra flags

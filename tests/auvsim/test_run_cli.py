@@ -261,3 +261,14 @@ def test_signal_to_the_cli_exits_130_with_an_interrupted_run(tmp_path, sig):
 
     _, events = read_entity_rows(out / "recording.rrd", ENTITY_PATHS["events"], "TextLog:text")
     assert events[-1][0].startswith("run interrupted")
+
+
+def test_pre_departure_sensing_shows_progress(capsys):
+    from auvsim.mission import Mission
+
+    cfg, world, _ = run.prepare([*SHORT, "mission.presense_s=30"])
+    Mission(cfg, world, progress=True)._presense()
+    err = capsys.readouterr().err
+    assert "pre-departure sensing" in err and "/30" in err
+    Mission(cfg, world, progress=False)._presense()
+    assert "pre-departure sensing" not in capsys.readouterr().err
