@@ -45,10 +45,11 @@ __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 #: The files a run writes into its directory.
 OUTPUT_FILES = ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd")
 #: Hydra's command-line flags that take a value (the next argument) / that do not.
-_HYDRA_FLAGS_WITH_VALUE = {
-    "--cfg", "-c", "--package", "-p", "--info", "-i", "--config-path", "-cp",
-    "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun",
-    "--shell-completion", "-sc",
+_HYDRA_FLAGS_WITH_VALUE = {"--cfg", "-c", "--package", "-p", "--info", "-i"}
+#: Hydra flags that would run another configuration than the one validated here.
+_UNSUPPORTED_FLAGS = {
+    "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
+    "--experimental-rerun", "--shell-completion", "-sc",
 }  # fmt: skip
 _HYDRA_FLAGS = {"--help", "-h", "--hydra-help", "--version", "--resolve", "--multirun", "-m"}
 _INFO_TOPICS = {"all", "config", "defaults", "defaults-tree", "plugins", "searchpath"}
@@ -263,20 +264,30 @@ def split_arguments(argv: list[str]) -> tuple[list[str], list[str]]:
     while i < len(argv):
         a = argv[i]
         name = a.split("=", 1)[0] if a.startswith("-") else a
+        if name in _UNSUPPORTED_FLAGS:
+            raise ConfigError(
+                f"{name} is not supported by auvsim.run: the configuration is always "
+                "auvsim/conf/config.yaml (choose scenario=, planner= and key=value overrides)"
+            )
         if name in _HYDRA_FLAGS_WITH_VALUE:
             flags.append(a)
-            takes_next = "=" not in a and i + 1 < len(argv)
-            if name in ("--info", "-i"):  # the topic is optional
-                takes_next = takes_next and argv[i + 1] in _INFO_TOPICS
-            if takes_next:
-                flags.append(argv[i + 1])
-                i += 1
+            value = a.split("=", 1)[1] if "=" in a else None
+            if value is None and i + 1 < len(argv) and not argv[i + 1].startswith("-"):
+                if name not in ("--info", "-i") or argv[i + 1] in _INFO_TOPICS:
+                    value = argv[i + 1]  # --info's topic is optional
+                    flags.append(value)
+                    i += 1
+            if name in ("--cfg", "-c") and value not in ("job", "hydra", "all"):
+                raise ConfigError(f"{name} needs job, hydra or all; got {value!r}")
+            if name in ("--package", "-p") and not value:
+                raise ConfigError(f"{name} needs a package name (e.g. --cfg job -p scenario)")
         elif name in _HYDRA_FLAGS:
             flags.append(a)
         elif a.startswith("-") and "=" not in a:
             raise ConfigError(
                 f"unknown option {a!r}; accepted: key=value overrides and Hydra's flags "
-                "(--help, --hydra-help, -m/--multirun, --cfg job|hydra|all, --info, --resolve)"
+                "(--help, --hydra-help, -m/--multirun, --cfg job|hydra|all, -p PACKAGE, --info "
+                "[TOPIC], --resolve, --version)"
             )
         else:
             overrides.append(a)

@@ -160,6 +160,9 @@ REJECTED: list[tuple[str, list[str], str]] = [
     ("multirun_bad_combo", ["-m", OW, "seed=0,-1"], "seed must be in int [0, inf)"),
     ("cfg_bad_value", ["--cfg", "job", "seed=-1"], "seed must be in int [0, inf)"),
     ("unknown_key", ["scenario.speedd=1"], "unknown config key 'scenario.speedd'"),
+    ("cfg_without_value", ["--cfg"], "--cfg needs job, hydra or all"),
+    ("config_name_flag", ["-cn", "other"], "-cn is not supported by auvsim.run"),
+    ("info_bad_topic", ["--info", "badtopic"], "badtopic"),
 ]
 
 # (id, overrides, metrics.json failure prefix, a phrase of the failure)

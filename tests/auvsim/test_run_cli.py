@@ -125,6 +125,14 @@ def test_split_arguments():
     assert run.split_arguments(["-m", "seed=0,1"]) == (["-m"], ["seed=0,1"])
     with pytest.raises(ConfigError, match="unknown option '-x'"):
         run.split_arguments(["-x"])
+    assert run.split_arguments(["--cfg=hydra", "-p", "hydra.run"]) == (
+        ["--cfg=hydra", "-p", "hydra.run"],
+        [],
+    )
+    with pytest.raises(ConfigError, match="--cfg needs job, hydra or all; got None"):
+        run.split_arguments(["--cfg"])
+    with pytest.raises(ConfigError, match="--config-dir is not supported"):
+        run.split_arguments(["--config-dir", "/tmp"])
 
 
 def test_cfg_info_and_help(tmp_path):
