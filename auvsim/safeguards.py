@@ -30,6 +30,7 @@ from auvsim.metrics import METRIC_KEYS
 __all__ = [
     "INTERRUPTED",
     "RunInterrupted",
+    "StallGuard",
     "interrupt_signals",
     "left_region",
     "partial_metrics",
@@ -114,6 +115,34 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
         f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
     )
+
+
+class StallGuard:
+    """Ends a loop whose simulated time stopped moving (issue 14: "nothing hangs").
+
+    The mission loop advances the hull one tick at a time; a tick that flies nothing (a path
+    that ends at once, re-planned again and again) leaves the time where it was, and the
+    ``max_time_s`` timeout can then never fire. After ``max_ticks`` such ticks in a row
+    :meth:`check` returns the failure ``stalled: ...``.
+    """
+
+    def __init__(self, max_ticks: int = 10) -> None:
+        self.max_ticks = int(max_ticks)
+        self._last_t = -math.inf
+        self._still = 0
+
+    def check(self, t_s: float) -> str | None:
+        """Call once per loop tick with the simulated time [s]; a failure text or None."""
+        if t_s > self._last_t:
+            self._last_t, self._still = t_s, 0
+            return None
+        self._still += 1
+        if self._still < self.max_ticks:
+            return None
+        return (
+            f"stalled: simulated time stuck at t = {t_s:.2f} s for {self._still} loop ticks "
+            "(nothing was flown)"
+        )
 
 
 def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:

@@ -280,3 +280,32 @@ def test_pre_departure_sensing_shows_progress(capsys):
     assert "pre-departure sensing" in err and "/30" in err
     Mission(cfg, world, progress=False)._presense()
     assert "pre-departure sensing" not in capsys.readouterr().err
+
+
+def test_stall_guard():
+    guard = safeguards.StallGuard(max_ticks=3)
+    assert guard.check(0.0) is None and guard.check(1.0) is None
+    assert guard.check(1.0) is None and guard.check(1.0) is None
+    assert guard.check(1.0) == (
+        "stalled: simulated time stuck at t = 1.00 s for 3 loop ticks (nothing was flown)"
+    )
+    assert guard.check(1.1) is None  # time moves again: the count restarts
+
+
+def test_a_mission_whose_time_stops_moving_fails_as_stalled():
+    """The hull flies nothing from the 5th tick on (for 40 ticks): the run must end, stalled."""
+    from auvsim.mission import run_mission
+    from auvsim.vehicle import Trajectory
+
+    cfg, world, mission = _short_mission(None)
+    advance, calls = mission.vehicle.advance, []
+
+    def advance_or_nothing(duration_s):
+        calls.append(duration_s)
+        return Trajectory.empty() if 5 <= len(calls) < 45 else advance(duration_s)
+
+    mission.vehicle.advance = advance_or_nothing
+    m = run_mission(cfg, world, None, mission=mission).metrics
+    assert m["failure"] == (
+        "stalled: simulated time stuck at t = 4.00 s for 10 loop ticks (nothing was flown)"
+    )
