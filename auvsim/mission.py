@@ -491,6 +491,7 @@ class Mission:
             from tqdm import tqdm
 
             bar = tqdm(total=float(ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
+        stall = safeguards.StallGuard()
         try:
             while failure is None:
                 if t >= ms.max_time_s:
@@ -502,6 +503,9 @@ class Mission:
                         traj = self.vehicle.advance(TICK_S)
                 self.trajectory.append(traj)
                 t = self.vehicle.t_s
+                failure = stall.check(t)
+                if failure is not None:
+                    break
                 if bar is not None:
                     bar.update(TICK_S)
                 xy = self.vehicle.position
