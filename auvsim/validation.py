@@ -99,6 +99,10 @@ NUMERIC_RULES: dict[str, str] = {
     "scenario.sensors.hadcp.period_s": "(0, inf)",
     "scenario.sensors.hadcp.presense_bearings": "int [1, 3600]",
     # planner (caps: far beyond the paper's Table 1, below what would exhaust memory or time)
+    "planner.lattice_spacing_m": "(0, inf)",  # planner.optimizer=testbed (main's keys)
+    "planner.testbed_population": "int [4, 10000]",
+    "planner.testbed_iterations": "int [1, 100000]",
+    "planner.polish_iterations": "int [0, 10000]",
     "planner.population": "int [4, 10000]",
     "planner.iterations": "int [1, 100000]",
     "planner.scale_f": "(0, 2]",
