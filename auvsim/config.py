@@ -270,6 +270,12 @@ def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
     msg = str(exc)
     cause = str(exc.__cause__ or "")
     first = _one_line(exc)
+    if "Could not find 'hydra/launcher/" in msg:
+        name = msg.split("'hydra/launcher/", 1)[1].split("'", 1)[0]
+        return (
+            f"Hydra launcher {name!r} is not installed (pip install hydra-{name}-launcher); "
+            "the basic launcher needs nothing"
+        )
     if "Could not find" in msg or "MissingConfigException" in type(exc).__name__:
         for group, known in (("scenario", known_scenarios()), ("planner", known_planners())):
             if f"'{group}/" in msg or f"{group}=" in msg.split("\n")[0]:

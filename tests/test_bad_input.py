@@ -161,6 +161,8 @@ REJECTED: list[tuple[str, list[str], str]] = [
     ("cfg_bad_value", ["--cfg", "job", "seed=-1"], "seed must be in int [0, inf)"),
     ("unknown_key", ["scenario.speedd=1"], "unknown config key 'scenario.speedd'"),
     ("cfg_without_value", ["--cfg"], "--cfg needs job, hydra or all"),
+    ("launcher_missing", ["-m", "hydra/launcher=joblib", "seed=0,1"], "pip install hydra-joblib"),
+    ("multirun_on_land", ["-m", "seed=0,1", "scenario.goal=[1400,1100]"], "is on land"),
     ("config_name_flag", ["-cn", "other"], "-cn is not supported by auvsim.run"),
     ("info_bad_topic", ["--info", "badtopic"], "badtopic"),
 ]
