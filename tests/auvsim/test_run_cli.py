@@ -125,6 +125,14 @@ def test_split_arguments():
     assert run.split_arguments(["-m", "seed=0,1"]) == (["-m"], ["seed=0,1"])
     with pytest.raises(ConfigError, match="unknown option '-x'"):
         run.split_arguments(["-x"])
+    assert run.split_arguments(["--cfg=hydra", "-p", "hydra.run"]) == (
+        ["--cfg=hydra", "-p", "hydra.run"],
+        [],
+    )
+    with pytest.raises(ConfigError, match="--cfg needs job, hydra or all; got None"):
+        run.split_arguments(["--cfg"])
+    with pytest.raises(ConfigError, match="--config-dir is not supported"):
+        run.split_arguments(["--config-dir", "/tmp"])
 
 
 def test_cfg_info_and_help(tmp_path):
@@ -261,3 +269,43 @@ def test_signal_to_the_cli_exits_130_with_an_interrupted_run(tmp_path, sig):
 
     _, events = read_entity_rows(out / "recording.rrd", ENTITY_PATHS["events"], "TextLog:text")
     assert events[-1][0].startswith("run interrupted")
+
+
+def test_pre_departure_sensing_shows_progress(capsys):
+    from auvsim.mission import Mission
+
+    cfg, world, _ = run.prepare([*SHORT, "mission.presense_s=30"])
+    Mission(cfg, world, progress=True)._presense()
+    err = capsys.readouterr().err
+    assert "pre-departure sensing" in err and "/30" in err
+    Mission(cfg, world, progress=False)._presense()
+    assert "pre-departure sensing" not in capsys.readouterr().err
+
+
+def test_stall_guard():
+    guard = safeguards.StallGuard(max_ticks=3)
+    assert guard.check(0.0) is None and guard.check(1.0) is None
+    assert guard.check(1.0) is None and guard.check(1.0) is None
+    assert guard.check(1.0) == (
+        "stalled: simulated time stuck at t = 1.00 s for 3 loop ticks (nothing was flown)"
+    )
+    assert guard.check(1.1) is None  # time moves again: the count restarts
+
+
+def test_a_mission_whose_time_stops_moving_fails_as_stalled():
+    """The hull flies nothing from the 5th tick on (for 40 ticks): the run must end, stalled."""
+    from auvsim.mission import run_mission
+    from auvsim.vehicle import Trajectory
+
+    cfg, world, mission = _short_mission(None)
+    advance, calls = mission.vehicle.advance, []
+
+    def advance_or_nothing(duration_s):
+        calls.append(duration_s)
+        return Trajectory.empty() if 5 <= len(calls) < 45 else advance(duration_s)
+
+    mission.vehicle.advance = advance_or_nothing
+    m = run_mission(cfg, world, None, mission=mission).metrics
+    assert m["failure"] == (
+        "stalled: simulated time stuck at t = 4.00 s for 10 loop ticks (nothing was flown)"
+    )
