@@ -13,7 +13,9 @@ Prints one JSON object, measured side by side in one run on the same scenario an
 * ``vector_2proc``: ``gymnasium.vector.AsyncVectorEnv`` with two processes (steps/s counts
   the steps of both envs), and its ratio to ``single``.
 
-Resets are outside the timed loop except where an episode ends inside it (auto-reset).
+``rtf_cpu`` divides by this process's CPU time instead of wall time: on a shared machine it
+is the figure that does not depend on what else runs (the vector env's children are not in
+it, so it has wall-time figures only). Resets are outside the timed loop except where an episode ends inside it (auto-reset).
 Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
 """
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 import warnings
 
@@ -47,7 +50,7 @@ def _single(scenario, period, steps, planner, policy_cls, sensing=None):
     sim0 = env.unwrapped.mission.t_s
     sim = 0.0
     seed = 1
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         obs, _, term, trunc, _ = env.step(policy(obs))
         if term or trunc:
@@ -74,12 +77,13 @@ def _physics_only(scenario, period, steps):
     xy = vehicle.position
     vehicle.set_path(np.stack((xy, xy + [1e4, 1e4])))
     vehicle.advance(period)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         for _ in range(int(period)):
             vehicle.advance(1.0)
-    wall = time.perf_counter() - t0
-    return {"rtf": round(steps * period / wall, 1), "wall_s": round(wall, 2)}
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    sim = steps * period
+    return {"rtf": round(sim / wall, 1), "rtf_cpu": round(sim / cpu, 1), "wall_s": round(wall, 2)}
 
 
 def _vector(scenario, period, steps, n):
@@ -131,9 +135,10 @@ def main() -> None:
         "vector_2proc": vec,
         "vector_over_single": round(vec["steps_per_s"] / single["steps_per_s"], 2),
         "physics_only": physics,
-        "single_over_physics_only": round(single["rtf"] / physics["rtf"], 2),
+        "single_over_physics_only_cpu": round(single["rtf_cpu"] / physics["rtf_cpu"], 2),
+        "load_average_1min": round(os.getloadavg()[0], 2),
         "target_rtf": 1000.0,
-        "single_meets_target": single["rtf"] >= 1000.0,
+        "single_meets_target_cpu": single["rtf_cpu"] >= 1000.0,
     }
     print(json.dumps(out))
 
