@@ -15,7 +15,8 @@ Prints one JSON object, measured side by side in one run on the same scenario an
 
 ``rtf_cpu`` divides by this process's CPU time instead of wall time: on a shared machine it
 is the figure that does not depend on what else runs (the vector env's children are not in
-it, so it has wall-time figures only). Resets are outside the timed loop except where an episode ends inside it (auto-reset).
+it, so it has wall-time figures only). Only ``step`` calls are timed; ``reset_s`` is the mean time of a reset (world, hull,
+200 s of pre-departure sensing).
 Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
 """
 
@@ -46,24 +47,27 @@ def _single(scenario, period, steps, planner, policy_cls, sensing=None):
     env = _make(scenario, period, planner, sensing)
     policy = policy_cls(env.action_space)
     obs, _ = env.reset(seed=0)
-    env.step(policy(obs))  # warm-up (numba, first plan)
-    sim0 = env.unwrapped.mission.t_s
-    sim = 0.0
+    obs, *_ = env.step(policy(obs))  # warm-up (numba, first plan)
+    sim, wall, cpu, resets = 0.0, 0.0, 0.0, []
     seed = 1
-    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
+        t_sim = env.unwrapped.mission.t_s
+        t0, c0 = time.perf_counter(), time.process_time()
         obs, _, term, trunc, _ = env.step(policy(obs))
+        wall += time.perf_counter() - t0
+        cpu += time.process_time() - c0
+        sim += env.unwrapped.mission.t_s - t_sim
         if term or trunc:
-            sim += env.unwrapped.mission.t_s - sim0
+            t0 = time.perf_counter()
             obs, _ = env.reset(seed=seed)
+            resets.append(time.perf_counter() - t0)
             seed += 1
-            sim0 = env.unwrapped.mission.t_s
-    wall = time.perf_counter() - t0
-    sim += env.unwrapped.mission.t_s - sim0
     return {
         "steps_per_s": round(steps / wall, 1),
         "rtf": round(sim / wall, 1),
+        "rtf_cpu": round(sim / cpu, 1),
         "wall_s": round(wall, 2),
+        "reset_s": round(sum(resets) / len(resets), 3) if resets else None,
     }
 
 
