@@ -15,8 +15,10 @@ Prints one JSON object, measured side by side in one run on the same scenario an
 
 ``rtf_cpu`` divides by this process's CPU time instead of wall time: on a shared machine it
 is the figure that does not depend on what else runs (the vector env's children are not in
-it, so it has wall-time figures only). Only ``step`` calls are timed; ``reset_s`` is the mean time of a reset (world, hull,
-200 s of pre-departure sensing).
+it, so it has wall-time figures only). Only ``step`` calls are timed (the vector env's
+include its auto-resets); ``reset_s`` is the mean time of a reset (world, hull, 200 s of
+pre-departure sensing).
+
 Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
 """
 
