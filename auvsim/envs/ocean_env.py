@@ -11,7 +11,10 @@ Action (``action=``):
   clockwise from east]; the hull follows the straight line from its position along χ;
 * ``"course_speed"``: ``Box([-π, v_min], [π, v_max])``, course [rad] and water speed [m/s];
 * ``"waypoint"``: ``Box(-R, R, (2,))``, a waypoint offset (east, north) [m] from the hull;
-  it flies the line through the waypoint and on along it.
+  it flies the line through the waypoint and on along it;
+* ``"line"``: ``Box(-R, R, (2, 2))``, two offsets a, b [m]: it flies the line from a through b
+  and on (course LOS measures the cross-track error to that line). Fed ``obs["plan"]`` it
+  follows the reference plan as the mission's guidance does.
 
 During an emergency manoeuvre (an obstacle within ``mission.safety_distance_m``) the
 evasive manoeuvre overrides the action, as in the mission.
@@ -33,8 +36,9 @@ key                       shape        meaning [unit]
 ``obstacle_cov``          (K, 2, 2)    their position covariance P_xy [m²]
 ``obstacle_mask``         (K,)         1 for a real track, 0 for padding
 ``land_clearance``        (1,)         distance to the nearest land cell [m], capped at 1000
-``plan``                  (2,)         reference plan's point ``plan_lookahead_m`` ahead of
-                                       the hull's progress, minus the position [m]
+``plan``                  (2, 2)       reference plan's point at the hull's progress along
+                                       it and the one ``plan_lookahead_m`` further, minus the
+                                       position [m] (the plan's local tangent); zeros if none
 ``plan_valid``            (1,)         1 when the env keeps a reference plan (``planner=``)
 ``emergency``             (1,)         1 while an emergency manoeuvre overrides the action
 ``time``                  (1,)         mission time since departure [s]
