@@ -302,3 +302,21 @@ def test_async_vector_env_matches_single_envs():
         o, *_ = single.step(policy(o))
     np.testing.assert_array_equal(obs["pose"][1], o["pose"])
     assert np.allclose(np.array(rewards), -5.0)
+
+
+@pytest.mark.slow
+def test_plan_following_through_an_emergency_manoeuvre_matches_the_mission():
+    from auvsim.mission import run_from_overrides
+
+    # An obstacle crossing the straight route: SCP plans on its snapshot at departure and
+    # meets it near (250, 225) at about 270 s.
+    over = STILL + ["scenario.obstacles.explicit=[{x:250.0,y:172.0,vx:0.0,vy:0.2,radius:5.0}]"]
+    mission = run_from_overrides(["scenario=open_water", "planner=scp", "seed=0", *over])
+    env = gym.make("auvsim/OpenWater-v0", overrides=over, planner="scp", action="line")
+    _, _, info, term, _ = _episode(env, PlanFollowingPolicy(env.action_space), 0)
+    assert mission["emergency_maneuvers"] == info["emergency_maneuvers"] == 1
+    # The re-plan after the manoeuvre starts from the evasive path, as in the mission.
+    assert [p["trigger"] for p in info["plans"]] == ["departure", "after_emergency"]
+    assert [p["trigger"] for p in mission["plans"]] == ["departure", "after_emergency"]
+    assert info["plans"][1]["t_s"] == mission["plans"][1]["t_s"]
+    assert info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=0.005)
