@@ -50,9 +50,32 @@ from auvsim.world import TruthWorld
 from planner.evaluate import path_travel_times
 from planner.forecast import predict_tracks
 
-__all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents"]
+__all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents", "left_region"]
 
 SENSING_MODES = ("duty_cycle", "continuous")
+
+
+def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | None:
+    """The ``left_region`` failure of the first trajectory row outside ``bounds``, or None.
+
+    The mission's own check (``auvsim.safeguards.left_region``) when that module exists,
+    else the same rule here: rows (n,) [m, m, s], bounds ((xmin, ymin), (xmax, ymax)) [m].
+    """
+    try:
+        from auvsim.safeguards import left_region as mission_rule
+    except ImportError:
+        mission_rule = None
+    if mission_rule is not None:
+        return mission_rule(x, y, t_s, bounds)
+    (x0, y0), (x1, y1) = bounds
+    out = np.flatnonzero((x < x0) | (x > x1) | (y < y0) | (y > y1))
+    if out.size == 0:
+        return None
+    i = int(out[0])
+    return (
+        f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
+        f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
+    )
 
 
 class PlanCursor:
@@ -255,6 +278,10 @@ class SteppedMission:
         if self.cursor is not None:
             self.cursor.update(xy)
         if len(traj.t_s):
+            outside = left_region(traj.x, traj.y, traj.t_s, w.chart.bounds)
+            if outside is not None:
+                self.failure = ev.failure = outside
+                return ev
             rows = np.stack((traj.x, traj.y), -1)
             if not bool(np.all(w.chart.is_free(rows))):
                 self.failure = ev.failure = "collision with land or a no-go area"
@@ -415,7 +442,10 @@ class SteppedMission:
 
     # ------------------------------------------------------------------ metrics
     def metrics(self, planner_name: str, wall_s: float) -> dict:
-        """The ``metrics.json`` fields (definitions in :mod:`auvsim.mission`)."""
+        """The ``metrics.json`` fields (definitions in :mod:`auvsim.mission`).
+
+        Keys of :data:`auvsim.metrics.METRIC_KEYS` this loop does not measure are None.
+        """
         traj = Trajectory.concatenate(self.trajectory) if self.trajectory else None
         feasible = [p for p in self.plans if p.feasible]
         latest = feasible[-1] if feasible else (self.plans[-1] if self.plans else None)
@@ -424,7 +454,7 @@ class SteppedMission:
         if traj is not None and len(traj.t_s) > 1:
             path_len = float(np.hypot(np.diff(traj.x), np.diff(traj.y)).sum())
         sim_time = self.arrival_t if self.reached else float(self.vehicle.t_s)
-        out = {
+        values = {
             "scenario": str(self.cfg.scenario.name),
             "planner": planner_name,
             "seed": int(self.cfg.seed),
@@ -454,7 +484,8 @@ class SteppedMission:
             "wall_s": wall_s,
             "sim_steps": int(round(sim_time / float(self.ms.physics_dt_s))),
         }
-        assert tuple(out) == METRIC_KEYS
+        out = dict.fromkeys(METRIC_KEYS)
+        out.update((k, v) for k, v in values.items() if k in out)
         return out
 
 

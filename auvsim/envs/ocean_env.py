@@ -51,9 +51,10 @@ predicted to now (Eq. 6-7).
 Reward, in seconds of mission time (so that minus the return is the paper's execution time
 plus the penalties): ``-elapsed`` each step, ``-emergency_penalty_s`` (30 s) per emergency
 manoeuvre, ``-collision_penalty`` per new obstacle contact, ``-land_penalty`` on hitting land
-(which ends the run), ``+goal_bonus`` on arrival. ``terminated``: goal reached, land hit, or the
-simulation diverged / no path left; ``truncated``: ``mission.max_time_s`` reached. On the last
-step ``info`` carries every ``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
+or leaving the charted region (either ends the run), ``+goal_bonus`` on arrival.
+``terminated``: goal reached, land hit, region left, or the simulation diverged / no path
+left; ``truncated``: ``mission.max_time_s`` reached. On the last step ``info`` carries every
+``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
 
 Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
 overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
@@ -77,6 +78,9 @@ __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
 ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
 LAND_CLEARANCE_CAP_M = 1000.0
+#: Failures that cost ``land_penalty``: land or a no-go area under the hull, or leaving the
+#: charted region (the world is not defined outside it).
+LAND_FAILURES = ("collision with land or a no-go area", "left_region")
 
 
 def _fail(message: str) -> None:
@@ -268,7 +272,7 @@ class AUVOceanEnv(gym.Env):
             reward -= self.collision_penalty * ev.new_collisions
             if ev.reached_goal:
                 reward += self.goal_bonus
-            if ev.failure == "collision with land or a no-go area":
+            if ev.failure is not None and ev.failure.startswith(LAND_FAILURES):
                 reward -= self.land_penalty
             # The policy takes over again at once when the onboard situation changes.
             if ms.done or ev.emergency_ended or ev.plan_changed:

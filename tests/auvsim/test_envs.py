@@ -124,6 +124,21 @@ def test_land_ends_the_run_with_the_land_penalty_and_time_limit_truncates():
     assert info["failure"] == "timeout after 50 s" and info["sim_time_s"] == pytest.approx(50.0)
 
 
+def test_leaving_the_region_ends_the_run_with_the_land_penalty():
+    env = gym.make("auvsim/OpenWater-v0", overrides=STILL, land_penalty=3000.0)
+    env.reset(seed=0)
+    total, term = 0.0, False
+    for _ in range(100):
+        _, r, term, trunc, info = env.step(np.array([-math.pi / 2], np.float32))  # due south
+        total += r
+        if term or trunc:
+            break
+    assert term and info["failure"].startswith("left_region: at t = ")
+    assert info["failure"].endswith("outside [0, 500] x [0, 500]")
+    assert total == pytest.approx(-3000.0 - info["execution_time_s"], abs=1e-9)
+    assert 50.0 < info["sim_time_s"] < 120.0  # 50 m south of the start, after turning round
+
+
 def test_emergency_manoeuvre_costs_30_s_and_overrides_the_action():
     obstacle = ["scenario.obstacles.explicit=[{x:250.0,y:225.0,radius:5.0}]"]
     env = gym.make("auvsim/OpenWater-v0", overrides=STILL + obstacle, collision_penalty=300.0)
