@@ -335,3 +335,16 @@ def test_plan_following_through_an_emergency_manoeuvre_matches_the_mission():
     assert [p["trigger"] for p in mission["plans"]] == ["departure", "after_emergency"]
     assert info["plans"][1]["t_s"] == mission["plans"][1]["t_s"]
     assert info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=0.005)
+
+
+def test_unseeded_resets_start_at_the_configured_seed_then_draw_reproducibly():
+    seeds = []
+    for _ in range(2):
+        env = gym.make("auvsim/OpenWater-v0", overrides=["seed=5", "mission.presense_s=10"])
+        _, first = env.reset()
+        _, second = env.reset()
+        seeds.append((first["world_seed"], second["world_seed"]))
+    assert seeds[0][0] == 5 and seeds[0][1] != 5  # then a draw from the env's generator
+    assert seeds[0] == seeds[1]
+    with pytest.raises(ValueError, match=r"finite array of shape \(1,\)"):
+        env.step(np.array([np.nan], np.float32))
