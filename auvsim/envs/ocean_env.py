@@ -11,7 +11,10 @@ Action (``action=``):
   clockwise from east]; the hull follows the straight line from its position along χ;
 * ``"course_speed"``: ``Box([-π, v_min], [π, v_max])``, course [rad] and water speed [m/s];
 * ``"waypoint"``: ``Box(-R, R, (2,))``, a waypoint offset (east, north) [m] from the hull;
-  it flies the line through the waypoint and on along it.
+  it flies the line through the waypoint and on along it;
+* ``"line"``: ``Box(-R, R, (2, 2))``, two offsets a, b [m]: it flies the line from a through b
+  and on (course LOS measures the cross-track error to that line). Fed ``obs["plan"]`` it
+  follows the reference plan as the mission's guidance does.
 
 During an emergency manoeuvre (an obstacle within ``mission.safety_distance_m``) the
 evasive manoeuvre overrides the action, as in the mission.
@@ -33,8 +36,9 @@ key                       shape        meaning [unit]
 ``obstacle_cov``          (K, 2, 2)    their position covariance P_xy [m²]
 ``obstacle_mask``         (K,)         1 for a real track, 0 for padding
 ``land_clearance``        (1,)         distance to the nearest land cell [m], capped at 1000
-``plan``                  (2,)         reference plan's point ``plan_lookahead_m`` ahead of
-                                       the hull's progress, minus the position [m]
+``plan``                  (2, 2)       reference plan's point at the hull's progress along
+                                       it and the one ``plan_lookahead_m`` further, minus the
+                                       position [m] (the plan's local tangent); zeros if none
 ``plan_valid``            (1,)         1 when the env keeps a reference plan (``planner=``)
 ``emergency``             (1,)         1 while an emergency manoeuvre overrides the action
 ``time``                  (1,)         mission time since departure [s]
@@ -47,9 +51,10 @@ predicted to now (Eq. 6-7).
 Reward, in seconds of mission time (so that minus the return is the paper's execution time
 plus the penalties): ``-elapsed`` each step, ``-emergency_penalty_s`` (30 s) per emergency
 manoeuvre, ``-collision_penalty`` per new obstacle contact, ``-land_penalty`` on hitting land
-(which ends the run), ``+goal_bonus`` on arrival. ``terminated``: goal reached, land hit, or the
-simulation diverged / no path left; ``truncated``: ``mission.max_time_s`` reached. On the last
-step ``info`` carries every ``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
+or leaving the charted region (either ends the run), ``+goal_bonus`` on arrival.
+``terminated``: goal reached, land hit, region left, or the simulation diverged / no path
+left; ``truncated``: ``mission.max_time_s`` reached. On the last step ``info`` carries every
+``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
 
 Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
 overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
@@ -73,6 +78,9 @@ __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
 ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
 LAND_CLEARANCE_CAP_M = 1000.0
+#: Failures that cost ``land_penalty``: land or a no-go area under the hull, or leaving the
+#: charted region (the world is not defined outside it).
+LAND_FAILURES = ("collision with land or a no-go area", "left_region")
 
 
 def _fail(message: str) -> None:
@@ -264,7 +272,7 @@ class AUVOceanEnv(gym.Env):
             reward -= self.collision_penalty * ev.new_collisions
             if ev.reached_goal:
                 reward += self.goal_bonus
-            if ev.failure == "collision with land or a no-go area":
+            if ev.failure is not None and ev.failure.startswith(LAND_FAILURES):
                 reward -= self.land_penalty
             # The policy takes over again at once when the onboard situation changes.
             if ms.done or ev.emergency_ended or ev.plan_changed:

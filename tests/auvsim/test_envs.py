@@ -124,6 +124,21 @@ def test_land_ends_the_run_with_the_land_penalty_and_time_limit_truncates():
     assert info["failure"] == "timeout after 50 s" and info["sim_time_s"] == pytest.approx(50.0)
 
 
+def test_leaving_the_region_ends_the_run_with_the_land_penalty():
+    env = gym.make("auvsim/OpenWater-v0", overrides=STILL, land_penalty=3000.0)
+    env.reset(seed=0)
+    total, term = 0.0, False
+    for _ in range(100):
+        _, r, term, trunc, info = env.step(np.array([-math.pi / 2], np.float32))  # due south
+        total += r
+        if term or trunc:
+            break
+    assert term and info["failure"].startswith("left_region: at t = ")
+    assert info["failure"].endswith("outside [0, 500] x [0, 500]")
+    assert total == pytest.approx(-3000.0 - info["execution_time_s"], abs=1e-9)
+    assert 50.0 < info["sim_time_s"] < 120.0  # 50 m south of the start, after turning round
+
+
 def test_emergency_manoeuvre_costs_30_s_and_overrides_the_action():
     obstacle = ["scenario.obstacles.explicit=[{x:250.0,y:225.0,radius:5.0}]"]
     env = gym.make("auvsim/OpenWater-v0", overrides=STILL + obstacle, collision_penalty=300.0)
@@ -302,3 +317,34 @@ def test_async_vector_env_matches_single_envs():
         o, *_ = single.step(policy(o))
     np.testing.assert_array_equal(obs["pose"][1], o["pose"])
     assert np.allclose(np.array(rewards), -5.0)
+
+
+@pytest.mark.slow
+def test_plan_following_through_an_emergency_manoeuvre_matches_the_mission():
+    from auvsim.mission import run_from_overrides
+
+    # An obstacle crossing the straight route: SCP plans on its snapshot at departure and
+    # meets it near (250, 225) at about 270 s.
+    over = STILL + ["scenario.obstacles.explicit=[{x:250.0,y:172.0,vx:0.0,vy:0.2,radius:5.0}]"]
+    mission = run_from_overrides(["scenario=open_water", "planner=scp", "seed=0", *over])
+    env = gym.make("auvsim/OpenWater-v0", overrides=over, planner="scp", action="line")
+    _, _, info, term, _ = _episode(env, PlanFollowingPolicy(env.action_space), 0)
+    assert mission["emergency_maneuvers"] == info["emergency_maneuvers"] == 1
+    # The re-plan after the manoeuvre starts from the evasive path, as in the mission.
+    assert [p["trigger"] for p in info["plans"]] == ["departure", "after_emergency"]
+    assert [p["trigger"] for p in mission["plans"]] == ["departure", "after_emergency"]
+    assert info["plans"][1]["t_s"] == mission["plans"][1]["t_s"]
+    assert info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=0.005)
+
+
+def test_unseeded_resets_start_at_the_configured_seed_then_draw_reproducibly():
+    seeds = []
+    for _ in range(2):
+        env = gym.make("auvsim/OpenWater-v0", overrides=["seed=5", "mission.presense_s=10"])
+        _, first = env.reset()
+        _, second = env.reset()
+        seeds.append((first["world_seed"], second["world_seed"]))
+    assert seeds[0][0] == 5 and seeds[0][1] != 5  # then a draw from the env's generator
+    assert seeds[0] == seeds[1]
+    with pytest.raises(ValueError, match=r"finite array of shape \(1,\)"):
+        env.step(np.array([np.nan], np.float32))
