@@ -93,7 +93,10 @@ def run_sweep(
             found compatible (the CLI prints it), before any run.
 
     Raises:
-        ValueError: bad backend/workers, or ``out_dir`` holding a different sweep.
+        ValueError: one line: bad backend/workers; ``out_dir`` a file, under a file or not
+            writable; ``out_dir`` locked by another sweep (naming its pid, host and start) or
+            holding a different sweep's runs; an unreachable ``ray_address``. The grid's keys
+            are checked against the app config by the CLI (:func:`check_grid_config`).
         KeyboardInterrupt, SystemExit: from the run function or the user; finished runs are
             stored and the outputs rebuilt before re-raising.
     """

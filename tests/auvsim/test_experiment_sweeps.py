@@ -294,3 +294,37 @@ def test_sizes_that_are_not_whole_numbers_are_rejected_not_truncated(tmp_path, a
     assert not out.exists()
     with pytest.raises(ValueError, match="whole number"):
         ex.load_experiment("table2").with_sizes(runs=1.5)
+
+
+@pytest.mark.slow
+def test_kill_9_of_a_ray_sweep_ends_its_ray_workers(tmp_path):
+    """Local Ray started by the sweep: the driver's death ends the job's task processes."""
+    out, pids = tmp_path / "sweep", tmp_path / "pids"
+    proc = popen(
+        "experiment=table2",
+        "runs=2",
+        "workers=2",
+        "backend=ray",
+        "progress=false",
+        SYN_FN,
+        f'extra=["synthetic.sleep_s=300","synthetic.pid_dir={pids}"]',
+        f"out_dir={out}",
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    workers: list[int] = []
+    try:
+        wait_for(lambda: pids.exists() and len(list(pids.iterdir())) >= 2, 180, proc=proc)
+        workers = [int(p.name) for p in pids.iterdir()]
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        wait_for(lambda: not any(alive(w) for w in workers), timeout_s=90)
+    finally:
+        for w in workers:
+            if alive(w):
+                os.kill(w, signal.SIGKILL)
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
