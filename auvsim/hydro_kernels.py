@@ -34,6 +34,7 @@ __all__ = [
     "current_at",
     "hull_acceleration",
     "predict_interval",
+    "sampled_nodes",
     "step_force",
 ]
 
@@ -346,6 +347,41 @@ def cv_nodes(states0, t_rel, offsets, out):
                 out[k, j, c] = states0[j, c]
             out[k, j, 0] += states0[j, 2] * tau
             out[k, j, 1] += states0[j, 3] * tau
+
+
+@njit(cache=True)
+def sampled_nodes(times, states, t0, offsets, out):
+    """Vortex states of a sampled MovingVortexField at times t0 + offsets -> ``out`` (K+1, V, 6).
+
+    The same arithmetic as ``MovingVortexField.states_at`` for an array of times (so the
+    result is identical to the last bit): linear interpolation between the samples
+    ``states`` (T, V, 6) at ``times`` (T,), clamped to the sampled span, then constant-velocity
+    drift of the centres for the time outside it (Eq. 11). The hull asks for K + 1 = 11
+    times every control period; in numpy that call cost about a third of the mission's
+    physics time, most of it in per-call overhead.
+    """
+    n_t = times.shape[0]
+    for k in range(offsets.shape[0]):
+        t = t0 + offsets[k]
+        # searchsorted(times, t, side="right") - 1, clipped to [0, T - 2]
+        lo, hi = 0, n_t
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if times[mid] <= t:
+                lo = mid + 1
+            else:
+                hi = mid
+        i = lo - 1
+        i = 0 if i < 0 else (n_t - 2 if i > n_t - 2 else i)
+        w = (t - times[i]) / (times[i + 1] - times[i])
+        w = 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)
+        tc = times[0] if t < times[0] else (times[n_t - 1] if t > times[n_t - 1] else t)
+        dt = t - tc
+        for j in range(states.shape[1]):
+            for c in range(6):
+                out[k, j, c] = states[i, j, c] * (1.0 - w) + states[i + 1, j, c] * w
+            out[k, j, 0] += out[k, j, 2] * dt
+            out[k, j, 1] += out[k, j, 3] * dt
 
 
 @njit(cache=True)

@@ -451,16 +451,16 @@ class MissionRecorder:
         marker = 0.01 * float(np.hypot(x1 - x0, y1 - y0))
         rec.log(
             _path_for("start"),
-            rr.Points2D([s], radii=marker, colors=(0, 160, 0), labels=["start"]),
+            rr.Points2D([s], radii=marker, colors=(0, 160, 0)),
             static=True,
         )
         rec.log(
             _path_for("goal"),
-            rr.Points2D([g], radii=marker, colors=(200, 0, 0), labels=["goal"]),
+            rr.Points2D([g], radii=marker, colors=(200, 0, 0)),
             static=True,
         )
         # The viewer writes a point's label over the point itself, where a large marker
-        # hides it: the readable labels sit on tiny points 2.5 marker radii north.
+        # hides it: the labels sit on tiny points 2.5 marker radii north of the markers.
         for key, p, text, colour in (
             ("start_label", s, "start", (0, 110, 0)),
             ("goal_label", g, "goal", (160, 0, 0)),
@@ -628,10 +628,12 @@ class MissionRecorder:
             note = f"plan {plan_index}: the forecast knows no vortex, its current is zero"
             self._at(t0)
             rec.log(_path_for("events"), rr.TextLog(note, level="INFO"))
-            (x0, _), (_, y1) = bounds
+            (x0, y0), (x1, y1) = bounds
+            # Labels are centred on their point: top centre, a little inside the region.
+            at = (0.5 * (x0 + x1), y1 - 0.03 * (y1 - y0))
             rec.log(
                 _path_for("forecast_note", plan_index),
-                rr.Points2D([(x0, y1)], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
+                rr.Points2D([at], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
             )
         for j, t in enumerate(times):
             pts, vec = self._arrows(forecast.current, bounds, t, grid_n)

@@ -383,7 +383,14 @@ class _CurrentAdapter:
                 self._cv_buf[key] = buf
             hk.cv_nodes(vf.states[0], t_s - vf.times_s[0], offsets_s, buf)
             return buf
-        return vf.states_at(t_s + offsets_s)
+        # Sampled (noisy) vortex tracks: the compiled twin of vf.states_at(t_s + offsets_s).
+        key = id(vf)
+        buf = self._cv_buf.get(key)
+        if buf is None or buf.shape[0] != offsets_s.shape[0]:
+            buf = np.empty((offsets_s.shape[0], vf.n_vortices, 6))
+            self._cv_buf[key] = buf
+        hk.sampled_nodes(vf.times_s, vf.states, float(t_s), offsets_s, buf)
+        return buf
 
     def expand(self, x: float, y: float, t_s: float, h_m: float = 0.5, h_s: float = 0.5) -> None:
         """First-order Taylor expansion of a generic field about (x, y, t_s)."""

@@ -84,10 +84,12 @@ def _warm_vehicle() -> None:
     from auvsim.vehicle import VehicleSimulator
     from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
 
-    # A constant-velocity vortex (the compiled cv_nodes path) plus a uniform part; the
-    # kernels' signatures are the same for every kind of current.
-    vortex = MovingVortexField(np.array([0.0]), np.array([[[40.0, 30.0, 0.05, 0.0, 20.0, 10.0]]]))
-    current = SumCurrent((vortex, UniformCurrent((0.05, 0.0))))
+    # A constant-velocity vortex (cv_nodes), a sampled one (sampled_nodes, as the truth's
+    # noisy vortices) and a uniform part; the kernels' signatures do not depend on the values.
+    state = [40.0, 30.0, 0.05, 0.0, 20.0, 10.0]
+    vortex = MovingVortexField(np.array([0.0]), np.array([[state]]))
+    sampled = MovingVortexField(np.array([0.0, 50.0]), np.array([[state], [state]]))
+    current = SumCurrent((vortex, sampled, UniformCurrent((0.05, 0.0))))
     sim = VehicleSimulator(current, np.zeros(2), 0.0, start_speed_mps=1.0)
     sim.set_path(np.array([[0.0, 0.0], [30.0, 0.0], [60.0, 10.0]]))
     sim.advance(2.0)

@@ -1,21 +1,53 @@
-"""Mission benchmark: wall time of the luxi main job and its split, in one run.
+"""Mission benchmark: the luxi main job, first and warm, and the split of its time, in one run.
 
-Prints one JSON object: ``luxi_wall_s`` (the CLI's whole run: config, world, mission, files),
-``mission_wall_s`` (the loop alone), ``rtf`` (simulated seconds per wall second of the loop),
-the split of the loop's wall time (physics + guidance, sensing + tracking, planning,
-recording) as seconds and shares, and the same mission with recording off (the ratio shows
-what the recording costs). Usage: ``python benchmarks/bench_mission.py [--seed 0]``.
+Prints one JSON object (seconds unless named otherwise):
+
+* ``first_run_wall_s``: ``python -m auvsim.run scenario=luxi quiet=true`` in a fresh process
+  with an empty numba cache (``NUMBA_CACHE_DIR`` = a new directory): what the first run after
+  an install costs, compilation included; ``first_run_compile_s`` is its ``compile_s``;
+* ``luxi_wall_s``: the same command again (kernels now load from that cache), the warm main
+  job as a user meets it (imports, config, world, warm-up, mission, files);
+  ``luxi_compile_s`` its ``compile_s`` (loading the cached kernels);
+* ``import_s``: ``import auvsim.mission`` in a fresh process, less an empty interpreter;
+* in this process, after :func:`auvsim.warmup.warm_up` and ``import rerun`` (timed as
+  ``rerun_import_s``), the mission with and without recording, interleaved, best of
+  ``--rounds``: ``mission_wall_s`` / ``mission_wall_no_recording_s`` (``run_mission``: the
+  loop plus building the mission, the recorder and writing the files) and their ratio
+  ``recording_cost_ratio``;
+* ``split_s`` of the recorded mission: the loop's timed parts (physics + guidance, sensing +
+  tracking, planning, recording), ``loop_other`` (the rest of the loop: clearance, threat
+  and goal checks, bookkeeping) and ``outside_loop`` (building the mission and the recorder,
+  closing the recording, writing the files); ``split_share`` the same over
+  ``mission_wall_s``; ``rtf`` simulated seconds per wall second of the recorded mission.
+
+Usage: ``python benchmarks/bench_mission.py [--seed 0] [--rounds 2]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+
+def _cli(seed: int, run_dir: Path, env: dict) -> tuple[float, dict]:
+    cmd = [sys.executable, "-m", "auvsim.run", "scenario=luxi", f"seed={seed}", "quiet=true",
+           f"hydra.run.dir={run_dir}"]  # fmt: skip
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env)
+    wall = time.perf_counter() - t0
+    return wall, json.loads((run_dir / "metrics.json").read_text())
+
+
+def _python_wall(code: str) -> float:
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True)
+    return time.perf_counter() - t0
 
 
 def _mission(seed: int, run_dir: Path | None, record: bool):
@@ -32,39 +64,56 @@ def _mission(seed: int, run_dir: Path | None, record: bool):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--rounds", type=int, default=2)
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / "numba-cache")}
+        first_wall, first = _cli(args.seed, tmp / "first", env)
+        warm_wall, warm = _cli(args.seed, tmp / "warm", env)
+        import_s = _python_wall("import auvsim.mission") - _python_wall("pass")
+
+        from auvsim.warmup import warm_up
+
+        warm_up()
         t0 = time.perf_counter()
-        subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "auvsim.run",
-                "scenario=luxi",
-                f"seed={args.seed}",
-                "quiet=true",
-                f"hydra.run.dir={tmp}/cli",
-            ],
-            check=True,
-        )
-        cli_wall = time.perf_counter() - t0
-        rec, rec_wall = _mission(args.seed, Path(tmp) / "rec", record=True)
-        bare, bare_wall = _mission(args.seed, None, record=False)
-    sim = rec.metrics["sim_time_s"]
+        import rerun  # noqa: F401
+
+        rerun_import_s = time.perf_counter() - t0
+        best_rec = best_bare = None
+        for k in range(args.rounds):
+            rec, rec_wall = _mission(args.seed, tmp / f"rec{k}", record=True)
+            bare, bare_wall = _mission(args.seed, None, record=False)
+            if best_rec is None or rec_wall < best_rec[1]:
+                best_rec = (rec, rec_wall)
+            if best_bare is None or bare_wall < best_bare[1]:
+                best_bare = (bare, bare_wall)
+    rec, rec_wall = best_rec
+    bare, bare_wall = best_bare
+    loop_wall = rec.metrics["wall_s"]
     split = {k: round(v, 3) for k, v in rec.timing.items()}
-    other = rec_wall - sum(rec.timing.values())
+    split["loop_other"] = round(loop_wall - sum(rec.timing.values()), 3)
+    split["outside_loop"] = round(rec_wall - loop_wall, 3)
+    sim = rec.metrics["sim_time_s"]
     out = {
-        "luxi_wall_s": round(cli_wall, 2),
+        "first_run_wall_s": round(first_wall, 2),
+        "first_run_compile_s": round(first["compile_s"], 2),
+        "luxi_wall_s": round(warm_wall, 2),
+        "luxi_compile_s": round(warm["compile_s"], 2),
+        "import_s": round(import_s, 2),
+        "rerun_import_s": round(rerun_import_s, 2),
         "mission_wall_s": round(rec_wall, 3),
+        "mission_wall_no_recording_s": round(bare_wall, 3),
+        "recording_cost_ratio": round(rec_wall / bare_wall, 3),
         "rtf": round(sim / rec_wall, 1),
+        "rtf_no_recording": round(bare.metrics["sim_time_s"] / bare_wall, 1),
         "sim_time_s": sim,
         "reached_goal": rec.metrics["reached_goal"],
         "replans": rec.metrics["replans"],
-        "split_s": {**split, "loop_other": round(other, 3)},
-        "split_share": {k: round(v / rec_wall, 3) for k, v in rec.timing.items()},
-        "mission_wall_no_recording_s": round(bare_wall, 3),
-        "recording_cost_ratio": round(rec_wall / bare_wall, 3),
-        "rtf_no_recording": round(bare.metrics["sim_time_s"] / bare_wall, 1),
+        "planning_cpu_s": round(rec.metrics["planning_cpu_s"], 3),
+        "split_s": split,
+        "split_share": {k: round(v / rec_wall, 3) for k, v in split.items()},
+        "load_average_1min": round(os.getloadavg()[0], 2),
     }
     print(json.dumps(out))
 
