@@ -317,6 +317,8 @@ class MissionRecorder:
             raise ValueError(f"vehicle_flush_rows must be >= 1; got {vehicle_flush_rows}")
         self._flush_rows = int(vehicle_flush_rows)
         self._vehicle_buf: list[tuple[np.ndarray, ...]] = []
+        self._row_buf: dict[str, tuple[type, list]] = {}  # world rows waiting (see _queue)
+        self._queued = 0
         self._vehicle_rows = 0
         if not self.enabled:
             return
@@ -402,6 +404,59 @@ class MissionRecorder:
         else:
             self._rec.log(entity, rr.Arrows2D(origins=pts, vectors=vec, colors=colour))
             self._arrow_origins[entity] = pts
+
+    def _queue(self, key: str, t_s: float, archetype, **components) -> None:
+        """One row of ``archetype`` for entity ``key`` at ``t_s``, sent later in a column.
+
+        Why: every ``log`` call builds Arrow arrays and a chunk in Python (about 0.1-0.3 ms);
+        the world's truth and estimates are logged every 5 s on seven entities, so they
+        wait here like the vehicle rows and go out through ``send_columns``, one call per
+        entity per flush. ``components`` are per-item sequences (n items in this row);
+        a single colour or radius (a tuple or a float) applies to every item of the row.
+        """
+        t = float(t_s)
+        if not np.isfinite(t):
+            raise ValueError(f"recording time t_s must be finite; got {t_s}")
+        self._t_first, self._t_last = min(self._t_first, t), max(self._t_last, t)
+        n = None
+        for name in ("positions", "centers", "strips"):
+            if name in components:
+                n = len(components[name])
+        rows = self._row_buf.setdefault(key, (archetype, []))[1]
+        rows.append((t, n, components))
+        self._queued += 1
+
+    def _flush_world_rows(self) -> None:
+        """Send every queued row: one ``send_columns`` per entity (rows partitioned by item)."""
+        rr = self._rr
+        for key, (archetype, rows) in self._row_buf.items():
+            if not rows:
+                continue
+            times = np.array([t for t, _, _ in rows])
+            lengths = np.array([n for _, n, _ in rows], dtype=np.int64)
+            columns = {}
+            for name in rows[0][2]:
+                parts = []
+                for _, n, comp in rows:
+                    v = comp[name]
+                    if isinstance(v, (tuple, float, int)):  # one value for the whole row
+                        v = [v] * n
+                    parts.extend(list(v))
+                if name == "labels":
+                    columns[name] = [str(x) for x in parts]
+                elif name == "strips":
+                    columns[name] = parts
+                else:
+                    width = 3 if name == "colors" else (1 if name == "radii" else 2)
+                    arr = np.asarray(parts, dtype=np.uint8 if name == "colors" else float)
+                    columns[name] = arr.reshape(-1) if width == 1 else arr.reshape(-1, width)
+            self._rec.send_columns(
+                _path_for(key),
+                indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                columns=archetype.columns(**columns).partition(lengths),
+            )
+            rows.clear()
+        self._queued = 0
 
     # ------------------------------------------------------------------ static scene
     def log_setup(self, chart, start_xy, goal_xy) -> None:
@@ -697,17 +752,16 @@ class MissionRecorder:
         truth = _as_rows(truth_states, 6, "truth_states")
         means = _as_rows(est_means, 2, "est_means")
         covs = np.asarray(est_covs, float).reshape(-1, 2, 2)
-        self._at(t_s)
         # Numbered as the terminal's summary numbers them ("vortex 2"); an estimate carries
         # the number of the true vortex inside its 99 % gate, if any.
-        self._rec.log(
-            _path_for("vortices_truth"),
-            rr.Points2D(
-                truth[:, :2],
-                colors=_TRUTH_RGB,
-                radii=-4.0,
-                labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
-            ),
+        self._queue(
+            "vortices_truth",
+            t_s,
+            rr.Points2D,
+            positions=truth[:, :2],
+            colors=_TRUTH_RGB,
+            radii=-4.0,
+            labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
         )
         names = ["vortex estimate"] * len(means)
         if len(means) and len(truth):
@@ -716,14 +770,14 @@ class MissionRecorder:
                 f"vortex {int(np.argmin(r))} est." if r.min() <= _NAME_GATE else "vortex estimate"
                 for r in d2
             ]
-        self._rec.log(
-            _path_for("vortices_estimate"),
-            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-4.0, labels=names),
-        )
-        self._rec.log(
-            _path_for("vortices_estimate_cov"),
-            rr.LineStrips2D(covariance_ellipses(means, covs), colors=_ESTIMATE_RGB),
-        )
+        self._queue(
+            "vortices_estimate", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            radii=-4.0, labels=names,
+        )  # fmt: skip
+        self._queue(
+            "vortices_estimate_cov", t_s, rr.LineStrips2D,
+            strips=list(covariance_ellipses(means, covs)), colors=_ESTIMATE_RGB,
+        )  # fmt: skip
 
     def log_obstacles(
         self,
@@ -757,27 +811,23 @@ class MissionRecorder:
                 f"track_ids {ids.shape} vs track_means {means.shape}, "
                 f"no_fly_centres {nfc.shape} vs radii {nfr.shape}"
             )
-        self._at(t_s)
-        rec = self._rec
-        rec.log(
-            _path_for("obstacles_truth"),
-            rr.Ellipses2D(
-                centers=truth[:, :2], half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB
-            ),
-        )
+        self._queue(
+            "obstacles_truth", t_s, rr.Ellipses2D, centers=truth[:, :2],
+            half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB,
+        )  # fmt: skip
         names = self._obstacle_names.names(ids, means, track_covs, truth[:, :2])
-        rec.log(
-            _path_for("obstacles_tracks"),
-            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-3.0, labels=names),
-        )
-        rec.log(
-            _path_for("obstacles_track_cov"),
-            rr.LineStrips2D(covariance_ellipses(means, track_covs), colors=_ESTIMATE_RGB),
-        )
-        rec.log(
-            _path_for("obstacles_no_fly"),
-            rr.Ellipses2D(centers=nfc, half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB),
-        )
+        self._queue(
+            "obstacles_tracks", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            radii=-3.0, labels=names,
+        )  # fmt: skip
+        self._queue(
+            "obstacles_track_cov", t_s, rr.LineStrips2D,
+            strips=list(covariance_ellipses(means, track_covs)), colors=_ESTIMATE_RGB,
+        )  # fmt: skip
+        self._queue(
+            "obstacles_no_fly", t_s, rr.Ellipses2D, centers=nfc,
+            half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ plans and vehicle
     def log_plan(
@@ -838,6 +888,8 @@ class MissionRecorder:
             self._flush_vehicle()
 
     def _flush_vehicle(self) -> None:
+        if self._queued:
+            self._flush_world_rows()
         if not self._vehicle_buf:
             return
         rr = self._rr
