@@ -306,6 +306,7 @@ class MissionRecorder:
         self._forecast_times: dict[int, np.ndarray] = {}
         self._obstacle_names = TruthNames("obstacle")
         self._cpu_per_plan: list[float] = []
+        self._expected_arrival: dict[int, float] = {}  # per plan, from log_plan [s]
         self._bounds: Bounds | None = None
         self._t_first, self._t_last = np.inf, -np.inf  # logged sim-time span [s]
         self._vehicle_first, self._vehicle_last = np.inf, -np.inf  # the vehicle's rows [s]
@@ -643,10 +644,11 @@ class MissionRecorder:
           plan time, lets the tracks be named after the obstacles they follow
           (:class:`TruthNames`) from the first plan on.
 
-        A forecast without any vortex has a zero current, which draws no arrows; a note on
-        the map and a line in the event log say so. Forecasts of other plans are cleared
-        from ``start_time_s`` on (at that time and at each of their own later map times, so
-        only the newest forecast is ever shown).
+        Without ``max_maps``, maps after the plan's expected arrival (known when
+        :meth:`log_plan` came first) are left out. A forecast without any vortex has a zero
+        current, which draws no arrows; a note on the map and a line in the event log say so.
+        Forecasts of other plans are cleared from ``start_time_s`` on (at that time and at each
+        of their own later map times, so only the newest forecast is ever shown).
         """
         if self._rec is None:
             return
@@ -656,6 +658,11 @@ class MissionRecorder:
         rec = self._rec
         n = int(forecast.n_maps if max_maps is None else min(forecast.n_maps, max_maps))
         t0 = float(forecast.start_time_s)
+        arrival = self._expected_arrival.get(int(plan_index))
+        if max_maps is None and arrival is not None and np.isfinite(arrival):
+            # Maps after the plan's expected arrival show nothing the vehicle meets, and
+            # would stretch the timeline far past the mission's end.
+            n = min(n, int(np.floor(max(arrival - t0, 0.0) / float(forecast.interval_s))) + 1)
         times = t0 + np.arange(n) * float(forecast.interval_s)
         for k, old_times in list(self._forecast_times.items()):
             if k == plan_index:
@@ -840,6 +847,7 @@ class MissionRecorder:
         rr = self._rr
         # An infeasible plan may come without a path: log an empty strip (the event says so).
         p = np.zeros((0, 2)) if path is None else _as_rows(path, 2, "path")
+        self._expected_arrival[int(plan_index)] = float(t_s) + float(expected_time_s)
         colour = _PLAN_PALETTE[int(plan_index) % len(_PLAN_PALETTE)]
         self._at(t_s)
         self._rec.log(
