@@ -306,6 +306,7 @@ class MissionRecorder:
         self._forecast_times: dict[int, np.ndarray] = {}
         self._obstacle_names = TruthNames("obstacle")
         self._cpu_per_plan: list[float] = []
+        self._expected_arrival: dict[int, float] = {}  # per plan, from log_plan [s]
         self._bounds: Bounds | None = None
         self._t_first, self._t_last = np.inf, -np.inf  # logged sim-time span [s]
         self._vehicle_first, self._vehicle_last = np.inf, -np.inf  # the vehicle's rows [s]
@@ -317,6 +318,8 @@ class MissionRecorder:
             raise ValueError(f"vehicle_flush_rows must be >= 1; got {vehicle_flush_rows}")
         self._flush_rows = int(vehicle_flush_rows)
         self._vehicle_buf: list[tuple[np.ndarray, ...]] = []
+        self._row_buf: dict[str, tuple[type, list]] = {}  # world rows waiting (see _queue)
+        self._queued = 0
         self._vehicle_rows = 0
         if not self.enabled:
             return
@@ -403,6 +406,59 @@ class MissionRecorder:
             self._rec.log(entity, rr.Arrows2D(origins=pts, vectors=vec, colors=colour))
             self._arrow_origins[entity] = pts
 
+    def _queue(self, key: str, t_s: float, archetype, **components) -> None:
+        """One row of ``archetype`` for entity ``key`` at ``t_s``, sent later in a column.
+
+        Why: every ``log`` call builds Arrow arrays and a chunk in Python (about 0.1-0.3 ms);
+        the world's truth and estimates are logged every 5 s on seven entities, so they
+        wait here like the vehicle rows and go out through ``send_columns``, one call per
+        entity per flush. ``components`` are per-item sequences (n items in this row);
+        a single colour or radius (a tuple or a float) applies to every item of the row.
+        """
+        t = float(t_s)
+        if not np.isfinite(t):
+            raise ValueError(f"recording time t_s must be finite; got {t_s}")
+        self._t_first, self._t_last = min(self._t_first, t), max(self._t_last, t)
+        n = None
+        for name in ("positions", "centers", "strips"):
+            if name in components:
+                n = len(components[name])
+        rows = self._row_buf.setdefault(key, (archetype, []))[1]
+        rows.append((t, n, components))
+        self._queued += 1
+
+    def _flush_world_rows(self) -> None:
+        """Send every queued row: one ``send_columns`` per entity (rows partitioned by item)."""
+        rr = self._rr
+        for key, (archetype, rows) in self._row_buf.items():
+            if not rows:
+                continue
+            times = np.array([t for t, _, _ in rows])
+            lengths = np.array([n for _, n, _ in rows], dtype=np.int64)
+            columns = {}
+            for name in rows[0][2]:
+                parts = []
+                for _, n, comp in rows:
+                    v = comp[name]
+                    if isinstance(v, (tuple, float, int)):  # one value for the whole row
+                        v = [v] * n
+                    parts.extend(list(v))
+                if name == "labels":
+                    columns[name] = [str(x) for x in parts]
+                elif name == "strips":
+                    columns[name] = parts
+                else:
+                    width = 3 if name == "colors" else (1 if name == "radii" else 2)
+                    arr = np.asarray(parts, dtype=np.uint8 if name == "colors" else float)
+                    columns[name] = arr.reshape(-1) if width == 1 else arr.reshape(-1, width)
+            self._rec.send_columns(
+                _path_for(key),
+                indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                columns=archetype.columns(**columns).partition(lengths),
+            )
+            rows.clear()
+        self._queued = 0
+
     # ------------------------------------------------------------------ static scene
     def log_setup(self, chart, start_xy, goal_xy) -> None:
         """Chart (image + coastline), region outline, start/goal; sends the default blueprint.
@@ -451,16 +507,16 @@ class MissionRecorder:
         marker = 0.01 * float(np.hypot(x1 - x0, y1 - y0))
         rec.log(
             _path_for("start"),
-            rr.Points2D([s], radii=marker, colors=(0, 160, 0), labels=["start"]),
+            rr.Points2D([s], radii=marker, colors=(0, 160, 0)),
             static=True,
         )
         rec.log(
             _path_for("goal"),
-            rr.Points2D([g], radii=marker, colors=(200, 0, 0), labels=["goal"]),
+            rr.Points2D([g], radii=marker, colors=(200, 0, 0)),
             static=True,
         )
         # The viewer writes a point's label over the point itself, where a large marker
-        # hides it: the readable labels sit on tiny points 2.5 marker radii north.
+        # hides it: the labels sit on tiny points 2.5 marker radii north of the markers.
         for key, p, text, colour in (
             ("start_label", s, "start", (0, 110, 0)),
             ("goal_label", g, "goal", (160, 0, 0)),
@@ -588,10 +644,11 @@ class MissionRecorder:
           plan time, lets the tracks be named after the obstacles they follow
           (:class:`TruthNames`) from the first plan on.
 
-        A forecast without any vortex has a zero current, which draws no arrows; a note on
-        the map and a line in the event log say so. Forecasts of other plans are cleared
-        from ``start_time_s`` on (at that time and at each of their own later map times, so
-        only the newest forecast is ever shown).
+        Without ``max_maps``, maps after the plan's expected arrival (known when
+        :meth:`log_plan` came first) are left out. A forecast without any vortex has a zero
+        current, which draws no arrows; a note on the map and a line in the event log say so.
+        Forecasts of other plans are cleared from ``start_time_s`` on (at that time and at each
+        of their own later map times, so only the newest forecast is ever shown).
         """
         if self._rec is None:
             return
@@ -601,6 +658,11 @@ class MissionRecorder:
         rec = self._rec
         n = int(forecast.n_maps if max_maps is None else min(forecast.n_maps, max_maps))
         t0 = float(forecast.start_time_s)
+        arrival = self._expected_arrival.get(int(plan_index))
+        if max_maps is None and arrival is not None and np.isfinite(arrival):
+            # Maps after the plan's expected arrival show nothing the vehicle meets, and
+            # would stretch the timeline far past the mission's end.
+            n = min(n, int(np.floor(max(arrival - t0, 0.0) / float(forecast.interval_s))) + 1)
         times = t0 + np.arange(n) * float(forecast.interval_s)
         for k, old_times in list(self._forecast_times.items()):
             if k == plan_index:
@@ -628,10 +690,12 @@ class MissionRecorder:
             note = f"plan {plan_index}: the forecast knows no vortex, its current is zero"
             self._at(t0)
             rec.log(_path_for("events"), rr.TextLog(note, level="INFO"))
-            (x0, _), (_, y1) = bounds
+            (x0, y0), (x1, y1) = bounds
+            # Labels are centred on their point: top centre, a little inside the region.
+            at = (0.5 * (x0 + x1), y1 - 0.03 * (y1 - y0))
             rec.log(
                 _path_for("forecast_note", plan_index),
-                rr.Points2D([(x0, y1)], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
+                rr.Points2D([at], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
             )
         for j, t in enumerate(times):
             pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
@@ -695,17 +759,16 @@ class MissionRecorder:
         truth = _as_rows(truth_states, 6, "truth_states")
         means = _as_rows(est_means, 2, "est_means")
         covs = np.asarray(est_covs, float).reshape(-1, 2, 2)
-        self._at(t_s)
         # Numbered as the terminal's summary numbers them ("vortex 2"); an estimate carries
         # the number of the true vortex inside its 99 % gate, if any.
-        self._rec.log(
-            _path_for("vortices_truth"),
-            rr.Points2D(
-                truth[:, :2],
-                colors=_TRUTH_RGB,
-                radii=-4.0,
-                labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
-            ),
+        self._queue(
+            "vortices_truth",
+            t_s,
+            rr.Points2D,
+            positions=truth[:, :2],
+            colors=_TRUTH_RGB,
+            radii=-4.0,
+            labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
         )
         names = ["vortex estimate"] * len(means)
         if len(means) and len(truth):
@@ -714,14 +777,14 @@ class MissionRecorder:
                 f"vortex {int(np.argmin(r))} est." if r.min() <= _NAME_GATE else "vortex estimate"
                 for r in d2
             ]
-        self._rec.log(
-            _path_for("vortices_estimate"),
-            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-4.0, labels=names),
-        )
-        self._rec.log(
-            _path_for("vortices_estimate_cov"),
-            rr.LineStrips2D(covariance_ellipses(means, covs), colors=_ESTIMATE_RGB),
-        )
+        self._queue(
+            "vortices_estimate", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            radii=-4.0, labels=names,
+        )  # fmt: skip
+        self._queue(
+            "vortices_estimate_cov", t_s, rr.LineStrips2D,
+            strips=list(covariance_ellipses(means, covs)), colors=_ESTIMATE_RGB,
+        )  # fmt: skip
 
     def log_obstacles(
         self,
@@ -755,27 +818,23 @@ class MissionRecorder:
                 f"track_ids {ids.shape} vs track_means {means.shape}, "
                 f"no_fly_centres {nfc.shape} vs radii {nfr.shape}"
             )
-        self._at(t_s)
-        rec = self._rec
-        rec.log(
-            _path_for("obstacles_truth"),
-            rr.Ellipses2D(
-                centers=truth[:, :2], half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB
-            ),
-        )
+        self._queue(
+            "obstacles_truth", t_s, rr.Ellipses2D, centers=truth[:, :2],
+            half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB,
+        )  # fmt: skip
         names = self._obstacle_names.names(ids, means, track_covs, truth[:, :2])
-        rec.log(
-            _path_for("obstacles_tracks"),
-            rr.Points2D(means, colors=_ESTIMATE_RGB, radii=-3.0, labels=names),
-        )
-        rec.log(
-            _path_for("obstacles_track_cov"),
-            rr.LineStrips2D(covariance_ellipses(means, track_covs), colors=_ESTIMATE_RGB),
-        )
-        rec.log(
-            _path_for("obstacles_no_fly"),
-            rr.Ellipses2D(centers=nfc, half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB),
-        )
+        self._queue(
+            "obstacles_tracks", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            radii=-3.0, labels=names,
+        )  # fmt: skip
+        self._queue(
+            "obstacles_track_cov", t_s, rr.LineStrips2D,
+            strips=list(covariance_ellipses(means, track_covs)), colors=_ESTIMATE_RGB,
+        )  # fmt: skip
+        self._queue(
+            "obstacles_no_fly", t_s, rr.Ellipses2D, centers=nfc,
+            half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ plans and vehicle
     def log_plan(
@@ -788,6 +847,7 @@ class MissionRecorder:
         rr = self._rr
         # An infeasible plan may come without a path: log an empty strip (the event says so).
         p = np.zeros((0, 2)) if path is None else _as_rows(path, 2, "path")
+        self._expected_arrival[int(plan_index)] = float(t_s) + float(expected_time_s)
         colour = _PLAN_PALETTE[int(plan_index) % len(_PLAN_PALETTE)]
         self._at(t_s)
         self._rec.log(
@@ -836,6 +896,8 @@ class MissionRecorder:
             self._flush_vehicle()
 
     def _flush_vehicle(self) -> None:
+        if self._queued:
+            self._flush_world_rows()
         if not self._vehicle_buf:
             return
         rr = self._rr
