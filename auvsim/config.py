@@ -70,11 +70,56 @@ class VortexGenerator:
 
 
 @dataclass
-class CurrentConfig:
-    """The true current: moving Lamb-Oseen vortices, a uniform current, or none."""
+class BackgroundSpec:
+    """Background flow linear in space: ``velocity + gradient (p - origin)`` (m/s, 1/s, m)."""
 
-    kind: str = "vortices"
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    gradient: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0], [0.0, 0.0]])
+    origin: list[float] = field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclass
+class TidalConstituentSpec:
+    """One tidal harmonic ``A cos(ω t - φ)`` flowing toward ``direction_deg`` (ENU, from east)."""
+
+    name: str = "M2"  # M2, S2, N2, K2, K1, O1 take their period from the name
+    amplitude_mps: float = MISSING
+    direction_deg: float = 0.0
+    phase_deg: float = 0.0
+    period_h: float | None = None  # overrides the named period
+
+
+@dataclass
+class TideSpec:
+    constituents: list[TidalConstituentSpec] = field(default_factory=list)
+    shape: str = "uniform"  # uniform | coast (s = min(1, distance to land / coast_width_m))
+    coast_width_m: float = 200.0
+    onboard: bool = False  # the vehicle carries this tide table (else it must estimate it)
+
+
+@dataclass
+class GriddedSpec:
+    """An ocean-model forecast in a CF netCDF file (see planner/gridded.py for the rules)."""
+
+    file: str = ""  # absolute, or relative to the working directory or the repository
+    start_time: str | None = None  # ISO date-time of mission t = 0; None = the file's first
+    onboard: bool = True  # the vehicle carries this forecast as its prior
+
+
+@dataclass
+class CurrentConfig:
+    """The true current: a sum of parts (vortices, background, tide, gridded).
+
+    ``parts`` lists them; unset, ``kind`` chooses the classic single part (vortices, a
+    uniform ``velocity``, or none). See auvsim/current_parts.py.
+    """
+
+    kind: str | None = None  # vortices (default) | uniform | none; only when parts is unset
+    parts: list[str] | None = None  # any of: vortices, background, tide, gridded
     velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])  # kind=uniform, m/s
+    background: BackgroundSpec = field(default_factory=BackgroundSpec)
+    tide: TideSpec = field(default_factory=TideSpec)
+    gridded: GriddedSpec = field(default_factory=GriddedSpec)
     vortices: list[VortexSpec] | None = None  # explicit list; None = draw `random`
     random: VortexGenerator = field(default_factory=VortexGenerator)
     # Process noise of the vortex states (Eq. 11 with Q of Eq. 7): q [m/s^1.5] on the centres,
@@ -149,6 +194,17 @@ class HADCPConfig:
     period_s: float = 10.0
     # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
     presense_bearings: int = 36
+    # parameters: the paper's vortex-parameter sensor; beams: along-beam velocity bins fitted
+    # by planner/beam_estimator.py (see auvsim/sensors.py).
+    model: str = "parameters"
+    # Noise of the mean water velocity the parameter sensor reports besides the vortices (m/s).
+    background_std_mps: float = 0.02
+    beam_angles_deg: list[float] = field(default_factory=lambda: [-30.0, 0.0, 30.0])
+    cell_size_m: float = 10.0
+    n_cells: int = 30
+    blanking_m: float = 5.0
+    cell_noise_mps: float = 0.02  # per-cell Doppler noise (1 sigma)
+    nav_velocity_sigma_mps: float = 0.01  # error of the own velocity removed from the bins
 
 
 @dataclass
@@ -175,6 +231,7 @@ class ScenarioConfig:
     static_zones: list[StaticZone] = field(default_factory=list)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     replanning: bool = False  # the paper's scenario uses re-planning by default
+    resense_unexplored: bool = False  # re-sense when the path ahead leaves the sensed water
 
 
 # --------------------------------------------------------------------------- planner schema
@@ -212,6 +269,11 @@ class ReplanConfig:
     max_replans: int = 10
     sensing_s: float = 20.0  # sensing on for this long before each re-plan (duty cycle)
     min_remaining_s: float = 100.0  # no re-plan when the plan expects to arrive sooner
+    # Re-sensing for the unknown (auvsim/resense.py): auto = scenario.resense_unexplored.
+    unexplored: str = "auto"  # auto | on | off
+    unexplored_share: float = 0.25  # of the path ahead (H-ADCP range) outside sensed water
+    max_interval_s: float = 300.0  # with unexplored on: re-sense and re-plan at least this often
+    coverage_cell_m: float = 20.0
 
 
 @dataclass
@@ -344,9 +406,12 @@ def validate(cfg: DictConfig) -> None:
         )
     cur = sc.current
     _check(
-        cur.kind in CURRENT_KINDS,
+        cur.kind in CURRENT_KINDS + (None,),
         f"scenario.current.kind {cur.kind!r} unknown; accepted: {', '.join(CURRENT_KINDS)}",
     )
+    from auvsim.current_parts import validate_current_parts
+
+    validate_current_parts(cfg, ConfigError)
     if cur.kind == "uniform":
         _check(len(cur.velocity) == 2, "scenario.current.velocity must be [u, v] (m/s)")
         _check(
@@ -354,7 +419,7 @@ def validate(cfg: DictConfig) -> None:
             f"uniform current {list(cur.velocity)} is not slower than the vehicle "
             f"({sc.speed_mps} m/s): no path can make progress against it",
         )
-    if cur.kind == "vortices":
+    if cur.kind in ("vortices", None):
         if cur.vortices:
             for i, v in enumerate(cur.vortices):
                 _check(v.delta > 0, f"scenario.current.vortices[{i}].delta must be > 0")

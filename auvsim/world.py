@@ -1,4 +1,7 @@
-"""The truth world: moving vortices, moving obstacles and the chart, from a scenario and a seed.
+"""The truth world: currents, moving obstacles and the chart, from a scenario and a seed.
+
+The current is the sum of the scenario's parts (:mod:`auvsim.current_parts`): the moving
+vortices simulated here, plus any background, tide and gridded ocean-model field.
 
 The truth is what the vehicle is pushed by and what the sensors measure; it never reaches the
 planner directly (the planner sees tracker forecasts, or the truth only through the explicit
@@ -23,9 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.chart import Chart
+from auvsim.current_parts import build_parts, onboard_prior, resolve_parts
 from planner.currents import (
     CurrentField,
+    LinearCurrent,
     MovingVortexField,
+    SumCurrent,
     UniformCurrent,
     ZeroCurrent,
     max_speed_on_grid,
@@ -103,6 +109,10 @@ class TruthWorld:
     start: np.ndarray
     goal: np.ndarray
     speed_mps: float
+    #: The non-vortex parts of ``current`` (background, tide, gridded), summed.
+    background: CurrentField = ZeroCurrent()
+    #: The parts the vehicle carries as prior knowledge (``onboard: true``), summed.
+    prior: CurrentField = ZeroCurrent()
 
     # ------------------------------------------------------------------ queries
     @property
@@ -173,7 +183,8 @@ class TruthWorld:
         n_v = int(np.ceil(horizon_s / dt_v))
         times = np.arange(n_v + 1) * dt_v
         vortex0 = np.zeros((0, 6))
-        if cur.kind == "vortices":
+        part_names = resolve_parts(cur)
+        if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
         if len(vortex0):
             kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
@@ -189,10 +200,15 @@ class TruthWorld:
                 )
         else:
             vortex_track = np.zeros((len(times), 0, 6))
-            current = (
-                UniformCurrent(tuple(float(v) for v in cur.velocity))
-                if cur.kind == "uniform"
-                else ZeroCurrent()
+            current = ZeroCurrent()
+        # The other parts (background, tide, gridded) add to the vortices (issue 11).
+        parts = build_parts(scenario, chart)
+        background: CurrentField = ZeroCurrent()
+        if parts:
+            fields = tuple(_simplest(f) for f in parts.values())
+            background = fields[0] if len(fields) == 1 else SumCurrent(fields)
+            current = background if isinstance(current, ZeroCurrent) else SumCurrent(
+                (current, background)
             )
 
         # Obstacles -----------------------------------------------------------
@@ -228,7 +244,17 @@ class TruthWorld:
             start=start,
             goal=goal,
             speed_mps=float(scenario.speed_mps),
+            background=background,
+            prior=onboard_prior(scenario, parts),
         )
+
+
+def _simplest(f: CurrentField) -> CurrentField:
+    """A steady, gradient-free background as :class:`UniformCurrent` (the compiled paths of
+    the hull and the evaluator know it; a :class:`LinearCurrent` goes the generic way)."""
+    if isinstance(f, LinearCurrent) and not np.any(f.gradient_per_s) and not np.any(f.rate_mps2):
+        return UniformCurrent(tuple(float(v) for v in f.velocity_mps))
+    return f
 
 
 def build_chart(scenario) -> Chart:

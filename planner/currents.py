@@ -5,6 +5,11 @@ points of any leading shape ``(..., 2)`` (metres, ENU: x east, y north) and a ti
 seconds that is a scalar or broadcasts against ``xy.shape[:-1]``, and returns the current
 ``(..., 2)`` in m/s. All evaluation is vectorised numpy: no Python loop over points.
 
+Fields: still water, uniform, linear in space and time (a background mean flow), tidal
+harmonics (:class:`TidalCurrent`), moving Lamb-Oseen vortices, a regular grid (e.g. an
+ocean-model forecast read by :mod:`planner.gridded`), and their sum (:class:`SumCurrent`),
+which is how a truth world composes its parts.
+
 Paper references: Eq. 10 (Lamb-Oseen vortex velocity), Eq. 11 (constant-velocity drift of
 the vortex centres). The paper's Eq. 10 carries a sign typo in the exponent
 (``exp(-(-r²)/δ²)`` would blow up); the physical Lamb-Oseen vortex, used here, has
@@ -23,9 +28,14 @@ from scipy.interpolate import RegularGridInterpolator
 __all__ = [
     "VORTEX_STATE",
     "CurrentField",
+    "TIDAL_PERIODS_H",
     "GriddedCurrent",
+    "LinearCurrent",
     "MovingVortexField",
+    "ScalarGrid",
     "SumCurrent",
+    "TidalConstituent",
+    "TidalCurrent",
     "UniformCurrent",
     "ZeroCurrent",
     "lamb_oseen_velocity",
@@ -129,6 +139,173 @@ class SumCurrent:
         if out is None:
             return ZeroCurrent().velocity(xy, t_s)
         return out
+
+
+@dataclass(frozen=True)
+class LinearCurrent:
+    """A background flow linear in space and in time (a mean flow with a gradient and a trend).
+
+    ``V(p, t) = v0 + G (p - p0) + a (t - t_ref)``
+
+    Attributes:
+        velocity_mps: ``v0`` (2,), the flow at ``origin_xy`` and ``t_ref_s`` [m/s].
+        gradient_per_s: ``G`` (2, 2) = ``[[du/dx, du/dy], [dv/dx, dv/dy]]`` [1/s].
+        origin_xy: ``p0`` (2,) [m], where the flow equals ``v0``.
+        rate_mps2: ``a`` (2,), the trend of a slowly varying mean flow [m/s²] (the forecast
+            of :class:`planner.background.MeanFlowFilter` carries it; truth backgrounds
+            are steady, ``a = 0``).
+        t_ref_s: ``t_ref`` [s].
+
+    With ``G = 0`` and ``a = 0`` this is :class:`UniformCurrent`.
+    """
+
+    velocity_mps: tuple[float, float] = (0.0, 0.0)
+    gradient_per_s: tuple[tuple[float, float], tuple[float, float]] = ((0.0, 0.0), (0.0, 0.0))
+    origin_xy: tuple[float, float] = (0.0, 0.0)
+    rate_mps2: tuple[float, float] = (0.0, 0.0)
+    t_ref_s: float = 0.0
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        out = np.broadcast_to(np.asarray(self.velocity_mps, dtype=float), shape + (2,)).copy()
+        g = np.asarray(self.gradient_per_s, dtype=float)
+        if np.any(g):
+            d = xy - np.asarray(self.origin_xy, dtype=float)
+            out += d @ g.T
+        a = np.asarray(self.rate_mps2, dtype=float)
+        if np.any(a):
+            dt = np.asarray(t_s, dtype=float) - float(self.t_ref_s)
+            out += dt[..., None] * a
+        return out
+
+
+#: Periods of the main tidal constituents [h] (Doodson; M2 and S2 semidiurnal, K1 and O1
+#: diurnal, N2 the larger lunar elliptic). A constituent given by name takes its period here.
+TIDAL_PERIODS_H = {
+    "M2": 12.4206012,
+    "S2": 12.0,
+    "N2": 12.65834751,
+    "K2": 11.96723606,
+    "K1": 23.93447213,
+    "O1": 25.81934171,
+}
+
+
+@dataclass(frozen=True)
+class TidalConstituent:
+    """One harmonic of a rectilinear tidal stream.
+
+    Speed along the stream axis ``A cos(ω t - φ)``, ``ω = 2π / period``; the water flows
+    toward ``direction_deg`` (ENU, counter-clockwise from east, like every heading in this
+    code; a compass "set" θ_N is ``90 - θ_N``) when the cosine is positive, the opposite way
+    (the ebb) when negative. ``t = 0`` is the mission's departure.
+
+    Attributes:
+        name: e.g. "M2" (only a label once ``period_s`` is set).
+        period_s: period [s] (M2: 44 714.2 s).
+        amplitude_mps: A >= 0 [m/s].
+        direction_deg: flood direction θ [deg].
+        phase_deg: φ [deg]; maximum flood at ``t = φ / ω``.
+    """
+
+    name: str
+    period_s: float
+    amplitude_mps: float
+    direction_deg: float = 0.0
+    phase_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.period_s > 0:
+            raise ValueError(f"tidal constituent {self.name}: period must be > 0 s")
+        if not self.amplitude_mps >= 0:
+            raise ValueError(
+                f"tidal constituent {self.name}: amplitude must be >= 0 m/s; "
+                f"got {self.amplitude_mps}"
+            )
+
+    @classmethod
+    def named(
+        cls, name: str, amplitude_mps: float, direction_deg: float = 0.0, phase_deg: float = 0.0
+    ) -> TidalConstituent:
+        """A constituent of :data:`TIDAL_PERIODS_H` by its name (e.g. "M2")."""
+        if name not in TIDAL_PERIODS_H:
+            raise ValueError(
+                f"unknown tidal constituent {name!r}; known: {', '.join(TIDAL_PERIODS_H)} "
+                "(or give period_h)"
+            )
+        return cls(name, TIDAL_PERIODS_H[name] * 3600.0, amplitude_mps, direction_deg, phase_deg)
+
+    @property
+    def omega_rad_s(self) -> float:
+        return 2.0 * np.pi / self.period_s
+
+
+@dataclass(frozen=True)
+class ScalarGrid:
+    """A dimensionless scale field ``s(x, y)`` on a regular grid, bilinear between nodes.
+
+    Used as the shape of a tidal stream (e.g. slower over shallow water or near the coast).
+    ``values`` (ny, nx) on nodes ``x_m`` (nx,), ``y_m`` (ny,); held at the edge outside.
+    """
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    values: np.ndarray
+    _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        x = np.asarray(self.x_m, float)
+        y = np.asarray(self.y_m, float)
+        v = np.asarray(self.values, float).reshape(y.size, x.size)
+        object.__setattr__(
+            self,
+            "_interp",
+            RegularGridInterpolator((y, x), v, bounds_error=False, fill_value=None),
+        )
+        object.__setattr__(self, "_box", (y[0], y[-1], x[0], x[-1]))
+
+    def scale(self, xy: np.ndarray) -> np.ndarray:
+        """``s`` at points ``xy`` (..., 2) -> (...)."""
+        xy = np.asarray(xy, dtype=float)
+        y0, y1, x0, x1 = self._box  # type: ignore[attr-defined]
+        pts = np.stack(
+            (np.clip(xy[..., 1], y0, y1).ravel(), np.clip(xy[..., 0], x0, x1).ravel()), -1
+        )
+        return self._interp(pts).reshape(xy.shape[:-1])
+
+
+@dataclass(frozen=True)
+class TidalCurrent:
+    """A tidal stream: a sum of harmonic constituents, uniform or scaled by a shape field.
+
+    ``V(p, t) = s(p) Σ_c A_c cos(ω_c t - φ_c) (cos θ_c, sin θ_c)`` with ``s = 1`` when
+    ``shape`` is None. Spatially uniform tides are what a tidal-stream atlas gives for a
+    small area; ``shape`` lets the stream weaken toward the coast (continuity: the same
+    flux through shallower water is faster, stagnant water at the shore is slower).
+    """
+
+    constituents: tuple[TidalConstituent, ...]
+    shape: ScalarGrid | None = None
+
+    def amplitude_vector(self, t_s: float | np.ndarray) -> np.ndarray:
+        """The unscaled stream ``Σ_c ...`` at time(s) ``t_s`` -> (..., 2) [m/s]."""
+        t = np.asarray(t_s, dtype=float)
+        out = np.zeros(t.shape + (2,))
+        for c in self.constituents:
+            th = np.deg2rad(c.direction_deg)
+            speed = c.amplitude_mps * np.cos(c.omega_rad_s * t - np.deg2rad(c.phase_deg))
+            out[..., 0] += speed * np.cos(th)
+            out[..., 1] += speed * np.sin(th)
+        return out
+
+    def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        v = np.broadcast_to(self.amplitude_vector(t_s), shape + (2,))
+        if self.shape is None:
+            return v.copy()
+        return v * self.shape.scale(np.broadcast_to(xy, shape + (2,)))[..., None]
 
 
 @dataclass(frozen=True)
@@ -267,7 +444,14 @@ class GriddedCurrent:
         if t.size == 1:  # steady: duplicate the slice so the interpolator has a t axis
             t = np.array([t[0], t[0] + 1.0])
             values = np.concatenate([values, values], axis=0)
+        if x.size < 2 or y.size < 2 or np.any(np.diff(x) <= 0) or np.any(np.diff(y) <= 0):
+            raise ValueError("GriddedCurrent needs >= 2 strictly increasing nodes in x and y")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("GriddedCurrent times must be strictly increasing")
         interp = RegularGridInterpolator((t, y, x), values, bounds_error=False, fill_value=None)
+        object.__setattr__(self, "x_m", x)
+        object.__setattr__(self, "y_m", y)
+        object.__setattr__(self, "t_s", np.atleast_1d(np.asarray(self.t_s, float)))
         object.__setattr__(self, "_interp", interp)
         object.__setattr__(self, "_bounds", (t[0], t[-1], y[0], y[-1], x[0], x[-1]))
 
