@@ -205,6 +205,7 @@ class HADCPConfig:
     blanking_m: float = 5.0
     cell_noise_mps: float = 0.02  # per-cell Doppler noise (1 sigma)
     nav_velocity_sigma_mps: float = 0.01  # error of the own velocity removed from the bins
+    mean_flow: str = "auto"  # estimate the background onboard: auto (= non-vortex parts) | on | off
 
 
 @dataclass

@@ -45,7 +45,9 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
+from auvsim.current_sensing import CurrentSensing
 from auvsim.metrics import METRIC_KEYS
+from auvsim.resense import ResenseTrigger
 from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world import RandomStreams, TruthWorld
@@ -130,6 +132,9 @@ class Mission:
         hadcp_kw = OmegaConf.to_container(had)
         hadcp_kw.pop("presense_bearings")  # the mission's, not the sensor's
         self.hadcp = HADCP(HADCPSettings(**hadcp_kw), streams.generator("hadcp"))
+        # Issue 11: mean flow, beam model and sensed-water map (auvsim/current_sensing.py).
+        self.currents = CurrentSensing(cfg, world, self.hadcp, streams)
+        self.resense = ResenseTrigger.from_config(cfg, float(had.range_m))
         # The trackers' models match the truth's (Eq. 7 intensities) and the sensors' noise.
         self.obstacle_tracker = ObstacleTracker(
             TrackerSettings(
@@ -222,8 +227,13 @@ class Mission:
                 t_s, det, in_view=lambda x: self.sonar.covers(xy, heading, x[:, :2])
             )
         if self.hadcp.due(t_s):
-            z = self.hadcp.measure(xy, heading, w.vortex_states(t_s))
-            self.vortex_tracker.step(t_s, z, in_view=lambda x: self.hadcp.senses(xy, heading, x))
+            z = self.currents.vortex_scan(t_s, xy, heading, self.vortex_tracker.tracks)
+            self.vortex_tracker.step(
+                t_s,
+                z,
+                in_view=lambda x: self.hadcp.senses(xy, heading, x),
+                measurement_covs=self.currents.last_measurement_covs,
+            )
 
     def _presense(self) -> None:
         """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
@@ -245,18 +255,14 @@ class Mission:
                     t, det, in_view=lambda x: self.sonar.covers(xy, heading0, x[:, :2])
                 )
             if self.hadcp.due(t):
-                truth = self.world.vortex_states(t)
-                rows: dict[int, np.ndarray] = {}
-                for b in bearings:
-                    z, src = self.hadcp.measure(xy, b, truth, return_sources=True)
-                    for zi, si in zip(z, src, strict=True):
-                        rows.setdefault(int(si), zi)
-                scan = np.array(list(rows.values())).reshape(-1, 4)
+                scan = self.currents.vortex_scan(t, xy, bearings, self.vortex_tracker.tracks)
 
                 def seen(x, xy=xy):
                     return np.any([self.hadcp.senses(xy, b, x) for b in bearings], axis=0)
 
-                self.vortex_tracker.step(t, scan, in_view=seen)
+                self.vortex_tracker.step(
+                    t, scan, in_view=seen, measurement_covs=self.currents.last_measurement_covs
+                )
             t += TICK_S
 
     # ------------------------------------------------------------------ planning
@@ -264,10 +270,11 @@ class Mission:
         """The forecast maps this planner plans against (``planner.forecast``)."""
         tracks_o = self.obstacle_tracker.tracks
         tracks_v = self.vortex_tracker.tracks
+        bg = self.currents.forecast_background(t_s, frozen=self.forecast_kind == "static")
         if self.forecast_kind == "kalman":
-            return kalman_forecast(tracks_o, tracks_v, t_s, self.forecast_settings)
+            return kalman_forecast(tracks_o, tracks_v, t_s, self.forecast_settings, background=bg)
         if self.forecast_kind == "static":
-            return static_snapshot(tracks_o, tracks_v, t_s, self.forecast_settings)
+            return static_snapshot(tracks_o, tracks_v, t_s, self.forecast_settings, background=bg)
         # oracle: the truth (ablations: what a perfect forecast would give)
         return oracle_forecast(
             self.world.current,
@@ -392,6 +399,10 @@ class Mission:
             return False  # nearly there: a re-plan cannot gain, and a late turn can lose much
         if self.replan_mode == "interval":
             return t_s - self._last_plan_t >= rp.interval_s
+        if self.resense.due(  # issue 11: unexplored water ahead, or an old plan
+            t_s, self._last_plan_t, self._remaining_path(), self.currents.coverage
+        ):
+            return True
         # trigger: trace of the predicted covariance of any track exceeds S (Eq. 35)
         return self._trace_trigger(t_s, float(rp.trigger_trace_m2))
 

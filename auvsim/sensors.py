@@ -34,6 +34,7 @@ import numpy as np
 
 __all__ = [
     "HADCP",
+    "HADCP_MODELS",
     "DirectParameterEstimator",
     "HADCPSettings",
     "Navigation",
@@ -211,6 +212,10 @@ def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.hypot(d[..., 0], d[..., 1])
 
 
+#: How the H-ADCP is simulated: the paper's vortex-parameter sensor, or along-beam bins.
+HADCP_MODELS = ("parameters", "beams")
+
+
 @dataclass(frozen=True)
 class HADCPSettings:
     """Horizontal ADCP used as a vortex-parameter sensor (Sections 3.2, 5.1).
@@ -228,6 +233,20 @@ class HADCPSettings:
         p_detect: probability that a sensed vortex yields a measurement per period.
         centre_var_m2, gamma_var, delta_var: noise variances (see above).
         period_s: time between measurements [s].
+        model: ``"parameters"`` (the paper's sensor: vortex parameters with the noise above,
+            plus the mean water velocity along the beam with ``background_std_mps``) or
+            ``"beams"`` (:meth:`HADCP.ping`: along-beam velocities in range cells, fitted by
+            :mod:`planner.beam_estimator`).
+        background_std_mps: noise of the parameter sensor's mean-flow reading per axis [m/s].
+        beam_angles_deg: horizontal beam directions relative to the heading [deg] (2-3 beams,
+            as a real H-ADCP's Janus pair plus a centre beam).
+        cell_size_m, n_cells, blanking_m: range cells: centres at
+            ``blanking + (k + 1/2) cell_size``, k = 0..n_cells-1 [m].
+        cell_noise_mps: Doppler noise of one cell (independent per cell and ping) [m/s].
+        nav_velocity_sigma_mps: error of the vehicle velocity the instrument removes from
+            every cell of a ping (one draw per ping and axis, common to all cells) [m/s].
+        mean_flow: estimate the background mean flow onboard (``on``/``off``; ``auto`` = on
+            when the scenario's current has parts besides the vortices).
     """
 
     range_m: float = 300.0
@@ -237,8 +256,45 @@ class HADCPSettings:
     gamma_var: float = 0.5
     delta_var: float = 0.5
     period_s: float = 10.0
+    model: str = "parameters"
+    background_std_mps: float = 0.02
+    beam_angles_deg: tuple[float, ...] = (-30.0, 0.0, 30.0)
+    cell_size_m: float = 10.0
+    n_cells: int = 30
+    blanking_m: float = 5.0
+    cell_noise_mps: float = 0.02
+    nav_velocity_sigma_mps: float = 0.01
+    mean_flow: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.mean_flow not in ("auto", "on", "off"):
+            raise ValueError(
+                f"H-ADCP mean_flow {self.mean_flow!r} unknown; accepted: auto, on, off"
+            )
+        object.__setattr__(
+            self, "beam_angles_deg", tuple(float(a) for a in np.atleast_1d(self.beam_angles_deg))
+        )
+        if self.model not in HADCP_MODELS:
+            raise ValueError(
+                f"H-ADCP model {self.model!r} unknown; accepted: {', '.join(HADCP_MODELS)}"
+            )
+        if not 1 <= len(self.beam_angles_deg) <= 4:
+            raise ValueError(
+                f"H-ADCP beam_angles_deg needs 1 to 4 beams; got {list(self.beam_angles_deg)}"
+            )
+        if not (self.cell_size_m > 0 and int(self.n_cells) == self.n_cells and self.n_cells >= 1):
+            raise ValueError(
+                f"H-ADCP needs cell_size_m > 0 and an integer n_cells >= 1; got "
+                f"{self.cell_size_m}, {self.n_cells}"
+            )
+        for name in (
+            "background_std_mps",
+            "blanking_m",
+            "cell_noise_mps",
+            "nav_velocity_sigma_mps",
+        ):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"H-ADCP {name} must be >= 0; got {getattr(self, name)}")
         if not self.range_m >= 0:
             raise ValueError(f"H-ADCP range_m must be >= 0; got {self.range_m}")
         if not self.influence_factor >= 0:
@@ -364,6 +420,63 @@ class HADCP(_Periodic):
         if return_sources:
             return z[perm], src[perm]
         return z[perm]
+
+    # ---------------------------------------------------------------- beams / mean flow
+    def beam_geometry(
+        self, own_xy: np.ndarray, own_heading_rad: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Cell centres (B, C, 2) [m] and beam unit vectors (B, 2) of one ping."""
+        s = self.settings
+        own = _check_xy("own_xy", own_xy)
+        ang = own_heading_rad + np.deg2rad(np.asarray(s.beam_angles_deg, dtype=float))
+        dirs = np.stack((np.cos(ang), np.sin(ang)), axis=-1)
+        ranges = s.blanking_m + (np.arange(int(s.n_cells)) + 0.5) * s.cell_size_m
+        return own + ranges[None, :, None] * dirs[:, None, :], dirs
+
+    def ping(
+        self,
+        own_xy: np.ndarray,
+        own_heading_rad: float,
+        water_velocity,
+        t_s: float,
+        rng: np.random.Generator,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One beam ping: along-beam water velocity per cell.
+
+        The instrument measures the water relative to itself; removing the vehicle's velocity
+        as navigated leaves ``d_b · V_water(p) + d_b · e_nav + n``, with ``e_nav`` the
+        navigation velocity error (one per ping) and ``n`` the cell noise.
+
+        Args:
+            water_velocity: the true current (a ``CurrentField``).
+            rng: the stream of the beam noise.
+
+        Returns:
+            cell centres (B, C, 2) [m], beam directions (B, 2), along-beam velocities (B, C)
+            [m/s], positive away from the vehicle.
+        """
+        s = self.settings
+        pts, dirs = self.beam_geometry(own_xy, own_heading_rad)
+        v = np.asarray(water_velocity.velocity(pts, t_s), dtype=float)
+        nav_err = (
+            rng.normal(0.0, s.nav_velocity_sigma_mps, size=2) if s.nav_velocity_sigma_mps else 0
+        )
+        along = np.einsum("bcj,bj->bc", v + nav_err, dirs)
+        along = along + rng.normal(0.0, s.cell_noise_mps, size=along.shape)
+        return pts, dirs, along
+
+    def measure_mean_flow(
+        self, points: np.ndarray, background_velocity: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The parameter sensor's mean-flow reading: the mean of the non-vortex water velocity
+        ``background_velocity`` (n, 2) over the beam's cells ``points`` (n, 2), plus noise.
+
+        Returns ``z`` (2,) [m/s] and its covariance (2, 2).
+        """
+        sd = float(self.settings.background_std_mps)
+        z = np.asarray(background_velocity, float).reshape(-1, 2).mean(axis=0)
+        z = z + rng.normal(0.0, sd, size=2)
+        return z, np.eye(2) * max(sd * sd, 1e-12)
 
 
 # --------------------------------------------------------------------------------------

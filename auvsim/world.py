@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.chart import Chart
 from auvsim.current_parts import build_parts, onboard_prior, resolve_parts
+from planner.chart import Chart
 from planner.currents import (
     CurrentField,
     LinearCurrent,
@@ -40,7 +40,11 @@ from planner.tracking import cv_process_noise, cv_transition
 
 __all__ = ["RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
 
-STREAM_NAMES = ("layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc")
+# New streams go at the end: SeedSequence.spawn gives the same first children for any count,
+# so adding one never changes the draws of the others.
+STREAM_NAMES = (
+    "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -207,8 +211,10 @@ class TruthWorld:
         if parts:
             fields = tuple(_simplest(f) for f in parts.values())
             background = fields[0] if len(fields) == 1 else SumCurrent(fields)
-            current = background if isinstance(current, ZeroCurrent) else SumCurrent(
-                (current, background)
+            current = (
+                background
+                if isinstance(current, ZeroCurrent)
+                else SumCurrent((current, background))
             )
 
         # Obstacles -----------------------------------------------------------

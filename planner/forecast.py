@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.currents import CurrentField, MovingVortexField, ZeroCurrent
+from planner.currents import CurrentField, MovingVortexField, SumCurrent, ZeroCurrent
 from planner.environment import ForecastMaps
 from planner.tracking import Track, cv_process_noise, cv_transition
 
@@ -256,6 +256,16 @@ def _vortex_field(states: np.ndarray, t0_s: float, t1_s: float) -> CurrentField:
     return MovingVortexField(np.array([t0_s, t1_s]), np.stack([s0, s1]))
 
 
+def _with_background(current: CurrentField, background: CurrentField | None) -> CurrentField:
+    """``current + background``, flattened so the evaluator's fast path still sees the parts."""
+    if background is None or isinstance(background, ZeroCurrent):
+        return current
+    if isinstance(current, ZeroCurrent):
+        return background
+    parts = background.fields if isinstance(background, SumCurrent) else (background,)
+    return SumCurrent((current, *parts))
+
+
 def _radii(tracks: Sequence[Track], radii, settings: ForecastSettings) -> np.ndarray:
     if radii is None:
         return np.full(len(tracks), settings.obstacle_radius_m)
@@ -271,6 +281,7 @@ def kalman_forecast(
     t0_s: float,
     settings: ForecastSettings | None = None,
     obstacle_radii: np.ndarray | None = None,
+    background: CurrentField | None = None,
 ) -> ForecastMaps:
     """FCP/FEP forecast maps M_1..M_N from the tracks (Eq. 8, 20-24).
 
@@ -278,6 +289,8 @@ def kalman_forecast(
     N - 1 steps of T_s (Eq. 20-24). Map j: obstacle centre and velocity = predicted mean;
     no-fly radius = obstacle radius + safety margin + R_η(P_xy(k+j|k)); current = the
     Lamb-Oseen field (Eq. 10) of the predicted vortex parameters (CV centres, held Γ, δ).
+    Plus ``background`` when given: the non-vortex part (the onboard prior and the
+    mean-flow forecast of :class:`planner.background.MeanFlowFilter`, issue 11).
     The tracks are not modified.
     """
     s = settings or ForecastSettings()
@@ -315,6 +328,7 @@ def kalman_forecast(
         current = _vortex_field(xv, t0_s, horizon)
     else:
         current = ZeroCurrent()
+    current = _with_background(current, background)
     return ForecastMaps(current, float(t0_s), s.interval_s, xy, v, rad, kind="kalman")
 
 
@@ -324,11 +338,13 @@ def static_snapshot(
     t0_s: float,
     settings: ForecastSettings | None = None,
     obstacle_radii: np.ndarray | None = None,
+    background: CurrentField | None = None,
 ) -> ForecastMaps:
     """SCP/SEP maps: the environment frozen as sensed at ``t0_s`` (every map the same).
 
     Obstacles stand still at their estimated position with the no-fly radius of their
     covariance at ``t0_s``; vortices keep their estimated centre, strength and radius.
+    ``background`` (the non-vortex part, frozen by the caller) is added when given.
     """
     s = settings or ForecastSettings()
     n = s.n_maps
@@ -350,6 +366,7 @@ def static_snapshot(
         current = _vortex_field(xv, t0_s, t0_s + n * s.interval_s)
     else:
         current = ZeroCurrent()
+    current = _with_background(current, background)
     return ForecastMaps(current, float(t0_s), s.interval_s, xy, v, rad, kind="static")
 
 

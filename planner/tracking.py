@@ -369,6 +369,7 @@ class PMHTTracker:
         t_s: float,
         measurements: np.ndarray,
         in_view: Callable[[np.ndarray], np.ndarray] | None = None,
+        measurement_covs: np.ndarray | None = None,
     ) -> None:
         """Process one scan taken at ``t_s`` [s].
 
@@ -379,12 +380,23 @@ class PMHTTracker:
                 which tracks the sensor covered; a track out of view is neither hit nor
                 missed (behind a sonar sector, off a swept H-ADCP beam; for the H-ADCP pass
                 ``lambda x: hadcp.senses(own_xy, heading, x)``, the state is a vortex row).
+            measurement_covs: optional (m, d, d) covariance of each row (a fitted estimate,
+                e.g. the beam H-ADCP's vortex parameters); the Kalman update of a track then
+                uses its measurement's own R instead of the settings' fixed R (association
+                keeps the fixed R).
         """
         z = np.asarray(measurements, dtype=float)
         if z.size == 0:
             z = z.reshape(0, self.dz)
         if z.ndim != 2 or z.shape[1] != self.dz:
             raise ValueError(f"measurements must have shape (m, {self.dz}); got {z.shape}")
+        if measurement_covs is not None:
+            measurement_covs = np.asarray(measurement_covs, dtype=float)
+            if measurement_covs.shape != (z.shape[0], self.dz, self.dz):
+                raise ValueError(
+                    f"measurement_covs must have shape ({z.shape[0]}, {self.dz}, {self.dz}); "
+                    f"got {measurement_covs.shape}"
+                )
         if self.t_s is not None and not t_s > self.t_s:
             raise ValueError(f"scan time must increase; got {t_s} after {self.t_s}")
         self._serial += 1
@@ -418,7 +430,8 @@ class PMHTTracker:
         for j, tr in enumerate(self._tracks):
             rows = np.flatnonzero(assigned == j)
             if rows.size:
-                tr.kf.update(z[rows[0]], R=self.R)
+                R = self.R if measurement_covs is None else measurement_covs[rows[0]]
+                tr.kf.update(z[rows[0]], R=R)
                 tr.hits.append(True)
                 tr.misses = 0
             else:
@@ -450,7 +463,8 @@ class PMHTTracker:
             d2 = self._gate_d2(survivors, z[births])
             births = births[~np.any(d2 <= self._gate, axis=0)]
         for r in births:
-            self._tracks.append(self._birth(float(t_s), serial, z[r]))
+            R_r = None if measurement_covs is None else measurement_covs[r]
+            self._tracks.append(self._birth(float(t_s), serial, z[r], R_r))
 
         # Report the assignment by track id.
         out = np.full(z.shape[0], -1, dtype=np.intp)
@@ -476,7 +490,9 @@ class PMHTTracker:
             random_walk_q=self.settings.random_walk_q,
         )
 
-    def _birth(self, t_s: float, serial: int, z: np.ndarray) -> _TrackState:
+    def _birth(
+        self, t_s: float, serial: int, z: np.ndarray, R: np.ndarray | None = None
+    ) -> _TrackState:
         s = self.settings
         kf = KalmanFilter(dim_x=self.n, dim_z=self.dz)
         x0 = np.zeros(self.n)
@@ -491,7 +507,7 @@ class PMHTTracker:
         kf.R = self.R
         tr = _TrackState(id=next(self._ids), kf=kf, t_s=t_s, hits=[True])
         tr.prior[serial] = (x0.copy(), P0.copy())
-        kf.update(z)
+        kf.update(z, R=R)
         tr.post[serial] = (kf.x.copy(), kf.P.copy())
         return tr
 
