@@ -55,7 +55,13 @@ from typing import Protocol
 
 import numpy as np
 
-from planner.currents import MovingVortexField, SumCurrent, UniformCurrent, ZeroCurrent
+from planner.currents import (
+    LinearCurrent,
+    MovingVortexField,
+    SumCurrent,
+    UniformCurrent,
+    ZeroCurrent,
+)
 from planner.environment import ForecastMaps
 
 try:
@@ -213,11 +219,13 @@ except ImportError:  # pragma: no cover - numba is a hard dependency of the pack
 def _vortex_table(field) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Express a field as ``uniform + moving Lamb-Oseen vortices`` for the compiled kernel.
 
-    Returns (times (T,), states (T, V, 6), uniform (2,)) or None when the field is anything
+    Returns (times (T,), states (T, V, 6), uniform (4,)) or None when the field is anything
     else (then the generic numpy evaluator is used). Vortex fields that are summed must share
-    their sample times.
+    their sample times. ``uniform`` = ``[u, v, u̇, v̇]``: the spatially uniform part is
+    ``(u, v) + (u̇, v̇) t`` (a :class:`LinearCurrent` without gradient, e.g. the mean-flow
+    forecast ``b(t0) + ḃ (t - t0)``, folds into it as ``b(t0) - ḃ t0`` and ``ḃ``).
     """
-    uniform = np.zeros(2)
+    uniform = np.zeros(4)
     tables: list[MovingVortexField] = []
     stack = [field]
     while stack:
@@ -227,7 +235,11 @@ def _vortex_table(field) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         elif isinstance(f, ZeroCurrent):
             pass
         elif isinstance(f, UniformCurrent):
-            uniform = uniform + np.asarray(f.velocity_mps, dtype=float)
+            uniform[:2] += np.asarray(f.velocity_mps, dtype=float)
+        elif isinstance(f, LinearCurrent) and not np.any(f.gradient_per_s):
+            rate = np.asarray(f.rate_mps2, dtype=float)
+            uniform[:2] += np.asarray(f.velocity_mps, dtype=float) - rate * float(f.t_ref_s)
+            uniform[2:] += rate
         elif isinstance(f, MovingVortexField):
             tables.append(f)
         else:
@@ -342,7 +354,8 @@ def _algorithm1_loop(
             j = 0 if j < 0 else (n_maps - 1 if j > n_maps - 1 else int(j))
             t_map = map_t0 + j * map_dt
             t_eval = t_map if piecewise else t
-            cx, cy = uniform[0], uniform[1]
+            cx = uniform[0] + uniform[2] * t_eval
+            cy = uniform[1] + uniform[3] * t_eval
             if n_v > 0:
                 # Vortex states at t_eval, as MovingVortexField.states_at.
                 if n_t == 1:
