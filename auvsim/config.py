@@ -67,6 +67,9 @@ class VortexGenerator:
     speed_cap_mps: float = 0.6
     # Centres are drawn in the region shrunk by this margin on every side (m).
     margin_m: float = 50.0
+    # Eddies in a tidal stream are carried by it: add the tide's velocity at each centre at
+    # departure to the drawn drift (issue 11; needs the `tide` part).
+    drift_with_tide: bool = False
 
 
 @dataclass

@@ -26,8 +26,6 @@ t0)``; the static snapshot freezes it at ``t0``.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from auvsim.current_parts import resolve_parts
@@ -125,7 +123,8 @@ class CurrentSensing:
             np.concatenate(dirs),
             np.concatenate(vals)
             - np.einsum("nj,nj->n", self.prior.velocity(pts_a, t_s), np.concatenate(dirs)),
-            noise_std_mps=math.hypot(s.cell_noise_mps, s.nav_velocity_sigma_mps),
+            noise_std_mps=max(float(s.cell_noise_mps), 1e-6),
+            common_std_mps=float(s.nav_velocity_sigma_mps),
         )
         # The tracker's vortices predicted to now start the fit (new ones are searched for).
         start = predict_tracks(tracks, t_s)[0][:, [0, 1, 4, 5]] if tracks else np.zeros((0, 4))

@@ -188,8 +188,14 @@ class TruthWorld:
         times = np.arange(n_v + 1) * dt_v
         vortex0 = np.zeros((0, 6))
         part_names = resolve_parts(cur)
+        # The other parts (background, tide, gridded) add to the vortices (issue 11).
+        parts = build_parts(scenario, chart)
         if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
+            if len(vortex0) and "tide" in parts and bool(cur.random.get("drift_with_tide", False)):
+                # The stream carries the eddies; over a mission (minutes) the tide is nearly
+                # steady, so the CV model of Eq. 11 with this drift stays a good model.
+                vortex0[:, 2:4] += parts["tide"].velocity(vortex0[:, :2], 0.0)
         if len(vortex0):
             kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
             steps = noise.standard_normal((n_v, len(vortex0), 2)) * np.sqrt(dt_v)
@@ -205,8 +211,6 @@ class TruthWorld:
         else:
             vortex_track = np.zeros((len(times), 0, 6))
             current = ZeroCurrent()
-        # The other parts (background, tide, gridded) add to the vortices (issue 11).
-        parts = build_parts(scenario, chart)
         background: CurrentField = ZeroCurrent()
         if parts:
             fields = tuple(_simplest(f) for f in parts.values())

@@ -13,6 +13,10 @@ start: [40.0, 60.0]
 goal: [850.0, 500.0]
 speed_mps: 1.0
 replanning: true
+# Issue 11: re-sense when the path ahead leaves the water the H-ADCP has covered (the 300 m
+# beam sees few of the vortices from the start; the paper's AUV approaches the undetected area
+# gradually and re-senses, Sec. 4.1).
+resense_unexplored: true
 current:
   kind: vortices
   random:
