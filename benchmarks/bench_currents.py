@@ -5,6 +5,12 @@ and with one scalar time) and, in the same run and interleaved with it, a Python
 10^4 points of the same field, one ``velocity`` call per point; the per-point ratio is
 the figure to compare (the machine is shared and noisy, absolute times are not).
 
+Issue 11 adds, measured in the same interleaved loop: the gridded ocean-model field
+(``models/currents/gridded_example.nc``, linear in x, y, t) evaluated at 10^6 points
+(points/s, and its ratio to the vortex field's rate), and the beam H-ADCP estimator's time
+per scan (3 beams x 30 cells; ms) with the vortex known to the tracker and with it discovered
+in the residual (target < 20 ms for the first).
+
     python benchmarks/bench_currents.py [--repeats 5]
 """
 
@@ -14,10 +20,15 @@ import argparse
 import json
 import platform
 import time
+from pathlib import Path
 
 import numpy as np
 
-from planner.currents import MovingVortexField
+from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
+from planner.gridded import load_netcdf_current
+
+GRIDDED_EXAMPLE = Path(__file__).resolve().parents[1] / "models" / "currents" / "gridded_example.nc"
+N_SCANS = 20
 
 N_VECTOR = 1_000_000
 N_LOOP = 10_000
@@ -38,6 +49,32 @@ def make_field(rng: np.random.Generator) -> MovingVortexField:
     s1 = s0.copy()
     s1[:, :2] += 600.0 * s0[:, 2:4]
     return MovingVortexField(np.array([0.0, 600.0]), np.stack([s0, s1]))
+
+
+def _beam_scans(rng: np.random.Generator):
+    """Two workloads of N_SCANS pings (3 beams x 30 cells) of one vortex in a mean flow:
+    the tracker knows the vortex (the usual in-flight case), or it must be discovered."""
+    from auvsim.sensors import HADCP, HADCPSettings
+    from planner.beam_estimator import BeamData, fit_beams
+
+    st = np.array([[150.0, 40.0, 0.0, 0.0, 200.0, 50.0]])
+    truth = SumCurrent((MovingVortexField.constant_velocity(st), UniformCurrent((0.2, -0.1))))
+    h = HADCP(HADCPSettings(), rng)
+    pings = []
+    for _ in range(N_SCANS):
+        p, d, v = h.ping(np.zeros(2), 0.0, truth, 0.0, rng)
+        pings.append(BeamData(p.reshape(-1, 2), np.repeat(d, 30, 0), v.reshape(-1), 0.02, 0.01))
+    start = np.array([[160.0, 30.0, 180.0, 60.0]])
+
+    def tracked() -> None:
+        for data in pings:
+            fit_beams(data, start)
+
+    def discovered() -> None:
+        for data in pings:
+            fit_beams(data, np.zeros((0, 4)))
+
+    return tracked, discovered
 
 
 def timed(fn) -> float:
@@ -67,12 +104,21 @@ def main() -> None:
     ref = np.stack([field.velocity(xy_loop[k], float(t_loop[k])) for k in range(200)])
     max_diff = float(np.abs(vec[:200] - ref).max())
 
+    grid = load_netcdf_current(GRIDDED_EXAMPLE, origin_lonlat=(121.2, 27.95))
+    gxy = np.column_stack((rng.uniform(0, 1200, N_VECTOR), rng.uniform(0, 1000, N_VECTOR)))
+    gt = rng.uniform(0, 14400, N_VECTOR)
+    scans_tracked, scans_new = _beam_scans(rng)
+
     vec_array_t, vec_scalar_t, cv_array_t, py_loop = [], [], [], []
+    grid_t, beam_tracked_t, beam_new_t = [], [], []
     for _ in range(args.repeats):  # interleaved, so load changes hit all alike
         vec_array_t.append(timed(lambda: field.velocity(xy, t)))
         cv_array_t.append(timed(lambda: cv_field.velocity(xy, t)))
         vec_scalar_t.append(timed(lambda: field.velocity(xy, 300.0)))
         py_loop.append(timed(loop))
+        grid_t.append(timed(lambda: grid.velocity(gxy, gt)))
+        beam_tracked_t.append(timed(scans_tracked) / N_SCANS)
+        beam_new_t.append(timed(scans_new) / N_SCANS)
 
     best_a, best_s, best_l = min(vec_array_t), min(vec_scalar_t), min(py_loop)
     per_point_vec = best_a / N_VECTOR
@@ -94,6 +140,15 @@ def main() -> None:
         "vectorised_array_t_all_s": vec_array_t,
         "python_loop_all_s": py_loop,
         "max_abs_diff_vectorised_vs_loop_mps": max_diff,
+        "gridded_points": N_VECTOR,
+        "gridded_eval_s": min(grid_t),
+        "gridded_points_per_s": N_VECTOR / min(grid_t),
+        "vortex_points_per_s": N_VECTOR / best_a,
+        "gridded_over_vortex_rate": (N_VECTOR / min(grid_t)) / (N_VECTOR / best_a),
+        "beam_cells_per_scan": 90,
+        "beam_scan_ms_tracked": 1e3 * min(beam_tracked_t),
+        "beam_scan_ms_discovered": 1e3 * min(beam_new_t),
+        "beam_scan_target_ms": 20.0,
         "numpy": np.__version__,
         "python": platform.python_version(),
     }
