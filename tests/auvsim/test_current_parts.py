@@ -192,3 +192,99 @@ def test_fcp_in_a_uniform_current_expects_zermelo_and_flies_it(velocity):
     assert m["reached_goal"]
     assert m["expected_time_s"] == pytest.approx(closed, rel=0.01)
     assert m["sim_time_s"] == pytest.approx(closed, rel=0.03)
+
+
+def test_kalman_forecast_carries_the_background_and_the_snapshot_freezes_it():
+    from auvsim.current_sensing import CurrentSensing
+    from auvsim.mission import Mission
+
+    cfg, world, _ = prepare(["scenario=tidal_vortices", "seed=1"])
+    mission = Mission(cfg, world)
+    mission._presense()
+    cs: CurrentSensing = mission.currents
+    assert cs.estimate_mean_flow and cs.mean_flow.n_updates == 20
+    truth0 = world.background.velocity(np.zeros(2), 0.0)
+    est = cs.forecast_background(0.0)
+    # The pre-departure estimate of the tide: within 4 standard deviations (about 2 cm/s).
+    sd = cs.mean_flow.velocity_std(0.0)
+    assert np.all(np.abs(est.velocity(np.zeros(2), 0.0) - truth0) < 4 * sd + 1e-3)
+    fc = mission._forecast(0.0)
+    xy = np.array([[250.0, 250.0], [100.0, 400.0]])
+    from planner.forecast import kalman_forecast
+
+    bare = kalman_forecast(
+        mission.obstacle_tracker.tracks,
+        mission.vortex_tracker.tracks,
+        0.0,
+        mission.forecast_settings,
+    )
+    for t in (0.0, 600.0):
+        np.testing.assert_allclose(
+            fc.current.velocity(xy, t), bare.current.velocity(xy, t) + est.velocity(xy, t)
+        )
+    frozen = cs.forecast_background(0.0, frozen=True)
+    np.testing.assert_allclose(frozen.velocity(xy, 900.0), est.velocity(xy, 0.0))
+
+
+@pytest.mark.slow
+def test_tidal_stream_plus_vortices_fcp_expects_what_it_flies():
+    """FCP's expected time within 3 % of the flown time on seeds 0-9 (issue 11 acceptance)."""
+    from auvsim.mission import run_from_overrides
+
+    ratios = []
+    for seed in range(10):
+        m = run_from_overrides(["scenario=tidal_vortices", "planner=fcp", f"seed={seed}"])
+        assert m["reached_goal"], m["failure"]
+        ratios.append(m["expected_time_s"] / m["execution_time_s"] - 1.0)
+    assert np.max(np.abs(ratios)) <= 0.03, ratios
+
+
+@pytest.mark.slow
+def test_luxi_fcp_median_expected_over_flown_within_3_percent():
+    """Seeds 0-9 with re-sensing for the unexplored water (issue 11 acceptance)."""
+    from auvsim.mission import run_from_overrides
+
+    errs, replans = [], []
+    for seed in range(10):
+        m = run_from_overrides(["scenario=luxi", "planner=fcp", f"seed={seed}"])
+        assert m["reached_goal"], m["failure"]
+        errs.append(abs(m["expected_time_s"] / m["execution_time_s"] - 1.0))
+        replans.append(m["replans"])
+    assert np.median(errs) <= 0.03, errs
+    assert min(replans) >= 1  # re-sensing fires on every seed (it never did with no tracks)
+
+
+@pytest.mark.slow
+def test_gridded_example_flies_end_to_end_from_the_cli(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.run", "scenario=gridded_example", "quiet=true",
+         f"hydra.run.dir={out}"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["reached_goal"]
+    assert m["expected_time_s"] == pytest.approx(m["execution_time_s"], rel=0.02)
+
+
+@pytest.mark.slow
+def test_beam_hadcp_mission_tracks_the_vortices_and_the_tide():
+    from auvsim.mission import Mission
+
+    cfg, world, _ = prepare(
+        ["scenario=tidal_vortices", "seed=0", "scenario.sensors.hadcp.model=beams"]
+    )
+    mission = Mission(cfg, world)
+    m = mission.run()
+    assert m["reached_goal"]
+    truth0 = world.background.velocity(np.zeros(2), 0.0)
+    assert np.all(np.abs(mission.currents.mean_flow.x[:2] - truth0) < 0.05)
+    # Every vortex track sits on a true vortex (within 20 m) at the end of the run.
+    t = mission.vortex_tracker.t_s
+    truth = world.vortex_states(t)
+    for tr in mission.vortex_tracker.tracks:
+        assert np.min(np.hypot(*(truth[:, :2] - tr.position).T)) < 20.0
+    assert m["expected_time_s"] == pytest.approx(m["execution_time_s"], rel=0.05)

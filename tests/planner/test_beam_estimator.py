@@ -57,7 +57,11 @@ def test_analytic_jacobian_matches_finite_differences():
 
     steps = np.r_[1e-6, 1e-6, [1e-4] * 8]
     Jn = np.stack(
-        [(f(theta + h * e) - f(theta - h * e)) / (2 * h) for e, h in zip(np.eye(10), steps)], -1
+        [
+            (f(theta + h * e) - f(theta - h * e)) / (2 * h)
+            for e, h in zip(np.eye(10), steps, strict=True)
+        ],
+        -1,
     )
     np.testing.assert_allclose(J, Jn, atol=1e-8)
 
