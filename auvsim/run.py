@@ -22,6 +22,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from auvsim.config import ConfigError, compose
+from auvsim.current_parts import resolve_parts
 
 __all__ = ["main", "prepare"]
 
@@ -63,7 +64,8 @@ def summary_lines(cfg, world) -> list[str]:
         f"water {100 * world.chart.water_fraction:.1f} %",
         f"start      ({sc.start[0]:g}, {sc.start[1]:g}) -> goal ({sc.goal[0]:g}, {sc.goal[1]:g}), "
         f"speed {sc.speed_mps:g} m/s",
-        f"current    {sc.current.kind}, {world.n_vortices} vortices",
+        f"current    {' + '.join(resolve_parts(sc.current)) or 'none'}, "
+        f"{world.n_vortices} vortices",
     ]
     for i, v in enumerate(world.vortex_states(0.0)):
         lines.append(
