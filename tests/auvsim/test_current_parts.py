@@ -69,7 +69,7 @@ def test_coast_shape_silences_the_tide_at_the_shore():
             "scenario=luxi",
             "scenario.current.kind=null",
             "scenario.current.parts=[tide]",
-            "+scenario.current.tide.constituents=[{name: M2, amplitude_mps: 0.4}]",
+            "scenario.current.tide.constituents=[{name: M2, amplitude_mps: 0.4}]",
             "scenario.current.tide.shape=coast",
             "scenario.current.tide.coast_width_m=100",
         ]
