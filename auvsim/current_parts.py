@@ -175,6 +175,39 @@ def onboard_prior(sc, parts: dict[str, CurrentField]) -> CurrentField:
     return known[0] if len(known) == 1 else SumCurrent(tuple(known))
 
 
+def _validate_sensing(cfg, check, error) -> None:
+    """The H-ADCP model keys and the re-sensing keys (issue 11) as one-line errors."""
+    from omegaconf import OmegaConf
+
+    from auvsim.sensors import HADCPSettings
+
+    had = cfg.scenario.get("sensors", {}).get("hadcp", None)
+    if had is not None:
+        kw = OmegaConf.to_container(had) if OmegaConf.is_config(had) else dict(had)
+        kw.pop("presense_bearings", None)
+        try:
+            HADCPSettings(**kw)
+        except (TypeError, ValueError) as exc:
+            raise error(f"scenario.sensors.hadcp: {str(exc).splitlines()[0]}") from None
+    rp = cfg.get("mission", {}).get("replan", None)
+    if rp is not None:
+        mode = str(rp.get("unexplored", "auto"))
+        check(
+            mode in ("auto", "on", "off"),
+            f"mission.replan.unexplored {mode!r} unknown; accepted: auto, on, off",
+        )
+        share = float(rp.get("unexplored_share", 0.25))
+        check(
+            0.0 <= share <= 1.0, f"mission.replan.unexplored_share must be in [0, 1]; got {share}"
+        )
+        check(
+            float(rp.get("max_interval_s", 300.0)) > 0, "mission.replan.max_interval_s must be > 0"
+        )
+        check(
+            float(rp.get("coverage_cell_m", 20.0)) > 0, "mission.replan.coverage_cell_m must be > 0"
+        )
+
+
 def validate_current_parts(cfg, error=ValueError) -> None:
     """Semantic checks of ``scenario.current``'s parts; raises ``error`` with one line."""
 
@@ -184,6 +217,7 @@ def validate_current_parts(cfg, error=ValueError) -> None:
 
     sc = cfg.scenario
     cur = sc.current
+    _validate_sensing(cfg, check, error)
     if cur.get("parts", None) is not None:
         check(
             cur.kind is None,

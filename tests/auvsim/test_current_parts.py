@@ -101,6 +101,11 @@ def _bad(tmp_path):
          "no current variables; accepted pairs: uo/vo, water_u/water_v, u/v"),
         (["scenario=open_water", "scenario.current.parts=[tide]"],
          "scenario.current.kind and scenario.current.parts are exclusive"),
+        (["scenario.sensors.hadcp.model=doppler"],
+         "scenario.sensors.hadcp: H-ADCP model 'doppler' unknown; accepted: parameters, beams"),
+        (["scenario.sensors.hadcp.n_cells=0"], "an integer n_cells >= 1; got 10.0, 0"),
+        (["mission.replan.unexplored=maybe"],
+         "mission.replan.unexplored 'maybe' unknown; accepted: auto, on, off"),
     ]  # fmt: skip
 
 
@@ -112,7 +117,7 @@ def _novar(tmp_path):
     ds.to_netcdf(tmp_path / "novar.nc")
 
 
-@pytest.mark.parametrize("case", range(7))
+@pytest.mark.parametrize("case", range(10))
 def test_bad_current_input_is_one_line(case, tmp_path):
     _novar(tmp_path)
     overrides, expected = _bad(tmp_path)[case]

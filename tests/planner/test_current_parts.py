@@ -107,6 +107,19 @@ def test_gridded_exact_on_nodes_and_linear_between():
     )
 
 
+def test_gridded_matches_scipy_regular_grid_interpolator():
+    from scipy.interpolate import RegularGridInterpolator
+
+    g = _grid(np.random.default_rng(7))
+    rgi = RegularGridInterpolator((g.t_s, g.y_m, g.x_m), np.stack((g.u, g.v), -1))
+    rng = np.random.default_rng(8)
+    pts = np.column_stack(
+        (rng.uniform(0, 1800, 5000), rng.uniform(-50, 200, 5000), rng.uniform(0, 400, 5000))
+    )
+    ours = g.velocity(pts[:, [2, 1]], pts[:, 0])
+    np.testing.assert_allclose(ours, rgi(pts), atol=1e-12)
+
+
 def test_gridded_field_through_the_generic_evaluator_matches_the_reference():
     g = _grid(np.random.default_rng(2))
     g = GriddedCurrent(g.x_m, g.y_m, g.t_s, 0.2 * g.u, 0.2 * g.v)
