@@ -1,4 +1,7 @@
-"""The truth world: moving vortices, moving obstacles and the chart, from a scenario and a seed.
+"""The truth world: currents, moving obstacles and the chart, from a scenario and a seed.
+
+The current is the sum of the scenario's parts (:mod:`auvsim.current_parts`): the moving
+vortices simulated here, plus any background, tide and gridded ocean-model field.
 
 The truth is what the vehicle is pushed by and what the sensors measure; it never reaches the
 planner directly (the planner sees tracker forecasts, or the truth only through the explicit
@@ -22,10 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auvsim.current_parts import build_parts, onboard_prior, resolve_parts
 from planner.chart import Chart
 from planner.currents import (
     CurrentField,
+    LinearCurrent,
     MovingVortexField,
+    SumCurrent,
     UniformCurrent,
     ZeroCurrent,
     max_speed_on_grid,
@@ -34,7 +40,11 @@ from planner.tracking import cv_process_noise, cv_transition
 
 __all__ = ["RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
 
-STREAM_NAMES = ("layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc")
+# New streams go at the end: SeedSequence.spawn gives the same first children for any count,
+# so adding one never changes the draws of the others.
+STREAM_NAMES = (
+    "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -103,6 +113,10 @@ class TruthWorld:
     start: np.ndarray
     goal: np.ndarray
     speed_mps: float
+    #: The non-vortex parts of ``current`` (background, tide, gridded), summed.
+    background: CurrentField = ZeroCurrent()
+    #: The parts the vehicle carries as prior knowledge (``onboard: true``), summed.
+    prior: CurrentField = ZeroCurrent()
 
     # ------------------------------------------------------------------ queries
     @property
@@ -173,8 +187,15 @@ class TruthWorld:
         n_v = int(np.ceil(horizon_s / dt_v))
         times = np.arange(n_v + 1) * dt_v
         vortex0 = np.zeros((0, 6))
-        if cur.kind == "vortices":
+        part_names = resolve_parts(cur)
+        # The other parts (background, tide, gridded) add to the vortices (issue 11).
+        parts = build_parts(scenario, chart)
+        if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
+            if len(vortex0) and "tide" in parts and bool(cur.random.get("drift_with_tide", False)):
+                # The stream carries the eddies; over a mission (minutes) the tide is nearly
+                # steady, so the CV model of Eq. 11 with this drift stays a good model.
+                vortex0[:, 2:4] += parts["tide"].velocity(vortex0[:, :2], 0.0)
         if len(vortex0):
             kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
             steps = noise.standard_normal((n_v, len(vortex0), 2)) * np.sqrt(dt_v)
@@ -189,10 +210,15 @@ class TruthWorld:
                 )
         else:
             vortex_track = np.zeros((len(times), 0, 6))
+            current = ZeroCurrent()
+        background: CurrentField = ZeroCurrent()
+        if parts:
+            fields = tuple(_simplest(f) for f in parts.values())
+            background = fields[0] if len(fields) == 1 else SumCurrent(fields)
             current = (
-                UniformCurrent(tuple(float(v) for v in cur.velocity))
-                if cur.kind == "uniform"
-                else ZeroCurrent()
+                background
+                if isinstance(current, ZeroCurrent)
+                else SumCurrent((current, background))
             )
 
         # Obstacles -----------------------------------------------------------
@@ -228,7 +254,17 @@ class TruthWorld:
             start=start,
             goal=goal,
             speed_mps=float(scenario.speed_mps),
+            background=background,
+            prior=onboard_prior(scenario, parts),
         )
+
+
+def _simplest(f: CurrentField) -> CurrentField:
+    """A steady, gradient-free background as :class:`UniformCurrent` (the compiled paths of
+    the hull and the evaluator know it; a :class:`LinearCurrent` goes the generic way)."""
+    if isinstance(f, LinearCurrent) and not np.any(f.gradient_per_s) and not np.any(f.rate_mps2):
+        return UniformCurrent(tuple(float(v) for v in f.velocity_mps))
+    return f
 
 
 def build_chart(scenario) -> Chart:
