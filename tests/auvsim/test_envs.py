@@ -298,10 +298,10 @@ def test_plan_following_reproduces_the_mission_within_one_percent(scenario, seed
 def test_async_vector_env_matches_single_envs():
     from gymnasium.vector import AsyncVectorEnv
 
-    def make(seed_offset):
-        return lambda: gym.make("auvsim/OpenWater-v0", overrides=STILL)
+    def make():
+        return gym.make("auvsim/OpenWater-v0", overrides=STILL)
 
-    venv = AsyncVectorEnv([make(0), make(1)])
+    venv = AsyncVectorEnv([make, make])
     try:
         obs, _ = venv.reset(seed=[3, 4])
         policy = GreedyHeadingPolicy(venv.single_action_space)
