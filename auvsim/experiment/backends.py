@@ -36,6 +36,21 @@ BACKENDS = ("process", "ray", "serial")
 PARENT_CHECK_S = 0.5
 #: How long to wait for a Ray cluster's address to answer before giving up [s].
 RAY_CONNECT_TIMEOUT_S = 5.0
+#: How long a trial connection to a Ray cluster (in a child process) may take [s].
+RAY_PROBE_TIMEOUT_S = 20.0
+#: The trial connection: prints "ok" or the one-line reason on stdout, nothing else.
+_RAY_PROBE = """
+import os, sys
+os.environ.setdefault("RAY_BACKEND_LOG_LEVEL", "fatal")
+try:
+    import ray
+    ray.init(address=sys.argv[1], include_dashboard=False, log_to_driver=False,
+             logging_level="error")
+    ray.shutdown()
+    print("ok")
+except Exception as e:
+    print(type(e).__name__ + ": " + " ".join(str(e).split()))
+"""
 
 RunFn = Callable[..., Mapping[str, Any]]
 
@@ -269,6 +284,7 @@ def connect_ray(address: str | None, workers: int) -> None:
         ray.init(num_cpus=workers, logging_level="warning", **kw)
         return
     check_ray_address(address)
+    probe_ray_cluster(address)
     try:
         ray.init(address=address, logging_level="warning", **kw)
     except Exception as e:  # noqa: BLE001 - Ray raises several types for one cause
@@ -301,3 +317,33 @@ def check_ray_address(address: str, timeout_s: float = RAY_CONNECT_TIMEOUT_S) ->
             f"ray_address={address!r}: no Ray cluster answers at {host}:{port} within "
             f"{timeout_s:g} s ({one_line(e)})"
         ) from None
+
+
+def probe_ray_cluster(address: str, timeout_s: float = RAY_PROBE_TIMEOUT_S) -> None:
+    """Connect to the Ray cluster at ``address`` once in a child process, within ``timeout_s``.
+
+    Something may accept TCP at the address without being Ray (a proxy, another service); then
+    ``ray.init`` retries for a long time and its C++ client writes a warning a second to
+    stderr. The child's output is captured and the wait bounded, so the user sees one line.
+
+    Raises:
+        ValueError: ``ray_address=...: <reason>`` (or "no answer within ... s").
+    """
+    import subprocess
+    import sys
+
+    try:
+        p = subprocess.run(
+            [sys.executable, "-c", _RAY_PROBE, address],
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+        )
+    except subprocess.TimeoutExpired:
+        raise ValueError(
+            f"ray_address={address!r}: no Ray cluster answered within {timeout_s:g} s"
+        ) from None
+    lines = p.stdout.strip().splitlines()
+    if lines[-1:] != ["ok"]:
+        reason = lines[-1] if lines else f"the trial connection exited with {p.returncode}"
+        raise ValueError(f"ray_address={address!r}: {reason}")
