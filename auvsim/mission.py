@@ -747,20 +747,20 @@ def run_mission(
     if mission is None:
         mission = Mission(cfg, world, recorder=None, progress=progress)
     recorder = None
-    if run_dir is not None:
-        run_dir = Path(run_dir)
-        run_dir.mkdir(parents=True, exist_ok=True)
-        if cfg.mission.record or cfg.get("viewer", False):
-            from auvsim.recording import MissionRecorder
-
-            recorder = MissionRecorder(
-                run_dir / "recording.rrd" if cfg.mission.record else None,
-                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
-                spawn_viewer=bool(cfg.get("viewer", False)),
-            )
-    mission.recorder = recorder
     stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
-    try:
+    try:  # from here on, whatever stops the run, its files are written
+        if run_dir is not None:
+            run_dir = Path(run_dir)
+            run_dir.mkdir(parents=True, exist_ok=True)
+            if cfg.mission.record or cfg.get("viewer", False):
+                from auvsim.recording import MissionRecorder
+
+                recorder = MissionRecorder(
+                    run_dir / "recording.rrd" if cfg.mission.record else None,
+                    recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
+                    spawn_viewer=bool(cfg.get("viewer", False)),
+                )
+        mission.recorder = recorder
         mission.run()
     except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
         stop = exc

@@ -193,13 +193,16 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     from auvsim.mission import run_mission, summary_table
 
     try:
-        write_config(cfg, run_dir)
-    except OSError as exc:
-        print(f"error: cannot write the run directory {run_dir}: {exc.strerror}", file=sys.stderr)
-        return 2
-    try:
+        try:
+            write_config(cfg, run_dir)
+        except OSError as exc:
+            print(f"error: cannot write the run directory {run_dir}: {exc.strerror}",
+                  file=sys.stderr)  # fmt: skip
+            return 2
         m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
     except KeyboardInterrupt as exc:  # the files are written: say where, then stop (exit 130)
+        if not (run_dir / "metrics.json").exists():  # stopped before the mission began
+            _write_interrupted_before_start(mission, run_dir)
         print(
             f'interrupted ({exc or "SIGINT"}): metrics.json (failure "interrupted"), the '
             f"trajectory flown so far and the closed recording are in {run_dir}",
@@ -222,6 +225,21 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         if (run_dir / "recording.rrd").exists():
             print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
     return 1 if crashed else 0
+
+
+def _write_interrupted_before_start(mission, run_dir: Path) -> None:
+    """metrics.json (failure interrupted) and an empty trajectory.csv of a run stopped between
+    writing its config and starting the mission."""
+    import json
+
+    from auvsim.mission import write_trajectory_csv
+    from auvsim.safeguards import INTERRUPTED, partial_metrics, signals_deferred
+
+    with signals_deferred():
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_trajectory_csv(None, run_dir / "trajectory.csv")
+        text = json.dumps(partial_metrics(mission, INTERRUPTED), indent=2) + "\n"
+        (run_dir / "metrics.json").write_text(text)
 
 
 def run_one(overrides: list[str]) -> int:

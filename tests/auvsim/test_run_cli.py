@@ -309,3 +309,37 @@ def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     assert m["failure"] == (
         "stalled: simulated time stuck at t = 4.00 s for 10 loop ticks (nothing was flown)"
     )
+
+
+def test_interrupt_before_the_mission_starts_still_writes_the_run(tmp_path, monkeypatch):
+    """A signal while the recorder opens (or just after config.yaml): metrics.json still says
+    interrupted, and trajectory.csv has its header."""
+    import auvsim.mission as mission_module
+
+    cfg, world, mission = _short_mission(None)
+
+    def interrupted(*args, **kwargs):
+        raise safeguards.RunInterrupted(signal.SIGINT)
+
+    monkeypatch.setattr(mission_module, "run_mission", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run._fly(cfg, world, mission, tmp_path / "run")
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert m["failure"] == "interrupted" and m["sim_time_s"] == 0.0
+    assert (tmp_path / "run" / "trajectory.csv").read_text().startswith("t_s,x,y")
+    assert (tmp_path / "run" / "config.yaml").exists()
+
+
+def test_interrupt_while_the_recorder_opens_writes_the_run(tmp_path, monkeypatch):
+    import auvsim.recording
+    from auvsim.mission import run_mission
+
+    cfg, world, mission = _short_mission(None)
+
+    def recorder_interrupted(*args, **kwargs):
+        raise safeguards.RunInterrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(auvsim.recording, "MissionRecorder", recorder_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_mission(cfg, world, tmp_path, mission=mission)
+    assert json.loads((tmp_path / "metrics.json").read_text())["failure"] == "interrupted"
