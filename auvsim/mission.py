@@ -754,23 +754,24 @@ def run_mission(
     if mission is None:
         mission = Mission(cfg, world, recorder=None, progress=progress)
     recorder = None
-    if run_dir is not None:
-        run_dir = Path(run_dir)
-        run_dir.mkdir(parents=True, exist_ok=True)
-        if cfg.mission.record or cfg.get("viewer", False):
-            from auvsim.recording import MissionRecorder
-
-            recorder = MissionRecorder(
-                run_dir / "recording.rrd" if cfg.mission.record else None,
-                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
-                spawn_viewer=bool(cfg.get("viewer", False)),
-            )
-    mission.recorder = recorder
     stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
-    from auvsim.warmup import warm_up
+    compile_s = None
+    run_dir = None if run_dir is None else Path(run_dir)
+    try:  # from here on, whatever stops the run, its files are written
+        from auvsim.warmup import warm_up
 
-    compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
-    try:
+        compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
+        if run_dir is not None:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            if cfg.mission.record or cfg.get("viewer", False):
+                from auvsim.recording import MissionRecorder
+
+                recorder = MissionRecorder(
+                    run_dir / "recording.rrd" if cfg.mission.record else None,
+                    recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
+                    spawn_viewer=bool(cfg.get("viewer", False)),
+                )
+        mission.recorder = recorder
         mission.run()
     except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
         stop = exc
