@@ -131,7 +131,11 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_an_empty_directory(tmp_p
     )
     deps = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
     (site / "zz_borrowed_deps.pth").write_text("\n".join(sorted(deps)) + "\n")
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("PYTHONPATH", "PYTHONHOME", "NUMBA_CACHE_DIR")
+    }
     env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     _run(
         [str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
@@ -172,3 +176,19 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_an_empty_directory(tmp_p
         m = json.loads((run_dir / "metrics.json").read_text())
         assert m["scenario"] == name and m["reached_goal"] is True, m
     assert sorted(p.name for p in work.iterdir()) == ["luxi", "ow"]  # nothing else written
+
+    # numba's cache works for the wheel install: the first run wrote the kernels' machine
+    # code beside the installed modules, and a second run loads it instead of compiling
+    # (no cache file is rewritten). Cache files, not timings, so the check is load-proof.
+    def cache_files():
+        return {
+            p: p.stat().st_mtime_ns
+            for d in (site / "auvsim" / "__pycache__", site / "planner" / "__pycache__")
+            for p in d.glob("*.nb[ic]")
+        }
+
+    before = cache_files()
+    assert any(p.name.startswith("hydro_kernels.") for p in before), sorted(before)
+    assert any(p.name.startswith("evaluate.") for p in before), sorted(before)
+    _run(runs["open_water"][:-1] + ["hydra.run.dir=ow2"], cwd=work, env=env)
+    assert cache_files() == before

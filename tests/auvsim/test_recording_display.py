@@ -176,3 +176,19 @@ def test_playback_speed_and_names_by_hand():
         "obstacle 1",
         "obstacle 0",
     ]
+
+
+def test_forecast_maps_stop_at_the_plans_expected_arrival(tmp_path):
+    vt, ot = _tracks()
+    fm = kalman_forecast(ot, vt, T_PLAN, SETTINGS)  # 6 maps, 50 s apart
+    rec = MissionRecorder(tmp_path / "rec.rrd")
+    chart = Chart.empty(600.0, 400.0, 10.0)
+    rec.log_setup(chart, (50.0, 50.0), (550.0, 350.0))
+    rec.log_plan(T_PLAN, 0, np.array([[50.0, 50.0], [550.0, 350.0]]), "departure", 120.0)
+    rec.log_forecast(0, fm, chart.bounds, vortex_tracks=vt, obstacle_tracks=ot)
+    rec.close()
+    times, _ = read_entity_rows(
+        tmp_path / "rec.rrd", "plan/0/forecast/vortices", "Points2D:positions"
+    )
+    # Arrival expected at 20 + 120 = 140 s: the maps of 20, 70 and 120 s, not 170 s onwards.
+    np.testing.assert_allclose(times, [20.0, 70.0, 120.0])
