@@ -9,7 +9,7 @@ object: the executed times per seed (``<opt>_oracle_s``, ``<opt>_kalman_s``), th
 the oracle flew slower by more than ``--tolerance`` (default 0.5 %: the vehicle's own
 execution noise between two different paths), and the wall time of each arm.
 
-Run: ``python benchmarks/bench_information.py [--seeds 10]``.
+Run: ``python benchmarks/bench_information.py [--seeds 10] [--optimisers testbed paper]``.
 """
 
 from __future__ import annotations
@@ -27,9 +27,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--tolerance", type=float, default=0.005)
+    ap.add_argument("--optimisers", nargs="+", default=list(OPTIMISERS), choices=OPTIMISERS)
     args = ap.parse_args()
     out: dict = {"scenario": "luxi", "seeds": list(range(args.seeds))}
-    for opt in OPTIMISERS:
+    for opt in args.optimisers:
         times = {"oracle": [], "kalman": []}
         wall = {"oracle": 0.0, "kalman": 0.0}
         for seed in range(args.seeds):
