@@ -70,6 +70,15 @@ NUMERIC_RULES: dict[str, str] = {
     "scenario.current.q_gamma": "[0, inf)",
     "scenario.current.q_delta": "[0, inf)",
     "scenario.current.truth_dt_s": "(0, inf)",
+    # composable parts (auvsim/current_parts.py checks their relations)
+    "scenario.current.background.velocity[*]": "(-inf, inf)",
+    "scenario.current.background.gradient[*][*]": "(-inf, inf)",
+    "scenario.current.background.origin[*]": "(-inf, inf)",
+    "scenario.current.tide.constituents[*].amplitude_mps": "[0, inf)",
+    "scenario.current.tide.constituents[*].direction_deg": "[-360, 360]",
+    "scenario.current.tide.constituents[*].phase_deg": "[-360, 360]",
+    "scenario.current.tide.constituents[*].period_h": "(0, inf)",
+    "scenario.current.tide.coast_width_m": "(0, inf)",
     "scenario.obstacles.explicit[*].x": "(-inf, inf)",
     "scenario.obstacles.explicit[*].y": "(-inf, inf)",
     "scenario.obstacles.explicit[*].vx": "(-inf, inf)",
@@ -98,6 +107,14 @@ NUMERIC_RULES: dict[str, str] = {
     "scenario.sensors.hadcp.delta_var": "[0, inf)",
     "scenario.sensors.hadcp.period_s": "(0, inf)",
     "scenario.sensors.hadcp.presense_bearings": "int [1, 3600]",
+    # the beam model (sensors.hadcp.model=beams)
+    "scenario.sensors.hadcp.background_std_mps": "[0, inf)",
+    "scenario.sensors.hadcp.beam_angles_deg[*]": "[-180, 180]",
+    "scenario.sensors.hadcp.cell_size_m": "(0, inf)",
+    "scenario.sensors.hadcp.n_cells": "int [1, 1000]",
+    "scenario.sensors.hadcp.blanking_m": "[0, inf)",
+    "scenario.sensors.hadcp.cell_noise_mps": "[0, inf)",
+    "scenario.sensors.hadcp.nav_velocity_sigma_mps": "[0, inf)",
     # planner (caps: far beyond the paper's Table 1, below what would exhaust memory or time)
     "planner.lattice_spacing_m": "(0, inf)",  # planner.optimizer=testbed (main's keys)
     "planner.testbed_population": "int [4, 10000]",
@@ -128,6 +145,9 @@ NUMERIC_RULES: dict[str, str] = {
     "mission.replan.max_replans": "int [0, inf)",
     "mission.replan.sensing_s": "[0, inf)",
     "mission.replan.min_remaining_s": "[0, inf)",
+    "mission.replan.unexplored_share": "[0, 1]",
+    "mission.replan.max_interval_s": "(0, inf)",
+    "mission.replan.coverage_cell_m": "(0, inf)",
 }
 
 #: Why an interval is what it is, appended to the rejection of the keys that need it.

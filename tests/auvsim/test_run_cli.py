@@ -147,9 +147,13 @@ def test_cfg_info_and_help(tmp_path):
     helped = _cli(["--help"], tmp_path)
     assert helped.returncode == 0
     groups = helped.stdout.split("== Config groups (group=option) ==")[1].split("==")[0]
-    assert "scenario: dynamic_obstacles, luxi, open_water, replanning" in groups
+    from auvsim.config import CONF_DIR, known_scenarios
+
+    assert "scenario: " + ", ".join(sorted(known_scenarios())) in groups
     assert "planner: fcp, fep, ocip, scp, sep" in groups
-    assert "experiment: luxi, replanning, safety, table2" in groups
+    experiments = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+    assert {"luxi", "replanning", "safety", "table2"} <= set(experiments)
+    assert "experiment: " + ", ".join(experiments) in groups
     assert "schema" not in groups
     assert not any(tmp_path.iterdir())  # none of these writes anything
 
