@@ -105,12 +105,13 @@ class PlanLog:
 
 
 def _inflate(chart: Chart, margin_m: float) -> Chart:
-    """The chart with land grown by ``margin_m`` (the planner keeps this clear of land)."""
-    if margin_m <= 0:
-        return chart
-    centres = chart.cell_centres()
-    clear = chart.clearance(centres)
-    return Chart(chart.water & (clear > margin_m), chart.origin_xy, chart.resolution_m)
+    """The chart with land grown so that its water is at least ``margin_m`` from land.
+
+    (The earlier test ``clearance(centre) > margin`` on centre distances removed no cell at
+    all for a margin below the cell size: with 5 m cells the 3 m margin did nothing, and
+    paths near the optimum grazed cages.)
+    """
+    return chart.with_margin(margin_m)
 
 
 class Mission:

@@ -402,6 +402,27 @@ class Chart:
     def _with_land(self, land: np.ndarray) -> Chart:
         return Chart(self.water & ~land, self.origin_xy, self.resolution_m)
 
+    def with_margin(self, margin_m: float) -> Chart:
+        """A copy whose water keeps every point at least ``margin_m`` from the original land.
+
+        A water cell stays water only if the gap between it and the nearest land cell (the
+        distance between the two squares, not between their centres) is at least
+        ``margin_m``: for a land cell ``(di, dj)`` cells away the gap is
+        ``res * hypot(max(|di| - 1, 0), max(|dj| - 1, 0))``. So a path the planner keeps
+        inside the water of the result passes no nearer than ``margin_m`` to land (with the
+        5 m luxi cells and the 3 m safety margin: one cell of land is added all round). The
+        nearest land cell is taken by centre distance (``distance_transform_edt``'s
+        indices), which can differ from the nearest by gap by at most one cell's diagonal.
+        """
+        if not margin_m > 0 or self.water.all():
+            return self
+        _, (near_j, near_i) = distance_transform_edt(self.water, return_indices=True)
+        jj, ii = np.indices(self.water.shape)
+        di = np.maximum(np.abs(ii - near_i) - 1, 0)
+        dj = np.maximum(np.abs(jj - near_j) - 1, 0)
+        gap = float(self.resolution_m) * np.hypot(di, dj)
+        return Chart(self.water & (gap >= float(margin_m)), self.origin_xy, self.resolution_m)
+
     def with_disks(
         self, centres: np.ndarray, radii: float | np.ndarray, touch: bool = False
     ) -> Chart:

@@ -422,3 +422,28 @@ def test_unreadable_files(tmp_path):
     with pytest.raises(ValueError, match="lon/lat") as e:
         Chart.from_geojson(metres, (0.0, 0.0), 10.0, 10.0, 1.0)
     one_line_naming(e, metres)
+
+
+def test_with_margin_keeps_water_at_least_the_margin_from_land():
+    # One land cell at (10, 10) on a 5 m grid. A 3 m margin (below the cell size) must still
+    # take its 8 neighbours (gap 0: they touch it) and keep the cells two away (gap 5 m).
+    water = np.ones((21, 21), bool)
+    water[10, 10] = False
+    chart = Chart(water, (0.0, 0.0), 5.0)
+    grown = chart.with_margin(3.0)
+    assert not grown.water[9:12, 9:12].any()
+    assert grown.water[8, 10] and grown.water[10, 12] and grown.water[8, 8]
+    assert int((~grown.water).sum()) == 9
+    # Hand value for a larger margin: gaps are 5 m (axis, two cells away), 5*sqrt(2) = 7.07 m
+    # (two cells away diagonally), 10 m; a 6 m margin keeps the 7.07 m and 10 m cells only.
+    g6 = chart.with_margin(6.0)
+    assert not g6.water[10, 12] and g6.water[8, 8] and g6.water[10, 13]
+    # Every point of the kept water is at least the margin from the land square.
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(0.0, 105.0, (20000, 2))
+    pts = pts[grown.is_free(pts)]
+    gap = np.hypot(
+        np.maximum(np.abs(pts[:, 0] - 52.5) - 2.5, 0), np.maximum(np.abs(pts[:, 1] - 52.5) - 2.5, 0)
+    )
+    assert gap.min() >= 3.0
+    assert chart.with_margin(0.0) is chart
