@@ -34,10 +34,7 @@ Metric definitions (``metrics.json``, SI units):
 from __future__ import annotations
 
 import contextlib
-import csv
-import json
 import math
-import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -46,53 +43,38 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from auvsim.metrics import METRIC_KEYS
-from auvsim.sensors import HADCP, HADCPSettings, Sonar, SonarSettings
-from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
-from auvsim.world import RandomStreams, TruthWorld
-from planner.chart import Chart
-from planner.de import DESettings
-from planner.environment import ForecastMaps
-from planner.evaluate import EvaluatorSettings, path_travel_times
-from planner.forecast import (
-    ForecastSettings,
-    kalman_forecast,
-    oracle_forecast,
-    replan_trigger,
-    static_snapshot,
+from auvsim.onboard import Onboard, build_onboard
+from auvsim.outputs import (
+    RecordingTap,
+    crash_metrics,
+    mission_metrics,
+    summary_table,
+    write_metrics,
+    write_trajectory_csv,
 )
-from planner.planners import PlannerSettings, PlanResult, canonical_planner, plan_path
-from planner.tracking import ObstacleTracker, TrackerSettings, VortexTracker
+from auvsim.threats import ThreatMonitor, evasive_path
+from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
+from auvsim.world import TruthWorld
+from planner.environment import ForecastMaps
+from planner.evaluate import path_travel_times
+from planner.forecast import replan_trigger
+from planner.interfaces import PlanRequest
+from planner.planners import PlanResult
 
 __all__ = ["METRIC_KEYS", "Mission", "run_and_report", "run_from_overrides", "run_mission"]
 
-TICK_S = 1.0
-RECORD_WORLD_S = 5  # the recording logs truth and estimates every 5 s ...
-RECORD_CURRENT_S = 50  # ... and the true current field every 50 s (one map interval)
-EMERGENCY_MAX_S = 30.0  # longest evasive run; the sensors work throughout it
-LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading
-#: Which forecast each planner plans against by default (planner.forecast=auto).
-FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
-TRAJECTORY_COLUMNS = (
-    "t_s",
-    "x",
-    "y",
-    "psi",
-    "u",
-    "v",
-    "r",
-    "vg_x",
-    "vg_y",
-    "current_x",
-    "current_y",
-    "cross_track_m",
-    "energy_j",
-    "rpm",
-    "rudder_rad",
-)
+TICK_S = 1.0  # the loop tick [s]: sensing, threat checks and re-plan triggers
+LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading [m]
+#: A remaining path shorter than this [m] is finished: nothing is left to carry on with.
+MIN_REMAINING_PATH_M = 1.0
+#: The rest of a path ends at the goal (so it is a plan, not an evasive run) within this [m].
+GOAL_MATCH_M = 1e-6
 
 
 @dataclass
 class PlanLog:
+    """One plan of the mission: when, its CPU cost [s], expected travel time [s], why."""
+
     t_s: float
     cpu_s: float
     expected_time_s: float
@@ -101,83 +83,59 @@ class PlanLog:
     path: np.ndarray = field(repr=False)
 
 
-def _inflate(chart: Chart, margin_m: float) -> Chart:
-    """The chart with land grown by ``margin_m`` (the planner keeps this clear of land)."""
-    if margin_m <= 0:
-        return chart
-    centres = chart.cell_centres()
-    clear = chart.clearance(centres)
-    return Chart(chart.water & (clear > margin_m), chart.origin_xy, chart.resolution_m)
+@dataclass
+class DutyCycle:
+    """When the sensors are awake and when the next re-plan is due (Sec. 4.1).
+
+    ``sensing_until_s``: the sensors scan while the clock is at or before it;
+    ``replan_at_s``: the pending re-plan's time (None: none pending) and ``reason`` its trigger.
+    """
+
+    sensing_until_s: float = -math.inf
+    replan_at_s: float | None = None
+    reason: str = ""
+
+    def awake(self, t_s: float) -> bool:
+        return t_s <= self.sensing_until_s
+
+    def replan_at(self, t_s: float, reason: str) -> None:
+        self.replan_at_s, self.reason = t_s, reason
+
+
+class _NoBar:
+    def update(self, n: float) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
 
 
 class Mission:
-    """One run of the paper's strategy in the testbed. See the module docstring."""
+    """One run of the paper's strategy in the testbed. See the module docstring.
 
-    def __init__(self, cfg, world: TruthWorld, recorder=None, progress: bool = False) -> None:
+    ``onboard`` replaces the components built from ``cfg`` (:func:`auvsim.onboard.build_onboard`),
+    e.g. with a stub planner or forecast in a test.
+    """
+
+    def __init__(
+        self,
+        cfg,
+        world: TruthWorld,
+        recorder=None,
+        progress: bool = False,
+        onboard: Onboard | None = None,
+    ) -> None:
         self.cfg = cfg
         self.world = world
-        self.recorder = recorder
         self.progress = progress
-        sc, pl, ms = cfg.scenario, cfg.planner, cfg.mission
+        sc = cfg.scenario
         # Plain dataclass copy of the mission settings: the loop reads them every tick, and
         # OmegaConf attribute access costs microseconds each.
-        self.ms = OmegaConf.to_object(ms)
-        streams = RandomStreams(int(cfg.seed), cfg.env_seed)
-        self.mode = canonical_planner(pl.name)
-        # The config's sensor sections carry the sensors' own settings by name.
-        son, had = sc.sensors.sonar, sc.sensors.hadcp
-        self.sonar = Sonar(SonarSettings(**OmegaConf.to_container(son)), streams.generator("sonar"))
-        hadcp_kw = OmegaConf.to_container(had)
-        hadcp_kw.pop("presense_bearings")  # the mission's, not the sensor's
-        self.hadcp = HADCP(HADCPSettings(**hadcp_kw), streams.generator("hadcp"))
-        # The trackers' models match the truth's (Eq. 7 intensities) and the sensors' noise.
-        self.obstacle_tracker = ObstacleTracker(
-            TrackerSettings(
-                q=float(sc.obstacles.q),
-                measurement_std=(float(son.sigma_m), float(son.sigma_m)),
-                p_detect=float(son.p_detect),
-                clutter_density=max(self.sonar.settings.clutter_density, 1e-12),
-            )
-        )
-        self.vortex_tracker = VortexTracker(
-            replace(
-                TrackerSettings.vortices(),
-                q=float(sc.current.q_centre),
-                random_walk_q=(float(sc.current.q_gamma), float(sc.current.q_delta)),
-                measurement_std=tuple(
-                    math.sqrt(max(v, 1e-12))
-                    for v in (had.centre_var_m2, had.centre_var_m2, had.gamma_var, had.delta_var)
-                ),
-            )
-        )
-        self.forecast_settings = ForecastSettings(
-            interval_s=float(pl.interval_s),
-            n_maps=int(pl.n_maps),
-            eta=float(pl.eta),
-            radius_method=str(pl.radius_method),
-            safety_margin_m=float(pl.safety_margin_m),
-            obstacle_radius_m=_typical_obstacle_radius(sc),
-            max_uncertainty_radius_m=float(pl.max_uncertainty_radius_m),
-        )
-        self.forecast_kind = pl.forecast if pl.forecast != "auto" else FORECAST_OF[self.mode]
-        self.planner_settings = PlannerSettings(
-            de=DESettings(
-                population=int(pl.population),
-                iterations=int(pl.iterations),
-                scale_f=float(pl.scale_f),
-                crossover=float(pl.crossover),
-                control_points=int(pl.control_points),
-                reuse_rate=float(pl.reuse_rate),
-                strategy=str(pl.strategy),
-            ),
-            evaluator=EvaluatorSettings(speed_mps=float(sc.speed_mps), time_mode=pl.time_mode),
-        )
-        self.planner_rng = streams.generator("planner")
-        self.planning_chart = _inflate(world.chart, float(pl.safety_margin_m))
-        self.replan_mode = ms.replan.mode
+        self.ms = OmegaConf.to_object(cfg.mission)
+        self.onboard = onboard if onboard is not None else build_onboard(cfg, world)
+        self.replan_mode = self.ms.replan.mode
         if self.replan_mode == "auto":
             self.replan_mode = "trigger" if sc.replanning else "none"
-
         start = np.asarray(sc.start, float)
         goal = np.asarray(sc.goal, float)
         heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
@@ -186,11 +144,15 @@ class Mission:
             start,
             heading,
             t0_s=0.0,
-            physics_dt_s=float(ms.physics_dt_s),
-            control_dt_s=float(ms.control_dt_s),
+            physics_dt_s=float(self.ms.physics_dt_s),
+            control_dt_s=float(self.ms.control_dt_s),
             start_speed_mps=float(sc.speed_mps),
         )
         self.start, self.goal = start, goal
+        self.threats = ThreatMonitor(
+            world, float(self.ms.safety_distance_m), float(self.ms.emergency_penalty_s)
+        )
+        self.duty = DutyCycle()
         self.plans: list[PlanLog] = []
         self.trajectory: list[Trajectory] = []
         self.events: list[tuple[float, str]] = []
@@ -203,6 +165,7 @@ class Mission:
         self.timing = dict.fromkeys(
             ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
         )
+        self.tap = RecordingTap(recorder, self.timing)
 
     @contextlib.contextmanager
     def _timed(self, part: str):
@@ -212,18 +175,117 @@ class Mission:
         finally:
             self.timing[part] += time.perf_counter() - t0
 
+    # ------------------------------------------------------------------ main loop
+    def run(self) -> dict:
+        """Paper Fig. 1: sense, forecast and plan; then each tick fly, check threats, sense,
+        re-plan when due, until the goal, a failure or the time limit."""
+        wall0 = time.perf_counter()
+        self.tap.setup(self.world.chart, self.start, self.goal)
+        with self._timed("sensing_tracking"):
+            self._presense()
+        first = self._plan(0.0, "departure")
+        self.tap.world(0.0, self.world, self.onboard, self._last_forecast, with_current=True)
+        failure = None if first.feasible else f"no feasible path at departure ({first.message})"
+        arrival_t: float | None = None
+        bar = self._progress_bar(enabled=failure is None)
+        try:
+            while failure is None:
+                if self.vehicle.t_s >= self.ms.max_time_s:
+                    failure = f"timeout after {self.ms.max_time_s:g} s"
+                    break
+                traj = self._fly_tick()
+                t = self.vehicle.t_s
+                bar.update(TICK_S)
+                self.tap.tick(t, traj, self.world, self.onboard, self._last_forecast)
+                if self.threats.hits_land(traj):
+                    failure = "collision with land or a no-go area"
+                    break
+                self._avoid_obstacles(t, traj)
+                arrival_t = self._arrival_time(traj)
+                if arrival_t is not None:
+                    break
+                if self.threats.emergency_ends(t):  # the obstacle is clear: re-plan from here
+                    self.duty.replan_at(t, "after_emergency")
+                if self.duty.awake(t):
+                    with self._timed("sensing_tracking"):
+                        self._sense(t, self.vehicle.position, self.vehicle.heading_rad)
+                failure = self._replan_if_due(t)
+        except SimulationDiverged as exc:
+            failure = f"divergence: {exc}"
+        finally:
+            bar.close()
+        self.trajectory_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
+        self.metrics = mission_metrics(
+            self.cfg,
+            plans=self.plans,
+            trajectory=self.trajectory_all,
+            threats=self.threats,
+            energy_j=self.vehicle.energy_j,
+            reached=arrival_t is not None,
+            arrival_t_s=math.nan if arrival_t is None else arrival_t,
+            end_t_s=self.vehicle.t_s,
+            failure=failure,
+            wall_s=time.perf_counter() - wall0,
+        )
+        return self.metrics
+
+    def _progress_bar(self, enabled: bool):
+        if not (self.progress and enabled):
+            return _NoBar()
+        from tqdm import tqdm
+
+        return tqdm(total=float(self.ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
+
+    # ------------------------------------------------------------------ fly
+    def _fly_tick(self) -> Trajectory:
+        """One loop tick of the hull and its guidance in the true current -> the rows flown."""
+        with self._timed("physics_guidance"):
+            traj = self.vehicle.advance(TICK_S)
+            if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
+                traj = self.vehicle.advance(TICK_S)
+        self.trajectory.append(traj)
+        return traj
+
+    def _arrival_time(self, traj: Trajectory) -> float | None:
+        """The time [s] of the first 10 Hz row inside the goal radius, or None."""
+        if not len(traj.t_s):
+            return None
+        d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
+        inside = np.flatnonzero(d_goal <= self.ms.goal_radius_m)
+        return float(traj.t_s[inside[0]]) if inside.size else None
+
+    # ------------------------------------------------------------------ threats
+    def _avoid_obstacles(self, t_s: float, traj: Trajectory) -> None:
+        """Sec. 5.2: an obstacle within the safety distance -> fly an evasive manoeuvre."""
+        k = self.threats.check(t_s, traj, self._event)
+        if k is None:
+            return
+        obstacle_xy = self.world.obstacle_states(t_s)[k, :2]
+        evasive = evasive_path(
+            self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
+        )
+        self._current_path = evasive
+        self.vehicle.set_path(evasive)
+        self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
+        safety = self.threats.safety_distance_m
+        self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
+
     # ------------------------------------------------------------------ sensing
+    def _scan_obstacles(self, t_s: float, xy: np.ndarray, heading: float) -> None:
+        sonar = self.onboard.sonar
+        det = sonar.scan(xy, heading, self.world.obstacle_states(t_s)[:, :2])
+        self.onboard.obstacle_tracker.step(
+            t_s, det, in_view=lambda x: sonar.covers(xy, heading, x[:, :2])
+        )
+
     def _sense(self, t_s: float, xy: np.ndarray, heading: float) -> None:
         """One tick of the sensors that are due (Sec. 3.2): scans go to the trackers."""
-        w = self.world
-        if self.sonar.due(t_s):
-            det = self.sonar.scan(xy, heading, w.obstacle_states(t_s)[:, :2])
-            self.obstacle_tracker.step(
-                t_s, det, in_view=lambda x: self.sonar.covers(xy, heading, x[:, :2])
-            )
-        if self.hadcp.due(t_s):
-            z = self.hadcp.measure(xy, heading, w.vortex_states(t_s))
-            self.vortex_tracker.step(t_s, z, in_view=lambda x: self.hadcp.senses(xy, heading, x))
+        ob = self.onboard
+        if ob.sonar.due(t_s):
+            self._scan_obstacles(t_s, xy, heading)
+        if ob.hadcp.due(t_s):
+            z = ob.hadcp.measure(xy, heading, self.world.vortex_states(t_s))
+            ob.vortex_tracker.step(t_s, z, in_view=lambda x: ob.hadcp.senses(xy, heading, x))
 
     def _presense(self) -> None:
         """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
@@ -233,156 +295,56 @@ class Mission:
         period's scan (one measurement per vortex), so every vortex within reach is measured
         every period and the Kalman estimates converge before departure (paper Sec. 5.1).
         """
+        ob = self.onboard
         n_bear = max(1, int(self.cfg.scenario.sensors.hadcp.presense_bearings))
         heading0 = self.vehicle.heading_rad
         bearings = heading0 + 2.0 * math.pi * np.arange(n_bear) / n_bear
         xy = self.start
-        t = -float(self.cfg.mission.presense_s)
+
+        def seen(x):
+            return np.any([ob.hadcp.senses(xy, b, x) for b in bearings], axis=0)
+
+        t = -float(self.ms.presense_s)
         while t < 0.0:
-            if self.sonar.due(t):
-                det = self.sonar.scan(xy, heading0, self.world.obstacle_states(t)[:, :2])
-                self.obstacle_tracker.step(
-                    t, det, in_view=lambda x: self.sonar.covers(xy, heading0, x[:, :2])
-                )
-            if self.hadcp.due(t):
+            if ob.sonar.due(t):
+                self._scan_obstacles(t, xy, heading0)
+            if ob.hadcp.due(t):
                 truth = self.world.vortex_states(t)
                 rows: dict[int, np.ndarray] = {}
                 for b in bearings:
-                    z, src = self.hadcp.measure(xy, b, truth, return_sources=True)
+                    z, src = ob.hadcp.measure(xy, b, truth, return_sources=True)
                     for zi, si in zip(z, src, strict=True):
                         rows.setdefault(int(si), zi)
-                scan = np.array(list(rows.values())).reshape(-1, 4)
-
-                def seen(x, xy=xy):
-                    return np.any([self.hadcp.senses(xy, b, x) for b in bearings], axis=0)
-
-                self.vortex_tracker.step(t, scan, in_view=seen)
+                ob.vortex_tracker.step(t, np.array(list(rows.values())).reshape(-1, 4), seen)
             t += TICK_S
 
-    # ------------------------------------------------------------------ planning
-    def _forecast(self, t_s: float) -> ForecastMaps:
-        """The forecast maps this planner plans against (``planner.forecast``)."""
-        tracks_o = self.obstacle_tracker.tracks
-        tracks_v = self.vortex_tracker.tracks
-        if self.forecast_kind == "kalman":
-            return kalman_forecast(tracks_o, tracks_v, t_s, self.forecast_settings)
-        if self.forecast_kind == "static":
-            return static_snapshot(tracks_o, tracks_v, t_s, self.forecast_settings)
-        # oracle: the truth (ablations: what a perfect forecast would give)
-        return oracle_forecast(
-            self.world.current,
-            self.world.obstacle_states,
-            self.world.obstacle_radii,
-            t_s,
-            self.forecast_settings,
-        )
+    # ------------------------------------------------------------------ re-planning
+    def _replan_if_due(self, t_s: float) -> str | None:
+        """Schedule and run re-plans (Sec. 4.1, Eq. 35) -> a failure reason, or None.
 
-    def _remaining_path(self) -> np.ndarray | None:
-        """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
-        path = self._current_path
-        if path is None or len(path) < 2:
-            return None
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        s = np.concatenate(([0.0], np.cumsum(seg)))
-        s0 = min(self.vehicle.progress_m, s[-1])
-        if s[-1] - s0 < 1.0:
-            return None
-        q = np.concatenate(([s0], s[s > s0]))
-        rest = np.column_stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])))
-        rest[0] = self.vehicle.position
-        return rest
-
-    def _remaining_control_points(self, skip_m: float) -> np.ndarray | None:
-        """r points spread along the rest of the path being flown (a re-plan's seed)."""
-        path = self._current_path
-        if path is None or len(path) < 2:
-            return None
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        s = np.concatenate(([0.0], np.cumsum(seg)))
-        s0 = min(self.vehicle.progress_m + skip_m, s[-1])
-        r = int(self.cfg.planner.control_points)
-        q = s0 + (s[-1] - s0) * np.arange(1, r + 1) / (r + 1)
-        return np.stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])), -1)[None]
-
-    def _plan(self, t_s: float, trigger: str) -> PlanResult:
-        """Forecast, then DE from here to the goal; the vehicle takes the path if feasible.
-
-        A re-plan leaves along the current heading (a fixed control point ``LEAD_IN_M``
-        ahead: the hull cannot turn on the spot, and the turning-radius check then covers the
-        turn from the current heading), is warm-started from the previous population (Eq. 34)
-        and is also seeded with the rest of the current path, so it never does worse than
-        carrying on.
+        A due re-plan first wakes the sensors for ``replan.sensing_s`` and runs when that
+        re-sensing is over; a finished path re-plans at once. None during an emergency.
         """
-        xy = self.vehicle.position
-        with self._timed("planning"):
-            forecast = self._forecast(t_s)
-        chart = self.planning_chart
-        if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
-            chart = self.world.chart
-        heading = None
-        seed = None
-        if self.plans:  # in flight: leave along the current heading, seed with the rest
-            heading = self.vehicle.heading_rad
-            seed = self._remaining_control_points(LEAD_IN_M)
-        warm = None
-        if self._last_plan is not None and self._last_plan.population is not None:
-            warm = (self._last_plan.population, self._last_plan.costs)
-        with self._timed("planning"):
-            result = self._plan_path(xy, t_s, forecast, chart, warm, seed, heading)
-        expected = result.expected_time_s
-        path = result.path
-        if self.plans and self._current_path is not None:
-            # Keep the current path when, on the new forecast, carrying on is at least as good:
-            # the re-plan is then the better of {the DE path, carrying on}.
-            rest = self._remaining_path()
-            # Only a planned path (one that ends at the goal) can be kept, not an evasive one.
-            if rest is not None and np.hypot(*(rest[-1] - self.goal)) < 1e-6:
-                with self._timed("planning"):
-                    t_rest = float(
-                        path_travel_times(
-                            rest[None], t_s, forecast, chart, self.planner_settings.evaluator
-                        )[0]
-                    )
-                if math.isfinite(t_rest) and t_rest <= expected:
-                    result = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
-                    expected, path, trigger = t_rest, rest, f"{trigger}:kept"
-        log = PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path)
-        self.plans.append(log)
-        if self.recorder is not None:
-            self._record_plan(t_s, path if result.feasible else None, trigger, expected, forecast)
+        if self.threats.in_emergency:
+            return None
+        duty = self.duty
+        if duty.replan_at_s is None:
+            if self._replan_due(t_s):
+                duty.sensing_until_s = t_s + float(self.ms.replan.sensing_s)
+                duty.replan_at(duty.sensing_until_s, self.replan_mode)
+            elif self.vehicle.path_done:
+                duty.replan_at(t_s, "path_end")
+        if duty.replan_at_s is None or t_s < duty.replan_at_s:
+            return None
+        duty.replan_at_s = None
+        result = self._plan(t_s, duty.reason)
         if result.feasible:
-            self._last_plan_expected_arrival = t_s + expected
-            self._last_plan = result
-            self._last_forecast = forecast
-            self._last_plan_t = t_s
-            if not trigger.endswith(":kept"):
-                self._current_path = path
-                self.vehicle.set_path(path)
-        return result
-
-    def _plan_path(self, start, t_plan, forecast, chart, warm, seed, heading) -> PlanResult:
-        return plan_path(
-            start,
-            self.goal,
-            t_plan,
-            forecast,
-            chart,
-            self.world.chart.bounds,
-            self.planner_settings,
-            self.planner_rng,
-            warm_start=warm,
-            ignore_current=self.mode == "ocip",
-            seed_control_points=seed,
-            start_heading_rad=heading,
-            lead_in_m=LEAD_IN_M,
-        )
-
-    def _record_plan(self, t_s, path, trigger, expected, forecast) -> None:
-        with self._timed("recording"):
-            i = len(self.plans) - 1
-            self.recorder.log_plan(t_s, i, path, trigger, expected)
-            self.recorder.log_forecast(i, forecast, self.world.chart.bounds)
-            self.recorder.log_planning_time(t_s, self.plans[-1].cpu_s)
+            return None
+        self._event(t_s, f"re-plan found no feasible path: {result.message}", "WARN")
+        if self.vehicle.path_done:
+            xy = self.vehicle.position
+            return f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
+        return None
 
     def _replan_due(self, t_s: float) -> bool:
         rp = self.ms.replan
@@ -404,10 +366,11 @@ class Mission:
         reach, so triggering on it would re-plan every sensing period without new
         information.
         """
+        ob = self.onboard
         xy = self.vehicle.position
         for tracks, reach in (
-            (self.obstacle_tracker.tracks, float(self.sonar.settings.range_m)),
-            (self.vortex_tracker.tracks, float(self.hadcp.settings.range_m)),
+            (ob.obstacle_tracker.tracks, float(ob.sonar.settings.range_m)),
+            (ob.vortex_tracker.tracks, float(ob.hadcp.settings.range_m)),
         ):
             if not tracks:
                 continue
@@ -420,301 +383,129 @@ class Mission:
     def n_replans(self) -> int:
         return max(0, len(self.plans) - 1)
 
-    # ------------------------------------------------------------------ threats
-    def _obstacle_clearance(self, traj: Trajectory) -> np.ndarray:
-        """(n, K) clearance of the trajectory rows to each obstacle surface [m]."""
-        w = self.world
-        if w.n_obstacles == 0 or len(traj.t_s) == 0:
-            return np.full((len(traj.t_s), 0), np.inf)
-        obs = w.obstacle_states_many(traj.t_s)[..., :2]  # (n, K, 2)
-        xy = np.stack((traj.x, traj.y), axis=-1)[:, None, :]
-        return np.linalg.norm(obs - xy, axis=-1) - w.obstacle_radii[None, :]
+    # ------------------------------------------------------------------ planning
+    def _rest_of_path(self, skip_m: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """(path, its arc length s (n,), where the rest starts [m]) of the path being flown."""
+        path = self._current_path
+        if path is None or len(path) < 2:
+            return None
+        s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))))
+        return path, s, min(self.vehicle.progress_m + skip_m, s[-1])
 
-    def _evasive_path(self, t_s: float, k: int) -> np.ndarray:
-        """A short evasive path away from obstacle ``k`` (brake-and-yaw manoeuvre)."""
+    def _remaining_path(self) -> np.ndarray | None:
+        """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
+        rest = self._rest_of_path(0.0)
+        if rest is None:
+            return None
+        path, s, s0 = rest
+        if s[-1] - s0 < MIN_REMAINING_PATH_M:
+            return None
+        q = np.concatenate(([s0], s[s > s0]))
+        out = np.column_stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])))
+        out[0] = self.vehicle.position
+        return out
+
+    def _remaining_control_points(self, skip_m: float) -> np.ndarray | None:
+        """(1, r, 2) points spread along the rest of the path being flown (a re-plan's seed)."""
+        rest = self._rest_of_path(skip_m)
+        if rest is None:
+            return None
+        path, s, s0 = rest
+        r = int(self.cfg.planner.control_points)
+        q = s0 + (s[-1] - s0) * np.arange(1, r + 1) / (r + 1)
+        return np.stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])), -1)[None]
+
+    def _plan(self, t_s: float, trigger: str) -> PlanResult:
+        """Forecast, then plan from here to the goal; the vehicle takes the path if feasible.
+
+        A re-plan leaves along the current heading (a fixed control point ``LEAD_IN_M``
+        ahead: the hull cannot turn on the spot, and the turning-radius check then covers the
+        turn from the current heading), is warm-started from the previous population (Eq. 34)
+        and is also seeded with the rest of the current path, so it never does worse than
+        carrying on.
+        """
+        ob = self.onboard
         xy = self.vehicle.position
-        obs = self.world.obstacle_states(t_s)[k]
-        away = xy - obs[:2]
-        away /= max(np.linalg.norm(away), 1e-6)
-        head = np.array([math.cos(self.vehicle.heading_rad), math.sin(self.vehicle.heading_rad)])
-        # Turn to the side that opens the distance fastest, keeping way on (a 15 m radius hull
-        # cannot reverse): blend of "away" and the current heading.
-        d = away + 0.5 * head
-        d /= max(np.linalg.norm(d), 1e-6)
-        pts = xy[None, :] + np.linspace(0.0, 40.0, 9)[:, None] * d[None, :]
-        if not bool(self.world.chart.path_free(pts)):
-            side = np.array([-head[1], head[0]]) * np.sign(np.cross(head, away) or 1.0)
-            pts = xy[None, :] + np.linspace(0.0, 40.0, 9)[:, None] * side[None, :]
-        return pts
+        with self._timed("planning"):
+            forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
+        chart = ob.planning_chart
+        if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
+            chart = self.world.chart
+        in_flight = bool(self.plans)
+        last = self._last_plan
+        warm = None if last is None or last.population is None else (last.population, last.costs)
+        request = PlanRequest(
+            start_xy=xy,
+            goal_xy=self.goal,
+            t_start_s=t_s,
+            forecast=forecast,
+            chart=chart,
+            bounds=self.world.chart.bounds,
+            warm_start=warm,  # Eq. 34
+            # In flight: leave along the current heading, seeded with the rest of the path.
+            seed_control_points=self._remaining_control_points(LEAD_IN_M) if in_flight else None,
+            start_heading_rad=self.vehicle.heading_rad if in_flight else None,
+            lead_in_m=LEAD_IN_M,
+        )
+        with self._timed("planning"):
+            result = ob.planner.plan(request)
+        if in_flight:
+            result, trigger = self._better_of_carrying_on(result, trigger, t_s, forecast, chart)
+        log = PlanLog(
+            t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
+        )
+        self.plans.append(log)
+        self.tap.plan(
+            t_s,
+            len(self.plans) - 1,
+            result.path if result.feasible else None,
+            trigger,
+            result.expected_time_s,
+            forecast,
+            self.world.chart.bounds,
+            log.cpu_s,
+        )
+        if result.feasible:
+            self._last_plan_expected_arrival = t_s + result.expected_time_s
+            self._last_plan = result
+            self._last_forecast = forecast
+            self._last_plan_t = t_s
+            if not trigger.endswith(":kept"):
+                self._current_path = result.path
+                self.vehicle.set_path(result.path)
+        return result
 
-    # ------------------------------------------------------------------ main loop
-    def run(self) -> dict:
-        cfg, ms = self.cfg, self.ms
-        wall0 = time.perf_counter()
-        failure: str | None = None
-        reached = False
-        arrival_t = math.nan
-        penalty = 0.0
-        collisions = 0
-        manoeuvres = 0
-        in_contact: set[int] = set()
-        cooldown: set[int] = set()
-        emergency_until = -1.0
-        emergency_obstacle = -1
-        sensing_until = -np.inf
-        replan_at: float | None = None
-        replan_trigger_name = ""
-        min_obs = np.inf
-        min_land = np.inf
-        safety = float(ms.safety_distance_m)
-        rec = self.recorder
-        if rec is not None:
-            with self._timed("recording"):
-                rec.log_setup(self.world.chart, self.start, self.goal)
+    def _better_of_carrying_on(self, result, trigger, t_s, forecast, chart):
+        """Keep the current path when, on the new forecast, carrying on is at least as good.
 
-        with self._timed("sensing_tracking"):
-            self._presense()
-        first = self._plan(0.0, "departure")
-        if rec is not None:
-            self._record_world(0.0, with_current=True)
-        if not first.feasible:
-            failure = f"no feasible path at departure ({first.message})"
-        t = 0.0
-        bar = None
-        if self.progress and failure is None:
-            from tqdm import tqdm
-
-            bar = tqdm(total=float(ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
-        try:
-            while failure is None:
-                if t >= ms.max_time_s:
-                    failure = f"timeout after {ms.max_time_s:g} s"
-                    break
-                with self._timed("physics_guidance"):
-                    traj = self.vehicle.advance(TICK_S)
-                    if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
-                        traj = self.vehicle.advance(TICK_S)
-                self.trajectory.append(traj)
-                t = self.vehicle.t_s
-                if bar is not None:
-                    bar.update(TICK_S)
-                xy = self.vehicle.position
-                if rec is not None and round(t) % RECORD_WORLD_S == 0:
-                    self._record_world(t, with_current=round(t) % RECORD_CURRENT_S == 0)
-                if rec is not None and len(traj.t_s):
-                    t_rec = time.perf_counter()
-                    speed = np.hypot(traj.vg[:, 0], traj.vg[:, 1])
-                    rec.log_vehicle(
-                        traj.t_s,
-                        np.stack((traj.x, traj.y), -1),
-                        traj.psi,
-                        speed,
-                        traj.cross_track_m,
-                        traj.energy_j,
-                    )
-                    self.timing["recording"] += time.perf_counter() - t_rec
-                # Land: clearance along the tick's rows; a land cell under the hull ends the run.
-                if len(traj.t_s):
-                    rows = np.stack((traj.x, traj.y), -1)
-                    if not bool(np.all(self.world.chart.is_free(rows))):
-                        failure = "collision with land or a no-go area"
-                        break
-                    min_land = min(min_land, float(self.world.chart.clearance(rows).min()))
-                # Obstacles: clearance, collisions (per contact), threats (Sec. 5.2).
-                clear = self._obstacle_clearance(traj)
-                if clear.size:
-                    min_obs = min(min_obs, float(clear.min()))
-                    worst = clear.min(axis=0)
-                    for k in np.flatnonzero(worst < 0.0):
-                        if k not in in_contact:
-                            collisions += 1
-                            in_contact.add(int(k))
-                            self._event(t, f"collision with obstacle {k}", "WARN")
-                    in_contact &= set(np.flatnonzero(worst < 0.0).tolist())
-                    cooldown -= set(np.flatnonzero(worst > safety + 10.0).tolist())
-                    if safety > 0 and emergency_until < t:
-                        threats = [
-                            int(k) for k in np.flatnonzero(worst <= safety) if k not in cooldown
-                        ]
-                        if threats:
-                            k = threats[int(np.argmin(worst[threats]))]
-                            manoeuvres += 1
-                            penalty += float(ms.emergency_penalty_s)
-                            cooldown.add(k)
-                            emergency_obstacle = k
-                            emergency_until = t + EMERGENCY_MAX_S
-                            evasive = self._evasive_path(t, k)
-                            self._current_path = evasive
-                            self.vehicle.set_path(evasive)
-                            sensing_until = max(sensing_until, emergency_until)
-                            self._event(t, f"emergency manoeuvre: obstacle {k} within {safety} m")
-                if len(traj.t_s):
-                    d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
-                    inside = np.flatnonzero(d_goal <= ms.goal_radius_m)
-                    if inside.size:  # arrival: the first 10 Hz row inside the goal radius
-                        reached = True
-                        arrival_t = float(traj.t_s[inside[0]])
-                        break
-                # The emergency ends when the obstacle is clear again: re-plan from here.
-                if emergency_obstacle >= 0:
-                    far = clear.size == 0 or clear[-1, emergency_obstacle] > safety + 10.0
-                    if far or t >= emergency_until:
-                        emergency_obstacle = -1
-                        emergency_until = t
-                        replan_at, replan_trigger_name = t, "after_emergency"
-                # Sensing duty cycle: scans only while the sensors are awake.
-                if t <= sensing_until:
-                    with self._timed("sensing_tracking"):
-                        self._sense(t, xy, self.vehicle.heading_rad)
-                if replan_at is None and emergency_obstacle < 0:
-                    if self._replan_due(t):
-                        sensing_until = t + float(ms.replan.sensing_s)
-                        replan_at = sensing_until
-                        replan_trigger_name = self.replan_mode
-                    elif self.vehicle.path_done:
-                        replan_at, replan_trigger_name = t, "path_end"
-                if replan_at is not None and t >= replan_at and emergency_obstacle < 0:
-                    replan_at = None
-                    result = self._plan(t, replan_trigger_name)
-                    if not result.feasible:
-                        self._event(t, f"re-plan found no feasible path: {result.message}", "WARN")
-                        if self.vehicle.path_done:
-                            failure = f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
-        except SimulationDiverged as exc:
-            failure = f"divergence: {exc}"
-        finally:
-            if bar is not None:
-                bar.close()
-
-        traj_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
-        last = self.plans[-1] if self.plans else None
-        feasible_plans = [p for p in self.plans if p.feasible]
-        latest = feasible_plans[-1] if feasible_plans else last
-        expected = (latest.t_s + latest.expected_time_s) if latest is not None else math.inf
-        path_len = 0.0
-        if traj_all is not None and len(traj_all.t_s) > 1:
-            path_len = float(np.hypot(np.diff(traj_all.x), np.diff(traj_all.y)).sum())
-        sim_time = arrival_t if reached else float(self.vehicle.t_s)
-        metrics = {
-            "scenario": str(cfg.scenario.name),
-            "planner": str(cfg.planner.name),
-            "seed": int(cfg.seed),
-            "reached_goal": bool(reached),
-            "failure": failure,
-            "expected_time_s": _finite_or_none(expected),
-            "execution_time_s": sim_time + penalty,
-            "sim_time_s": sim_time,
-            "penalty_time_s": penalty,
-            "energy_j": float(self.vehicle.energy_j),
-            "path_length_m": path_len,
-            "min_obstacle_clearance_m": _finite_or_none(min_obs),
-            "min_land_clearance_m": _finite_or_none(min_land),
-            "collisions": collisions,
-            "emergency_maneuvers": manoeuvres,
-            "replans": self.n_replans,
-            "planning_cpu_s": float(sum(p.cpu_s for p in self.plans)),
-            "plans": [
-                {
-                    "t_s": p.t_s,
-                    "cpu_s": p.cpu_s,
-                    "expected_time_s": _finite_or_none(p.expected_time_s),
-                    "trigger": p.trigger,
-                }
-                for p in self.plans
-            ],
-            "wall_s": time.perf_counter() - wall0,
-            "sim_steps": int(round(sim_time / float(ms.physics_dt_s))),
-        }
-        self.metrics = metrics
-        self.trajectory_all = traj_all
-        return metrics
-
-    def _record_world(self, t_s: float, with_current: bool) -> None:
-        """Truth and estimates for the recording: vortices, obstacles, tracks, no-fly disks."""
-        rec, w = self.recorder, self.world
-        with self._timed("recording"):
-            if with_current:
-                rec.log_current(t_s, w.current, w.chart.bounds)
-            vt = self.vortex_tracker.tracks
-            rec.log_vortices(
-                t_s,
-                w.vortex_states(t_s),
-                np.array([tr.position for tr in vt]).reshape(-1, 2),
-                np.array([tr.position_cov for tr in vt]).reshape(-1, 2, 2),
+        Only a planned path (one that ends at the goal) can be kept, not an evasive one.
+        Returns ``(result, trigger)``; a kept path's trigger ends in ``:kept``.
+        """
+        rest = self._remaining_path() if self._current_path is not None else None
+        if rest is None or np.hypot(*(rest[-1] - self.goal)) >= GOAL_MATCH_M:
+            return result, trigger
+        with self._timed("planning"):
+            t_rest = float(
+                path_travel_times(rest[None], t_s, forecast, chart, self.onboard.evaluator)[0]
             )
-            ot = self.obstacle_tracker.tracks
-            if self._last_forecast is not None:
-                centres, radii = self._last_forecast.no_fly_at(t_s)
-            else:
-                centres, radii = np.zeros((0, 2)), np.zeros(0)
-            rec.log_obstacles(
-                t_s,
-                w.obstacle_states(t_s),
-                w.obstacle_radii,
-                np.array([tr.id for tr in ot], dtype=int),
-                np.array([tr.position for tr in ot]).reshape(-1, 2),
-                np.array([tr.position_cov for tr in ot]).reshape(-1, 2, 2),
-                centres,
-                radii,
-            )
+        if math.isfinite(t_rest) and t_rest <= result.expected_time_s:
+            kept = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
+            return kept, f"{trigger}:kept"
+        return result, trigger
 
     def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self.events.append((t_s, text))
-        if self.recorder is not None:
-            self.recorder.log_event(t_s, text, level)
+        self.tap.event(t_s, text, level)
 
 
-def _typical_obstacle_radius(sc) -> float:
-    """The obstacle radius the planner assumes (the sonar measures positions, not sizes)."""
-    if sc.obstacles.explicit:
-        return float(max(o.radius for o in sc.obstacles.explicit))
-    return float(sc.obstacles.random.radius_m)
-
-
-def _finite_or_none(x: float) -> float | None:
-    return float(x) if x is not None and math.isfinite(x) else None
-
-
-# ---------------------------------------------------------------------- files
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", newline="") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-
-
-def write_trajectory_csv(traj: Trajectory | None, path: Path) -> None:
-    import io
-
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(TRAJECTORY_COLUMNS)
-    if traj is not None:
-        cols = [
-            traj.t_s,
-            traj.x,
-            traj.y,
-            traj.psi,
-            traj.u,
-            traj.v,
-            traj.r,
-            traj.vg[:, 0],
-            traj.vg[:, 1],
-            traj.current[:, 0],
-            traj.current[:, 1],
-            traj.cross_track_m,
-            traj.energy_j,
-            traj.rpm,
-            traj.rudder_rad,
-        ]
-        for row in zip(*cols, strict=True):
-            w.writerow([f"{v:.6f}" for v in row])
-    _atomic_write(path, buf.getvalue())
-
-
-def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: bool = False):
+# ---------------------------------------------------------------------- entry points
+def run_mission(
+    cfg,
+    world: TruthWorld,
+    run_dir: Path | None = None,
+    progress: bool = False,
+    onboard: Onboard | None = None,
+) -> Mission:
     """Fly one mission; with ``run_dir`` write metrics.json, trajectory.csv, recording.rrd.
 
     Returns the :class:`Mission` (``.metrics``, ``.trajectory_all``, ``.plans``). A failure inside
@@ -732,12 +523,12 @@ def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: b
                 recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
                 spawn_viewer=bool(cfg.get("viewer", False)),
             )
-    mission = Mission(cfg, world, recorder=recorder, progress=progress)
+    mission = Mission(cfg, world, recorder=recorder, progress=progress, onboard=onboard)
     try:
         try:
             mission.run()
         except Exception as exc:  # record, never lose what was flown
-            mission.metrics = _crash_metrics(mission, exc)
+            mission.metrics = crash_metrics(cfg, exc, mission.n_replans)
             mission.trajectory_all = (
                 Trajectory.concatenate(mission.trajectory) if mission.trajectory else None
             )
@@ -746,52 +537,15 @@ def run_mission(cfg, world: TruthWorld, run_dir: Path | None = None, progress: b
             recorder.close()
     if run_dir is not None:
         write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
-        _atomic_write(run_dir / "metrics.json", json.dumps(mission.metrics, indent=2) + "\n")
+        write_metrics(mission.metrics, run_dir / "metrics.json")
     return mission
-
-
-def _crash_metrics(mission: Mission, exc: Exception) -> dict:
-    cfg = mission.cfg
-    base = dict.fromkeys(METRIC_KEYS)
-    base.update(
-        scenario=str(cfg.scenario.name),
-        planner=str(cfg.planner.name),
-        seed=int(cfg.seed),
-        reached_goal=False,
-        failure=f"{type(exc).__name__}: {exc}".splitlines()[0],
-        collisions=0,
-        emergency_maneuvers=0,
-        replans=mission.n_replans,
-        plans=[],
-    )
-    return base
-
-
-def summary_table(m: dict) -> str:
-    def f(x, fmt="{:.1f}"):
-        return "-" if x is None else fmt.format(x)
-
-    rows = [
-        ("reached goal", "yes" if m["reached_goal"] else f"no ({m['failure']})"),
-        ("expected time", f(m["expected_time_s"]) + " s"),
-        ("executed time", f(m["execution_time_s"]) + f" s (penalty {m['penalty_time_s']:.0f} s)"),
-        ("energy", f(m["energy_j"] / 1000.0, "{:.2f}") + " kJ"),
-        ("path length", f(m["path_length_m"]) + " m"),
-        ("re-plans", str(m["replans"])),
-        ("manoeuvres", f"{m['emergency_maneuvers']} (collisions {m['collisions']})"),
-        ("planning CPU", f(m["planning_cpu_s"], "{:.2f}") + " s"),
-        ("wall time", f(m["wall_s"], "{:.1f}") + " s"),
-    ]
-    width = max(len(k) for k, _ in rows)
-    return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
 
 def run_and_report(cfg, world: TruthWorld, run_dir: Path) -> int:
     """The CLI's end: fly, write the files, print the summary table and where the files are."""
     mission = run_mission(cfg, world, run_dir, progress=not cfg.quiet)
-    m = mission.metrics
     if not cfg.quiet:
-        print(summary_table(m))
+        print(summary_table(mission.metrics))
         print(f"run directory: {run_dir}")
         for name in ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd"):
             if (run_dir / name).exists():
@@ -803,13 +557,12 @@ def run_and_report(cfg, world: TruthWorld, run_dir: Path) -> int:
 
 def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
     """Run one mission from Hydra-style overrides (the experiments' entry point) -> metrics."""
-    from auvsim.run import prepare, write_config
+    from auvsim.prepare import prepare, write_config
 
     over = list(overrides)
     if run_dir is None and not any(o.startswith("mission.record=") for o in over):
         over.append("mission.record=false")
-    cfg, world, default_dir = prepare(over)
+    cfg, world, _ = prepare(over)
     if run_dir is not None:
         write_config(cfg, Path(run_dir))
-    mission = run_mission(cfg, world, run_dir)
-    return mission.metrics
+    return run_mission(cfg, world, run_dir).metrics

@@ -16,42 +16,11 @@ Examples::
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-import numpy as np
-from omegaconf import OmegaConf
-
-from auvsim.config import ConfigError, compose
+from auvsim.config import ConfigError
+from auvsim.prepare import prepare, write_config
 
 __all__ = ["main", "prepare"]
-
-
-def prepare(overrides: list[str]):
-    """Compose the config and build the world; raise ConfigError on any user error.
-
-    Returns ``(cfg, world, run_dir)``; nothing has been written yet.
-    """
-    from auvsim.world import TruthWorld, build_chart
-
-    cfg = compose(overrides, with_hydra=True)
-    run_dir = Path(cfg.hydra.run.dir)
-    sc = cfg.scenario
-    try:
-        chart = build_chart(sc)
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"scenario.chart {sc.chart!r}: {str(exc).splitlines()[0]}") from None
-    for name in ("start", "goal"):
-        p = np.asarray(sc[name], float)
-        if not bool(chart.is_free(p)):
-            raise ConfigError(f"scenario.{name} {list(sc[name])} is on land or a no-go area")
-    world = TruthWorld.generate(
-        sc,
-        int(cfg.seed),
-        env_seed=cfg.env_seed,
-        horizon_s=float(cfg.mission.max_time_s) + 100.0,
-        chart=chart,
-    )
-    return cfg, world, run_dir
 
 
 def summary_lines(cfg, world) -> list[str]:
@@ -81,20 +50,6 @@ def summary_lines(cfg, world) -> list[str]:
     return lines
 
 
-def plain_config(cfg) -> dict:
-    """The resolved config without Hydra's own section (what ``config.yaml`` holds)."""
-    keys = [k for k in cfg if k != "hydra"]
-    return {
-        k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k]) else cfg[k]
-        for k in keys
-    }
-
-
-def write_config(cfg, run_dir: Path) -> None:
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(plain_config(cfg)))
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if any(a in ("-h", "--help") for a in argv):
@@ -105,17 +60,12 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    try:
-        from auvsim import mission
-    except ImportError:  # the mission loop is not built yet: summary only
-        mission = None
+    from auvsim.mission import run_and_report
+
     if not cfg.quiet:
         print("\n".join(summary_lines(cfg, world)))
     write_config(cfg, run_dir)
-    if mission is None:
-        print(f"wrote {run_dir / 'config.yaml'}")
-        return 0
-    return mission.run_and_report(cfg, world, run_dir)
+    return run_and_report(cfg, world, run_dir)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ from pathlib import Path
 
 def _mission(seed: int, run_dir: Path | None, record: bool):
     from auvsim.mission import run_mission
-    from auvsim.run import prepare
+    from auvsim.prepare import prepare
 
     over = ["scenario=luxi", f"seed={seed}", f"mission.record={str(record).lower()}"]
     cfg, world, _ = prepare(over)
