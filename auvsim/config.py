@@ -183,6 +183,9 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
+    # A user's path planner (auvsim.onboard.make_planner): "module.Class", "module:Class" or an
+    # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
+    _target_: str | None = None
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
     # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
     forecast: str = "auto"

@@ -54,46 +54,31 @@ class GapResult:
 
 def _truth_forecast(cfg, world):
     """The perfect forecast: true current and true obstacle states at the map times."""
-    from planner.forecast import ForecastSettings, oracle_forecast
+    from auvsim.onboard import OracleForecast, forecast_settings
 
-    p = cfg.planner
-    settings = ForecastSettings(
-        interval_s=float(p.interval_s),
-        n_maps=int(p.n_maps),
-        safety_margin_m=float(p.safety_margin_m),
-    )
-    forecast = oracle_forecast(
-        world.current, world.obstacle_states, world.obstacle_radii, 0.0, settings
-    )
-    return forecast, settings
-
-
-def _planner_settings(cfg, speed_mps: float, time_mode: str):
-    """FCP's settings from ``cfg.planner`` (Table 1 DE) with the evaluator's time mode."""
-    from planner.de import DESettings
-    from planner.evaluate import EvaluatorSettings
-    from planner.planners import PlannerSettings
-
-    p = cfg.planner
-    de = DESettings(
-        population=int(p.population),
-        iterations=int(p.iterations),
-        scale_f=float(p.scale_f),
-        crossover=float(p.crossover),
-        control_points=int(p.control_points),
-        reuse_rate=float(p.reuse_rate),
-    )
-    return PlannerSettings(de=de, evaluator=EvaluatorSettings(speed_mps, time_mode=time_mode))
+    settings = forecast_settings(cfg)
+    return OracleForecast(world, settings)([], [], 0.0), settings
 
 
 def _plan_fcp(cfg, world, forecast, time_mode: str, rng: np.random.Generator):
-    """FCP (the forecast-maps planner) on the oracle forecast -> (PlanResult, cpu [s])."""
-    from planner.planners import plan_path
+    """The configured planner (FCP's DE by default) on the oracle forecast -> (PlanResult, cpu).
 
-    settings = _planner_settings(cfg, world.speed_mps, time_mode)
-    res = plan_path(
-        world.start, world.goal, 0.0, forecast, world.chart, world.chart.bounds, settings, rng
+    Built by :func:`auvsim.onboard.make_planner`, so ``planner.strategy`` and a user's
+    ``planner._target_`` apply here as in the mission.
+    """
+    from auvsim.onboard import make_planner
+    from planner.interfaces import PlanRequest
+
+    planner = make_planner(cfg, rng, time_mode=time_mode)
+    request = PlanRequest(
+        start_xy=world.start,
+        goal_xy=world.goal,
+        t_start_s=0.0,
+        forecast=forecast,
+        chart=world.chart,
+        bounds=world.chart.bounds,
     )
+    res = planner.plan(request)
     return res, float(res.cpu_s)
 
 
