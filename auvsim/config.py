@@ -20,6 +20,15 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+# One source of defaults: the settings dataclasses of the components; the schema maps onto
+# them (tests/auvsim/test_defaults.py compares every pair).
+from auvsim.sensors import HADCPSettings, SonarSettings
+from planner.de import DESettings
+from planner.evaluate import EvaluatorSettings
+from planner.forecast import ForecastSettings
+from planner.planners import PLANNER_ALIASES as _MODE_ALIASES
+from planner.planners import PLANNER_NAMES
+
 __all__ = [
     "AppConfig",
     "ConfigError",
@@ -34,7 +43,8 @@ __all__ = [
 ]
 
 CONF_DIR = Path(__file__).resolve().parent / "conf"
-PLANNER_ALIASES = {"ocip": "ocip", "scp": "scp", "fcp": "fcp", "sep": "scp", "fep": "fcp"}
+#: Every accepted planner name -> its mode (the names and aliases of planner.planners).
+PLANNER_ALIASES = {**{n: n for n in PLANNER_NAMES}, **_MODE_ALIASES}
 CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
 
@@ -126,27 +136,28 @@ class StaticZone:
 
 @dataclass
 class SonarConfig:
-    range_m: float = 300.0
-    fov_deg: float = 360.0
-    p_detect: float = 0.9
-    clutter_rate: float = 2.0  # mean false alarms per scan over the covered area
-    sigma_m: float = 1.0
-    period_s: float = 2.0
+    """The sonar's settings by name (auvsim.sensors.SonarSettings, whose defaults these are)."""
+
+    range_m: float = SonarSettings.range_m
+    fov_deg: float = SonarSettings.fov_deg
+    p_detect: float = SonarSettings.p_detect
+    clutter_rate: float = SonarSettings.clutter_rate  # mean false alarms per scan
+    sigma_m: float = SonarSettings.sigma_m
+    period_s: float = SonarSettings.period_s
 
 
 @dataclass
 class HADCPConfig:
     """H-ADCP as a vortex-parameter sensor; noise as variances (paper 5.1: N(0,1), (0,0.5))."""
 
-    range_m: float = 300.0  # look-ahead beam length
-    influence_factor: float = (
-        2.0  # a vortex is sensed when its centre is within this x δ of the beam
-    )
-    p_detect: float = 1.0
-    centre_var_m2: float = 1.0
-    gamma_var: float = 0.5
-    delta_var: float = 0.5
-    period_s: float = 10.0
+    range_m: float = HADCPSettings.range_m  # look-ahead beam length
+    # a vortex is sensed when its centre is within this x δ of the beam
+    influence_factor: float = HADCPSettings.influence_factor
+    p_detect: float = HADCPSettings.p_detect
+    centre_var_m2: float = HADCPSettings.centre_var_m2
+    gamma_var: float = HADCPSettings.gamma_var
+    delta_var: float = HADCPSettings.delta_var
+    period_s: float = HADCPSettings.period_s
     # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
     presense_bearings: int = 36
 
@@ -189,21 +200,23 @@ class PlannerConfig:
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
     # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
     forecast: str = "auto"
-    strategy: str = "paper"  # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
-    population: int = 50
-    iterations: int = 100
-    scale_f: float = 0.5
-    crossover: float = 0.6
-    control_points: int = 5
-    reuse_rate: float = 0.3  # λ of Eq. 34
-    time_mode: str = "piecewise"  # Algorithm 1 maps ("piecewise") or "continuous"
-    interval_s: float = 50.0  # T_s
-    n_maps: int = 30
-    eta: float = 0.01  # tolerable collision probability (Eq. 8)
-    radius_method: str = "exact"
-    safety_margin_m: float = 3.0
+    # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
+    strategy: str = DESettings.strategy
+    population: int = DESettings.population
+    iterations: int = DESettings.iterations
+    scale_f: float = DESettings.scale_f
+    crossover: float = DESettings.crossover
+    control_points: int = DESettings.control_points
+    reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
+    # Algorithm 1 maps ("piecewise") or "continuous"
+    time_mode: str = EvaluatorSettings.time_mode
+    interval_s: float = ForecastSettings.interval_s  # T_s
+    n_maps: int = ForecastSettings.n_maps
+    eta: float = ForecastSettings.eta  # tolerable collision probability (Eq. 8)
+    radius_method: str = ForecastSettings.radius_method
+    safety_margin_m: float = ForecastSettings.safety_margin_m
     # A track whose uncertainty radius exceeds this is left out of the map (lost track).
-    max_uncertainty_radius_m: float = 150.0
+    max_uncertainty_radius_m: float = ForecastSettings.max_uncertainty_radius_m
 
 
 # --------------------------------------------------------------------------- mission schema

@@ -99,7 +99,7 @@ class SonarSettings:
     range_m: float = 300.0
     fov_deg: float = 360.0
     p_detect: float = 0.9
-    clutter_rate: float = 5.0
+    clutter_rate: float = 2.0
     sigma_m: float = 1.0
     period_s: float = 2.0
 

@@ -213,7 +213,7 @@ class ForecastSettings:
     eta: float = 0.01
     radius_method: str = "exact"
     obstacle_radius_m: float = 5.0
-    safety_margin_m: float = 2.0
+    safety_margin_m: float = 3.0
     max_uncertainty_radius_m: float = 150.0
 
     def __post_init__(self) -> None:

@@ -136,7 +136,9 @@ def test_static_snapshot_is_frozen_and_oracle_is_truth():
     np.testing.assert_array_equal(sm.obstacle_xy, np.zeros((4, 1, 2)))
     np.testing.assert_array_equal(sm.obstacle_v, 0.0)
     assert np.all(sm.no_fly_radius == sm.no_fly_radius[0, 0])
-    assert sm.no_fly_radius[0, 0] == pytest.approx(5.0 + 2.0 + 3.034854, rel=1e-6)
+    r_eta = 3.034854  # Eq. 8 for P = I (m²), eta = 0.01
+    expected = s.obstacle_radius_m + s.safety_margin_m + r_eta
+    assert sm.no_fly_radius[0, 0] == pytest.approx(expected, rel=1e-6)
     xy = np.array([[80.0, 10.0]])
     np.testing.assert_allclose(sm.current.velocity(xy, 0.0), sm.current.velocity(xy, 1000.0))
 
