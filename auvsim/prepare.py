@@ -38,7 +38,6 @@ def prepare(overrides: list[str]):
         sc,
         int(cfg.seed),
         env_seed=cfg.env_seed,
-        horizon_s=float(cfg.mission.max_time_s) + 100.0,
         chart=chart,
     )
     return cfg, world, run_dir

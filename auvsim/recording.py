@@ -35,11 +35,9 @@ with y pointing *down* (rerun-io/rerun#1387 is still open), so each spatial root
 that mirrors the display to north-up. If a viewer ignored that mirror the map would only
 appear upside down; the data stay correct.
 
-Reading back: rerun-sdk 0.41 no longer has ``rerun.dataframe`` (``load_recording`` /
-``view`` / ``select().read_all()``); its successor for files is ``rerun.chunk.RrdReader``
-(chunks as Arrow record batches; the DataFusion ``ChunkStore.reader`` needs the optional
-``datafusion`` package, which is not installed). :func:`read_trajectory` and
-:func:`entity_paths` use ``RrdReader``.
+Reading back: :func:`read_trajectory` and :func:`entity_paths` read the file's chunks with
+``rerun.chunk.RrdReader`` (Arrow record batches); :func:`query_dataframe` uses Rerun's
+dataframe API (DataFusion, from the ``rerun-sdk[catalog]`` dependency).
 """
 
 from __future__ import annotations
@@ -445,7 +443,9 @@ class MissionRecorder:
                 continue
             for t in np.concatenate(([t0], old_times[old_times > t0])):
                 self._at(t)
-                rec.log(f"plan/{k}/forecast", rr.Clear(recursive=True))
+                # Flat clears on each forecast entity (recursive clears are deprecated).
+                for key in ("forecast_current", "forecast_no_fly"):
+                    rec.log(_path_for(key, k), rr.Clear(recursive=False))
             del self._forecast_times[k]
             self._arrow_origins.pop(_path_for("forecast_current", k), None)
         self._forecast_times[plan_index] = times

@@ -11,9 +11,11 @@ Motion models (paper Sec. 2.2-2.3):
   intensities ``q_gamma``/``q_delta`` (per sqrt(s));
 * obstacles: Eq. 6-7 with intensity ``obstacles.q``.
 
-Trajectories are sampled every ``truth_dt_s`` over the whole mission horizon when the world is
-generated, so a position at any time is a pure function of (scenario, seed): linear
-interpolation between samples, CV extrapolation past the end.
+Trajectories are sampled every ``truth_dt_s`` over a fixed horizon (``TRUTH_HORIZON_S``, the
+default mission limit of 3000 s plus 100 s) when the world is generated, whatever the caller's
+mission length, so a state at any time is a pure function of (scenario, seed, env_seed):
+linear interpolation between samples, constant-velocity extrapolation past the end (strength
+and radius held).
 """
 
 from __future__ import annotations
@@ -32,7 +34,10 @@ from planner.currents import (
 )
 from planner.tracking import cv_process_noise, cv_transition
 
-__all__ = ["RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
+__all__ = ["TRUTH_HORIZON_S", "RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
+
+#: The truth is sampled over this horizon [s] for every world (see the module docstring).
+TRUTH_HORIZON_S = 3100.0
 
 STREAM_NAMES = ("layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc")
 
@@ -151,13 +156,13 @@ class TruthWorld:
         seed: int,
         *,
         env_seed: int | None = None,
-        horizon_s: float = 3000.0,
         chart: Chart | None = None,
     ) -> TruthWorld:
         """Draw the truth of ``scenario`` (an ``auvsim.config.ScenarioConfig``-like object).
 
         The same (scenario, seed, env_seed) always gives the same world.
         """
+        horizon_s = TRUTH_HORIZON_S
         streams = RandomStreams(seed, env_seed)
         layout = streams.generator("layout")
         noise = streams.generator("world_noise")

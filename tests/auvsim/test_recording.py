@@ -25,8 +25,6 @@ from planner.chart import Chart
 from planner.currents import MovingVortexField, UniformCurrent
 from planner.environment import ForecastMaps
 
-pytest.importorskip("rerun")
-
 N_MAPS = 14
 MAX_MAPS = 10
 INTERVAL_S = 5.0
@@ -167,13 +165,15 @@ def test_older_forecasts_are_cleared_from_the_next_plan_on(recorded):
     path, _ = recorded
     # Plan 1 starts at 7 s: plan 0 is cleared at 7 s and at its own later map times
     # (0, 5, ..., 45 s -> 10, 15, ..., 45 s), so its later maps never show again.
-    t0, flags = read_entity_rows(path, "plan/0/forecast", "Clear:is_recursive")
-    np.testing.assert_allclose(t0, [7.0, *np.arange(10.0, 46.0, 5.0)], atol=1e-9)
-    assert all(f == [True] for f in flags)
-    t1, _ = read_entity_rows(path, "plan/1/forecast", "Clear:is_recursive")
-    np.testing.assert_allclose(t1, [14.0, *np.arange(17.0, 53.0, 5.0)], atol=1e-9)
-    t2, _ = read_entity_rows(path, "plan/2/forecast", "Clear:is_recursive")
-    assert t2.size == 0
+    # Each forecast entity gets a flat clear (Rerun deprecated recursive clears).
+    for child in ("current", "no_fly"):
+        t0, flags = read_entity_rows(path, f"plan/0/forecast/{child}", "Clear:is_recursive")
+        np.testing.assert_allclose(t0, [7.0, *np.arange(10.0, 46.0, 5.0)], atol=1e-9)
+        assert all(f == [False] for f in flags)
+        t1, _ = read_entity_rows(path, f"plan/1/forecast/{child}", "Clear:is_recursive")
+        np.testing.assert_allclose(t1, [14.0, *np.arange(17.0, 53.0, 5.0)], atol=1e-9)
+        t2, _ = read_entity_rows(path, f"plan/2/forecast/{child}", "Clear:is_recursive")
+        assert t2.size == 0
 
 
 def test_track_ellipses_are_two_sigma(recorded):

@@ -149,7 +149,7 @@ def open_water_forecast_rms(seed: int, sense_scans: int = 30, lead_s: float = 30
     from auvsim.world import RandomStreams, TruthWorld
 
     cfg = compose(["scenario=open_water"]).scenario
-    world = TruthWorld.generate(cfg, seed, horizon_s=1000.0)
+    world = TruthWorld.generate(cfg, seed)
     hc = cfg.sensors.hadcp
     hs = HADCPSettings(
         range_m=hc.range_m,
@@ -185,7 +185,6 @@ def open_water_forecast_rms(seed: int, sense_scans: int = 30, lead_s: float = 30
 
 @pytest.mark.slow
 def test_open_water_vortex_forecast_rms_at_300_s_below_5_cm_s():
-    pytest.importorskip("hydra")
     out = [open_water_forecast_rms(seed) for seed in range(5)]
     kal = np.array([o[0] for o in out])
     sta = np.array([o[1] for o in out])

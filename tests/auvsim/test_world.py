@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from auvsim.config import compose
-from auvsim.world import RandomStreams, TruthWorld, simulate_cv
+from auvsim.world import TRUTH_HORIZON_S, RandomStreams, TruthWorld, simulate_cv
 from planner.currents import max_speed_on_grid
 from planner.tracking import cv_process_noise, cv_transition
 
@@ -22,7 +22,7 @@ def test_centres_move_as_x0_plus_vt_without_noise():
         "scenario.obstacles.explicit=[{x:300,y:100,vx:-0.08,vy:0.06,radius:5}]",
         "scenario.obstacles.q=0",
     )
-    world = TruthWorld.generate(sc, seed=1, horizon_s=600)
+    world = TruthWorld.generate(sc, seed=1)
     for t in (0.0, 0.5, 123.4, 600.0, 700.0):  # 700 s: CV extrapolation past the horizon
         v = world.vortex_states(t)[0]
         np.testing.assert_allclose(v[:2], [100 + 0.1 * t, 200 - 0.05 * t], atol=1e-9)
@@ -59,9 +59,7 @@ def test_world_noise_over_seeds_matches_eq7():
         "scenario.obstacles.q=0.01",
     )
     t = 50
-    pos = np.array(
-        [TruthWorld.generate(sc, s, horizon_s=t).obstacle_states(t)[0] for s in range(400)]
-    )
+    pos = np.array([TruthWorld.generate(sc, s).obstacle_states(t)[0] for s in range(400)])
     f, qm = cv_transition(1.0), cv_process_noise(1.0, 0.01)
     expected = sum(
         np.linalg.matrix_power(f, i) @ qm @ np.linalg.matrix_power(f, i).T for i in range(t)
@@ -75,14 +73,14 @@ def test_world_noise_over_seeds_matches_eq7():
 
 def test_same_seed_same_truth_and_env_seed_varies_noise_only():
     sc = compose(["scenario=dynamic_obstacles"]).scenario
-    a = TruthWorld.generate(sc, 3, horizon_s=300)
-    b = TruthWorld.generate(sc, 3, horizon_s=300)
+    a = TruthWorld.generate(sc, 3)
+    b = TruthWorld.generate(sc, 3)
     np.testing.assert_array_equal(a.vortex_track, b.vortex_track)
     np.testing.assert_array_equal(a.obstacle_track, b.obstacle_track)
-    c = TruthWorld.generate(sc, 3, env_seed=99, horizon_s=300)
+    c = TruthWorld.generate(sc, 3, env_seed=99)
     np.testing.assert_array_equal(a.obstacle_track[0], c.obstacle_track[0])  # same layout
     assert np.abs(a.obstacle_track[-1] - c.obstacle_track[-1]).max() > 1e-3  # other noise
-    d = TruthWorld.generate(sc, 4, horizon_s=300)
+    d = TruthWorld.generate(sc, 4)
     assert np.abs(a.obstacle_track[0] - d.obstacle_track[0]).max() > 1.0
 
 
@@ -97,9 +95,29 @@ def test_streams_are_independent_and_reproducible():
 @pytest.mark.parametrize("seed", range(5))
 def test_random_vortices_respect_the_speed_cap_and_drift(seed):
     sc = _scenario()
-    world = TruthWorld.generate(sc, seed, horizon_s=1000)
+    world = TruthWorld.generate(sc, seed)
     for t in (0.0, 500.0, 1000.0):
         assert max_speed_on_grid(world.current, (0, 0), (500, 500), t, n=151) < 0.6
     v0 = world.vortex_states(0.0)
     np.testing.assert_allclose(np.hypot(v0[:, 2], v0[:, 3]), 0.1, rtol=1e-12)
     assert world.n_vortices == 4
+
+
+def test_the_world_of_a_seed_does_not_depend_on_the_mission_length():
+    """A pure function of (scenario, seed): the run (max_time_s + 100 s) and the optimality
+    command used to draw different worlds for the same seed."""
+    from auvsim.prepare import prepare
+
+    short, world_short, _ = prepare(["scenario=replanning", "seed=2", "mission.max_time_s=500"])
+    _, world_long, _ = prepare(["scenario=replanning", "seed=2", "mission.max_time_s=5000"])
+    direct = TruthWorld.generate(short.scenario, 2)
+    for w in (world_long, direct):
+        for t in (0.0, 250.0, 499.0, 3000.0):
+            np.testing.assert_array_equal(w.vortex_states(t), world_short.vortex_states(t))
+            np.testing.assert_array_equal(w.obstacle_states(t), world_short.obstacle_states(t))
+    # Past the sampled horizon the truth carries on at constant velocity.
+    t_end = TRUTH_HORIZON_S
+    v_end = world_long.obstacle_states(t_end)
+    np.testing.assert_allclose(
+        world_long.obstacle_states(t_end + 100.0)[:, :2], v_end[:, :2] + 100.0 * v_end[:, 2:]
+    )
