@@ -359,8 +359,8 @@ class Chart:
         if p.ndim < 2 or p.shape[-1] != 2 or p.shape[-2] < 1:
             raise ValueError(f"paths must have shape (..., n >= 1, 2); got {p.shape}")
         if p.shape[-2] == 1:
-            return self.is_free(p[..., 0, :])
-        return self.segment_free(p[..., :-1, :], p[..., 1:, :]).all(axis=-1)
+            return np.asarray(self.is_free(p[..., 0, :]))
+        return np.asarray(self.segment_free(p[..., :-1, :], p[..., 1:, :]).all(axis=-1))
 
     @cached_property
     def _edt_m(self) -> np.ndarray:
@@ -450,7 +450,9 @@ class Chart:
         (``matplotlib.path.Path.contains_points``); ``touch=True`` marks every cell that
         a polygon meets (centre inside, or the outline passes through the cell).
         """
-        shapes = [(_ring_array(p, "polygon"), []) for p in polygons_xy]
+        shapes: list[tuple[np.ndarray, list[np.ndarray]]] = [
+            (_ring_array(p, "polygon"), []) for p in polygons_xy
+        ]
         return self._with_land(self._rasterise(shapes, touch))
 
     def _rasterise(

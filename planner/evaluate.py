@@ -55,13 +55,9 @@ from typing import Protocol
 
 import numpy as np
 
+from planner.chart import Chart
 from planner.currents import MovingVortexField, SumCurrent, UniformCurrent, ZeroCurrent
 from planner.environment import ForecastMaps
-
-try:
-    from planner.chart import Chart
-except ImportError:  # pragma: no cover - the chart module is part of the package
-    Chart = None
 
 __all__ = [
     "EvaluatorSettings",
@@ -461,7 +457,7 @@ def _evaluate_compiled(p, t0, forecast, chart, settings, table) -> PathEvaluatio
     py = np.ascontiguousarray(p[..., 1])
     # A planner.chart.Chart is tested inside the loop (same supercover, early exit); any
     # other chart object is asked for all segments at once.
-    use_grid = Chart is not None and isinstance(chart, Chart)
+    use_grid = isinstance(chart, Chart)
     if chart is not None and not use_grid:
         seg_free = np.ascontiguousarray(chart.segment_free(p[:, :-1], p[:, 1:]), dtype=np.bool_)
     else:  # unused by the loop (grid or open water), but indexed (P, m): keep it full size

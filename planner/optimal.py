@@ -438,14 +438,14 @@ def _jnp_current(
         v = np.asarray(current.v, float).reshape(gt.size, gy.size, gx.size)
         table = jnp.asarray(np.stack((u, v), -1), dtype=jnp.float32)
         axes = [jnp.asarray(a, dtype=jnp.float32) for a in (gt, gy, gx)]
-        return lambda state, t: _jnp_trilinear(jnp, *axes, table, state, t)
+        return lambda state, t: _jnp_trilinear(jnp, axes[0], axes[1], axes[2], table, state, t)
     # Generic field: tabulate on the solver's own nodes.
     gx_, gy_ = np.meshgrid(x_m, y_m)
     pts = np.stack((gx_, gy_), -1)
     vel = np.stack([current.velocity(pts, float(t)) for t in times])  # (nt, ny, nx, 2)
     table = jnp.asarray(vel, dtype=jnp.float32)
     axes = [jnp.asarray(a, dtype=jnp.float32) for a in (times, y_m, x_m)]
-    return lambda state, t: _jnp_trilinear(jnp, *axes, table, state, t)
+    return lambda state, t: _jnp_trilinear(jnp, axes[0], axes[1], axes[2], table, state, t)
 
 
 def _free_mask(static_land: Any, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray | None:
@@ -602,7 +602,8 @@ def minimum_time_level_set(
     )
     velocity = _jnp_current(jnp, current, x_m, y_m, out_times)
 
-    class _VehicleInCurrent(hj.ControlAndDisturbanceAffineDynamics):
+    # hj is imported at run time (the optional oracle extra): a base mypy cannot resolve.
+    class _VehicleInCurrent(hj.ControlAndDisturbanceAffineDynamics):  # type: ignore[name-defined]
         """dx/dt = v(x, t) + u, |u| <= F (no disturbance)."""
 
         def __init__(self) -> None:

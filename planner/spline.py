@@ -28,6 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numba
 import numpy as np
 from scipy.interpolate import BSpline
 
@@ -216,12 +217,8 @@ def _curvature_and_resample_loop(x, y, x1, y1, x2, y2, n, r_min, du, pts, kmax, 
         pts[p, n - 1, 0], pts[p, n - 1, 1] = x[p, m - 1], y[p, m - 1]
 
 
-try:  # numba: a declared dependency; the numpy path stays as the fallback and test reference
-    import numba
-
-    _curvature_and_resample = numba.njit(cache=True, nogil=True)(_curvature_and_resample_loop)
-except ImportError:  # pragma: no cover
-    _curvature_and_resample = None
+# Compiled with numba (a declared dependency); the numpy path stays as the test reference.
+_curvature_and_resample = numba.njit(cache=True, nogil=True)(_curvature_and_resample_loop)
 
 
 def sample_paths(
@@ -246,7 +243,7 @@ def sample_paths(
         oversampling: dense parameter samples per output segment, used for the arc-length
             table and the curvature check.
         r_min_m: minimum turning radius [m] for the excess-turning measure (paper: 15 m).
-        backend: ``"numpy"``, ``"compiled"`` (numba) or ``"auto"`` (compiled if available);
+        backend: ``"numpy"``, ``"compiled"`` (numba) or ``"auto"`` (= compiled);
             both give the same numbers to round-off.
 
     Returns:
@@ -284,7 +281,7 @@ def sample_paths(
     du = 1.0 / (n_dense - 1)
     if backend not in ("auto", "numpy", "compiled"):
         raise ValueError(f"backend must be 'auto', 'numpy' or 'compiled'; got {backend!r}")
-    if backend != "numpy" and _curvature_and_resample is not None:
+    if backend != "numpy":
         pts = np.empty((p_count, n_samples, 2))
         kmax = np.empty(p_count)
         excess = np.empty(p_count)

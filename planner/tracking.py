@@ -401,8 +401,8 @@ class PMHTTracker:
             tr.t_s = float(t_s)
             tr.prior[serial] = (tr.kf.x.copy(), tr.kf.P.copy())
             for d in (tr.prior, tr.post):
-                for s in [s for s in d if s not in keep]:
-                    del d[s]
+                for old in [k for k in d if k not in keep]:
+                    del d[old]
 
         # 2.-3. PMHT over the window and hard assignment of this scan (Eq. 18).
         assigned = self._associate(z) if self._tracks else np.full(z.shape[0], -1, np.intp)
@@ -454,9 +454,9 @@ class PMHTTracker:
 
         # Report the assignment by track id.
         out = np.full(z.shape[0], -1, dtype=np.intp)
-        for r in range(z.shape[0]):
-            if assigned[r] >= 0 and assigned[r] in ids_by_old:
-                out[r] = ids_by_old[assigned[r]]
+        for row in range(z.shape[0]):
+            if assigned[row] >= 0 and assigned[row] in ids_by_old:
+                out[row] = ids_by_old[assigned[row]]
         self.last_assignment = out
         self.t_s = float(t_s)
 
