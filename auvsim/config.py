@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig
 
 # One source of defaults: the settings dataclasses of the components; the schema maps onto
 # them (tests/auvsim/test_defaults.py compares every pair).
@@ -239,7 +239,6 @@ class MissionConfig:
     emergency_penalty_s: float = 30.0
     physics_dt_s: float = 0.01
     control_dt_s: float = 0.1
-    chunk_s: float = 5.0  # the loop's outer step
     replan: ReplanConfig = field(default_factory=ReplanConfig)
     record: bool = True
 
@@ -434,7 +433,3 @@ def validate(cfg: DictConfig) -> None:
     _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
     _check(0 < ms.physics_dt_s <= ms.control_dt_s, "mission needs 0 < physics_dt_s <= control_dt_s")
     _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
-
-
-def to_container(cfg: DictConfig) -> dict:
-    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

@@ -371,9 +371,7 @@ class _CurrentAdapter:
 
     def _states(self, vf: MovingVortexField, t_s: float, offsets_s: np.ndarray) -> np.ndarray:
         if vf.times_s.shape[0] == 1:
-            # Constant-velocity field (Eq. 11), exact and compiled; this also avoids
-            # states_at's array-time path, which fails to broadcast for a single sample
-            # (planner.currents, reported to the lead).
+            # Constant-velocity field (Eq. 11): exact and compiled, no table lookup.
             key = id(vf)
             buf = self._cv_buf.get(key)
             if buf is None or buf.shape[0] != offsets_s.shape[0]:
@@ -618,7 +616,7 @@ class VehicleSimulator:
         mdiag = self._mdiag
         acc = self._acc
         curbuf = self._curbuf
-        rows = np.empty((n, 18))
+        rows = np.empty((n, 17))  # the Trajectory columns, in the order unpacked below
         hold = self._hold_code
         per_step = self.force_hold == "per_step"
         generic = kind == hk.CURRENT_TAYLOR
@@ -692,7 +690,7 @@ class VehicleSimulator:
                 aux[hk.A_UR],
                 0.0 if fol is None else fol.cross_track_m,
                 aux[hk.A_ENERGY], act[1], act[0],
-                0.0 if fol is None else fol.progress_m, 0.0,
+                0.0 if fol is None else fol.progress_m,
             )  # fmt: skip
             count += 1
         rows = rows[:count]

@@ -16,9 +16,8 @@ Plus the pieces: :func:`predict_n_steps` (Eq. 20-24, never touching a filter),
 Vortex current forecast: a CV prediction of the centres is linear in time and the
 random-walk predictions of Γ and δ hold their mean, so the predicted field is a
 :class:`~planner.currents.MovingVortexField` drifting at constant velocity from the states
-predicted at ``t0``. It is built from two exact CV samples (``t0`` and the horizon) rather
-than ``MovingVortexField.constant_velocity``: the single-sample form rejects an array of
-times (a known bug of ``planner.currents``), and the map lookups pass arrays of times.
+predicted at ``t0``. It is built from two exact CV samples (``t0`` and the horizon): linear
+interpolation between them is the CV motion itself, at scalar and array times alike.
 """
 
 from __future__ import annotations

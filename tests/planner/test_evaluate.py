@@ -178,18 +178,15 @@ def test_map_index_advances_at_multiples_of_ts():
     path = straight((0, 0), (100, 0), 11)[None]
     cur = StepCurrent(50.0, (1.0, 0.0))
     for interval, t0, expected in ((50.0, 0.0, 75.0), (25.0, 0.0, 75.0), (60.0, 0.0, 80.0),
-                                   (50.0, 30.0, 60.0), (40.0, 0.0, 70.0)):  # fmt: skip
-        # T_s = 40: maps at 0, 40, 80 s; entries 0..30 in map 0, entry 40 in map 1 (t = 40 s,
-        # still water), entry 50 in map 1 too, ..., entry 80 -> map 2 (current on):
-        # 8 x 10 s + ... -> see the reference below for each case.
+                                   (50.0, 30.0, 60.0), (40.0, 0.0, 90.0)):  # fmt: skip
+        # T_s = 40: maps at 0, 40, 80 s; the entries at 0..70 s fall in maps 0 and 1 (map
+        # times 0 and 40 s: still water), the entries at 80 and 85 s in map 2 (80 s: current
+        # on), so 8 x 10 s + 2 x 5 s = 90 s (not the 70 s of continuous time).
         fm = ForecastMaps.without_obstacles(cur, interval_s=interval, n_maps=10)
         ev = evaluate_paths(path, t0, fm, backend=backend)
         ref = path_travel_time_reference(path[0], t0, fm)
         assert ev.time_s[0] == pytest.approx(ref, rel=1e-12)
-        if interval != 40.0:
-            assert ev.time_s[0] == pytest.approx(expected, rel=1e-12)
-        else:
-            assert ev.time_s[0] == pytest.approx(8 * 10.0 + 2 * 5.0, rel=1e-12)
+        assert ev.time_s[0] == pytest.approx(expected, rel=1e-12)
         # The map in force at each entry is floor((t - t_map0) / T_s) (Eq. 28).
         j = np.floor(ev.entry_time_s[0] / interval)
         c = np.where(j * interval >= 50.0, 1.0, 0.0)

@@ -7,6 +7,7 @@ from planner.chart import Chart
 from planner.currents import UniformCurrent, ZeroCurrent
 from planner.de import DESettings
 from planner.environment import ForecastMaps
+from planner.evaluate import path_travel_times
 from planner.planners import (
     PLANNER_NAMES,
     PlannerSettings,
@@ -56,8 +57,15 @@ def test_ocip_zero_current_within_half_percent_of_the_straight_line():
         A, B, 0.0, fm, None, REGION, PlannerSettings.paper(), np.random.default_rng(1),
         ignore_current=True,
     )  # fmt: skip
-    assert res.feasible and res.expected_time_s == pytest.approx(531.5, rel=0.005)
-    assert np.hypot(400, 350) == pytest.approx(531.507, abs=1e-3)
+    ab = np.asarray(B, float) - np.asarray(A, float)
+    length = float(np.hypot(*ab))
+    assert res.feasible and res.expected_time_s == pytest.approx(length / 1.0, rel=0.005)
+    # The current it ignored is really there: on the maps the same straight path takes the
+    # closed-form time of a uniform current, L / (c.d + sqrt(V² - (c x d)²)).
+    d, c = ab / length, np.array([0.5, -0.3])
+    ground = c @ d + np.sqrt(1.0 - (c[0] * d[1] - c[1] * d[0]) ** 2)
+    truth = path_travel_times(res.path[None], 0.0, fm, None, PlannerSettings.paper().evaluator)
+    assert truth[0] == pytest.approx(length / ground, rel=0.005)
 
 
 def test_without_the_straight_seed_de_still_finds_a_near_optimal_path():
