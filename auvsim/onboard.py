@@ -23,8 +23,9 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from importlib.metadata import entry_points
+from typing import TypeVar
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -59,6 +60,7 @@ __all__ = [
 FORECAST_OF = {"ocip": "static", "scp": "static", "fcp": "kalman"}
 #: A clutter density or variance of exactly 0 would make the PMHT likelihoods singular.
 _TINY = 1e-12
+_S = TypeVar("_S")
 #: The entry-point group a package can register its planners under.
 PLANNER_ENTRY_POINTS = "auvsim.planners"
 
@@ -128,6 +130,16 @@ class DEPlanner:
 
 
 # ---------------------------------------------------------------------- settings from cfg
+def settings_from(cls: type[_S], section, **extra) -> _S:
+    """The settings dataclass ``cls`` from the config keys of the same names, plus ``extra``.
+
+    The config schema takes its keys and defaults from these dataclasses
+    (``tests/auvsim/test_defaults.py``), so a key means the same thing in both.
+    """
+    names = {f.name for f in fields(cls)}  # type: ignore[arg-type]  # cls is a dataclass
+    return cls(**{k: section[k] for k in section if k in names}, **extra)
+
+
 def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
     """DE (Table 1, ``planner.strategy``) and evaluator settings from ``cfg.planner``.
 
@@ -135,15 +147,7 @@ def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
     """
     pl = cfg.planner
     return PlannerSettings(
-        de=DESettings(
-            population=int(pl.population),
-            iterations=int(pl.iterations),
-            scale_f=float(pl.scale_f),
-            crossover=float(pl.crossover),
-            control_points=int(pl.control_points),
-            reuse_rate=float(pl.reuse_rate),
-            strategy=str(pl.strategy),
-        ),
+        de=settings_from(DESettings, pl),
         evaluator=EvaluatorSettings(
             speed_mps=float(cfg.scenario.speed_mps),
             time_mode=str(time_mode or pl.time_mode),
@@ -153,15 +157,8 @@ def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
 
 def forecast_settings(cfg) -> ForecastSettings:
     """Forecast-map settings (T_s, N, η of Eq. 8, margins) from ``cfg.planner``."""
-    pl = cfg.planner
-    return ForecastSettings(
-        interval_s=float(pl.interval_s),
-        n_maps=int(pl.n_maps),
-        eta=float(pl.eta),
-        radius_method=str(pl.radius_method),
-        safety_margin_m=float(pl.safety_margin_m),
-        obstacle_radius_m=typical_obstacle_radius(cfg.scenario),
-        max_uncertainty_radius_m=float(pl.max_uncertainty_radius_m),
+    return settings_from(
+        ForecastSettings, cfg.planner, obstacle_radius_m=typical_obstacle_radius(cfg.scenario)
     )
 
 
@@ -255,11 +252,10 @@ def make_planner(cfg, rng: np.random.Generator, time_mode: str | None = None) ->
 
 def _sensors(cfg, streams: RandomStreams) -> tuple[Sonar, HADCP]:
     """The sensors from their config sections (the keys are the settings' own names)."""
-    son, had = cfg.scenario.sensors.sonar, cfg.scenario.sensors.hadcp
-    sonar = Sonar(SonarSettings(**OmegaConf.to_container(son)), streams.generator("sonar"))
-    hadcp_kw = OmegaConf.to_container(had)
-    hadcp_kw.pop("presense_bearings")  # the mission's, not the sensor's
-    return sonar, HADCP(HADCPSettings(**hadcp_kw), streams.generator("hadcp"))
+    sensors = cfg.scenario.sensors  # hadcp.presense_bearings is the mission's, not the sensor's
+    sonar = Sonar(settings_from(SonarSettings, sensors.sonar), streams.generator("sonar"))
+    hadcp = HADCP(settings_from(HADCPSettings, sensors.hadcp), streams.generator("hadcp"))
+    return sonar, hadcp
 
 
 def _trackers(cfg, sonar: Sonar) -> tuple[ObstacleTracker, VortexTracker]:
