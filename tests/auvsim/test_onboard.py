@@ -180,3 +180,20 @@ def test_a_target_that_is_not_a_planner_is_rejected():
     cfg = compose(["scenario=open_water", "planner._target_=no_such_entry_point"])
     with pytest.raises(ValueError, match="entry point"):
         make_planner(cfg, np.random.default_rng(0))
+
+
+def test_the_built_components_fit_the_protocols():
+    from auvsim.interfaces import CurrentSensor, ObstacleSensor, Tracker
+    from auvsim.onboard import KalmanForecast, StaticSnapshot
+    from planner.interfaces import ForecastProvider
+
+    for name, forecast_type in (("fcp", KalmanForecast), ("scp", StaticSnapshot)):
+        cfg, world, _ = prepare(["scenario=open_water", f"planner={name}"])
+        ob = build_onboard(cfg, world)
+        assert isinstance(ob.sonar, ObstacleSensor) and isinstance(ob.hadcp, CurrentSensor)
+        assert isinstance(ob.obstacle_tracker, Tracker) and isinstance(ob.vortex_tracker, Tracker)
+        assert isinstance(ob.forecast, ForecastProvider) and type(ob.forecast) is forecast_type
+        assert isinstance(ob.planner, PathPlanner)
+        # The config's sensor sections reach the sensors (here the open_water beam of 700 m).
+        assert ob.hadcp.settings.range_m == cfg.scenario.sensors.hadcp.range_m == 700.0
+        assert ob.sonar.settings.clutter_rate == cfg.scenario.sensors.sonar.clutter_rate
