@@ -218,20 +218,28 @@ def make_forecast(cfg, world: TruthWorld) -> ForecastProvider:
     return OracleForecast(world, settings)
 
 
-def _load_target(target: str):
-    """``module.Name`` / ``module:Name`` / an ``auvsim.planners`` entry point -> the object."""
+def load_planner_target(target: str):
+    """``module.Name`` / ``module:Name`` / an ``auvsim.planners`` entry point -> the object.
+
+    Raises:
+        ValueError: one line naming the target, why it failed and the accepted forms.
+    """
+    accepted = "give module.Class, module:Class or an auvsim.planners entry point name"
     if ":" not in target and "." not in target:
         found = entry_points(group=PLANNER_ENTRY_POINTS, name=target)
         if not found:
-            raise ValueError(
-                f"planner._target_ {target!r}: no {PLANNER_ENTRY_POINTS} entry point of that "
-                "name; give module.Class, module:Class or an entry point name"
-            )
+            raise ValueError(f"planner._target_ {target!r}: no such entry point; {accepted}")
         return next(iter(found)).load()
     module, _, name = target.rpartition(":") if ":" in target else target.rpartition(".")
-    obj = importlib.import_module(module)
-    for part in name.split("."):
-        obj = getattr(obj, part)
+    try:
+        obj = importlib.import_module(module)
+        for part in name.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"planner._target_ {target!r}: {reason}; {accepted}") from None
+    if not callable(obj):
+        raise ValueError(f"planner._target_ {target!r} is not callable; {accepted}")
     return obj
 
 
@@ -239,7 +247,7 @@ def make_planner(cfg, rng: np.random.Generator, time_mode: str | None = None) ->
     """The path planner of ``cfg.planner``: a user's ``_target_`` or :class:`DEPlanner`."""
     target = OmegaConf.select(cfg, "planner._target_", default=None)
     if target:
-        planner = _load_target(str(target))(cfg, rng)
+        planner = load_planner_target(str(target))(cfg, rng)
         if not isinstance(planner, PathPlanner):
             raise TypeError(f"planner._target_ {target!r} built {planner!r}, which has no plan()")
         return planner

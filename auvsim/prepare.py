@@ -25,6 +25,14 @@ def prepare(overrides: list[str]):
 
     cfg = compose(overrides, with_hydra=True)
     run_dir = Path(cfg.hydra.run.dir)
+    target = OmegaConf.select(cfg, "planner._target_", default=None)
+    if target:  # a user's planner must import before anything is written
+        from auvsim.onboard import load_planner_target
+
+        try:
+            load_planner_target(str(target))
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
     sc = cfg.scenario
     try:
         chart = build_chart(sc)

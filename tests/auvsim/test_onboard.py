@@ -182,6 +182,29 @@ def test_a_target_that_is_not_a_planner_is_rejected():
         make_planner(cfg, np.random.default_rng(0))
 
 
+@pytest.mark.parametrize(
+    ("target", "reason"),
+    [
+        ("no_such_module.Planner", "No module named 'no_such_module'"),
+        ("collections.NoSuchPlanner", "has no attribute 'NoSuchPlanner'"),
+        ("no_such_entry_point", "no such entry point"),
+    ],
+)
+def test_cli_rejects_a_bad_planner_target_with_one_line_and_exit_2(target, reason, tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.run", "scenario=open_water", f"planner._target_={target}",
+         f"hydra.run.dir={out}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and reason in lines[0] and "module.Class" in lines[0], proc.stderr
+    assert not out.exists()  # nothing written
+
+
 def test_the_built_components_fit_the_protocols():
     from auvsim.interfaces import CurrentSensor, ObstacleSensor, Tracker
     from auvsim.onboard import KalmanForecast, StaticSnapshot
