@@ -6,9 +6,10 @@ streams of :class:`auvsim.world.RandomStreams` are the mission's: ``sonar``, ``h
 ``planner``), and replays the mission's tick in the same order:
 
 1. timeout check, then the hull flies ``TICK_S`` = 1 s along the path it was given;
-2. land under the hull ends the run; land clearance;
-3. obstacle clearance, collisions (per contact), threats within ``mission.safety_distance_m``
-   -> an emergency manoeuvre (the evasive path overrides the commanded path, 30 s penalty);
+2. leaving the charted region or land under the hull ends the run; land clearance;
+3. the mission's threat monitor (:class:`auvsim.threats.ThreatMonitor`): obstacle clearance,
+   collisions (per contact), threats within ``mission.safety_distance_m`` -> an emergency
+   manoeuvre (:func:`auvsim.threats.evasive_path` overrides the commanded path, 30 s penalty);
 4. arrival: the first 10 Hz row inside ``mission.goal_radius_m``;
 5. end of the emergency (obstacle clear again, or 30 s);
 6. sensing: the due sensors scan and the trackers absorb the scans (Sec. 3.2);
@@ -20,14 +21,16 @@ guidance; here :meth:`SteppedMission.command_path` takes any path (the environme
 and the reference plan, when one is kept, is only offered (:meth:`plan_lookahead_point`).
 Its progress is measured by projecting the hull onto it, as the guidance would.
 
-What it takes from :mod:`auvsim.mission` (no change there; after a restructuring of the
-mission these are the hooks to re-attach): the ``Mission`` constructor as the builder of the
-components (``vehicle``, ``sonar``, ``hadcp``, ``obstacle_tracker``, ``vortex_tracker``,
-``planning_chart``, ``planner_settings``, ``replan_mode``, ``ms``, ``goal``), its steps
-``_presense``, ``_sense``, ``_forecast``, ``_plan_path``, ``_trace_trigger``,
-``_evasive_path``, ``_obstacle_clearance``, and ``TICK_S``, ``EMERGENCY_MAX_S``, ``LEAD_IN_M``,
-``PlanLog``. The slow test ``test_plan_following_reproduces_the_mission_within_one_percent``
-fails if the two loops drift apart.
+What it takes from :mod:`auvsim.mission`: the ``Mission`` constructor, which builds the
+onboard components with :func:`auvsim.onboard.build_onboard` (``m.onboard``: sensors,
+trackers, forecast provider, path planner, planning chart, evaluator settings; ``m.currents``
+and ``m.resense``: the current sensing and re-sensing trigger) plus ``vehicle``, ``threats``,
+``replan_mode``, ``ms``, ``goal``; its steps ``_presense``, ``_sense``, ``_trace_trigger``;
+and ``TICK_S``, ``LEAD_IN_M``, ``PlanLog``. Plans go through the same
+:class:`planner.interfaces.PathPlanner` with the same :class:`~planner.interfaces.PlanRequest`
+as :meth:`Mission._plan`. The slow test
+``test_plan_following_reproduces_the_mission_within_one_percent`` fails if the two loops
+drift apart.
 
 Sensing: ``"duty_cycle"`` is the mission's (pre-departure, then only before a re-plan and
 during an emergency); ``"continuous"`` keeps the sensors on all the time (what a learned
@@ -44,11 +47,13 @@ import numpy as np
 from auvsim.guidance import PathFollower
 from auvsim.hydro_kernels import project_on_path
 from auvsim.metrics import METRIC_KEYS
-from auvsim.mission import EMERGENCY_MAX_S, LEAD_IN_M, TICK_S, Mission, PlanLog
+from auvsim.mission import LEAD_IN_M, TICK_S, Mission, PlanLog
+from auvsim.threats import evasive_path
 from auvsim.vehicle import SimulationDiverged, Trajectory
 from auvsim.world import TruthWorld
 from planner.evaluate import path_travel_times
 from planner.forecast import predict_tracks
+from planner.interfaces import PlanRequest
 
 __all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents", "left_region"]
 
@@ -58,24 +63,12 @@ SENSING_MODES = ("duty_cycle", "continuous")
 def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | None:
     """The ``left_region`` failure of the first trajectory row outside ``bounds``, or None.
 
-    The mission's own check (``auvsim.safeguards.left_region``) when that module exists,
-    else the same rule here: rows (n,) [m, m, s], bounds ((xmin, ymin), (xmax, ymax)) [m].
+    The mission's own rule (:func:`auvsim.safeguards.left_region`): rows (n,) [m, m, s],
+    bounds ((xmin, ymin), (xmax, ymax)) [m].
     """
-    try:
-        from auvsim.safeguards import left_region as mission_rule
-    except ImportError:
-        mission_rule = None
-    if mission_rule is not None:
-        return mission_rule(x, y, t_s, bounds)
-    (x0, y0), (x1, y1) = bounds
-    out = np.flatnonzero((x < x0) | (x > x1) | (y < y0) | (y > y1))
-    if out.size == 0:
-        return None
-    i = int(out[0])
-    return (
-        f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
-        f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
-    )
+    from auvsim.safeguards import left_region as mission_rule
+
+    return mission_rule(x, y, t_s, bounds)
 
 
 class PlanCursor:
@@ -181,24 +174,17 @@ class SteppedMission:
         self.cfg, self.world, self.ms = cfg, world, self.m.ms
         self.vehicle = self.m.vehicle
         self.goal = self.m.goal
+        #: The mission's threat monitor: clearances, collisions, the emergency state machine.
+        self.threats = self.m.threats
         self.reference_planner = reference_planner
         self.sensing = sensing
         self.t_s = 0.0
         self.failure: str | None = None
         self.reached = False
         self.arrival_t = math.nan
-        self.penalty_s = 0.0
-        self.collisions = 0
-        self.manoeuvres = 0
-        self._in_contact: set[int] = set()
-        self._cooldown: set[int] = set()
-        self.emergency_until = -1.0
-        self.emergency_obstacle = -1
         self.sensing_until = -math.inf
         self._replan_at: float | None = None
         self._replan_trigger = ""
-        self.min_obstacle_clearance = math.inf
-        self.min_land_clearance = math.inf
         self.trajectory: list[Trajectory] = []
         self.plans: list[PlanLog] = []
         self.cursor: PlanCursor | None = None
@@ -226,7 +212,19 @@ class SteppedMission:
 
     @property
     def in_emergency(self) -> bool:
-        return self.emergency_obstacle >= 0
+        return self.threats.in_emergency
+
+    @property
+    def collisions(self) -> int:
+        return self.threats.collisions
+
+    @property
+    def manoeuvres(self) -> int:
+        return self.threats.manoeuvres
+
+    @property
+    def penalty_s(self) -> float:
+        return self.threats.penalty_total_s
 
     # ------------------------------------------------------------------ steering
     def command_path(self, path_xy: np.ndarray, speed_mps: float | None = None) -> None:
@@ -282,44 +280,24 @@ class SteppedMission:
             if outside is not None:
                 self.failure = ev.failure = outside
                 return ev
-            rows = np.stack((traj.x, traj.y), -1)
-            if not bool(np.all(w.chart.is_free(rows))):
-                self.failure = ev.failure = "collision with land or a no-go area"
-                return ev
-            self.min_land_clearance = min(
-                self.min_land_clearance, float(w.chart.clearance(rows).min())
+        threats = self.threats
+        if threats.hits_land(traj):  # also tracks the land clearance
+            self.failure = ev.failure = "collision with land or a no-go area"
+            return ev
+        collisions_before = threats.collisions
+        k = threats.check(t, traj, m._event)
+        ev.new_collisions = threats.collisions - collisions_before
+        if k is not None:
+            ev.new_manoeuvres = 1
+            evasive = evasive_path(
+                w, self.vehicle.position, self.vehicle.heading_rad, w.obstacle_states(t)[k, :2]
             )
-        safety = float(ms.safety_distance_m)
-        clear = m._obstacle_clearance(traj)
-        if clear.size:
-            self.min_obstacle_clearance = min(self.min_obstacle_clearance, float(clear.min()))
-            worst = clear.min(axis=0)
-            for k in np.flatnonzero(worst < 0.0):
-                if k not in self._in_contact:
-                    self.collisions += 1
-                    ev.new_collisions += 1
-                    self._in_contact.add(int(k))
-            self._in_contact &= set(np.flatnonzero(worst < 0.0).tolist())
-            self._cooldown -= set(np.flatnonzero(worst > safety + 10.0).tolist())
-            if safety > 0 and self.emergency_until < t:
-                threats = [
-                    int(k) for k in np.flatnonzero(worst <= safety) if k not in self._cooldown
-                ]
-                if threats:
-                    k = threats[int(np.argmin(worst[threats]))]
-                    self.manoeuvres += 1
-                    ev.new_manoeuvres += 1
-                    self.penalty_s += float(ms.emergency_penalty_s)
-                    self._cooldown.add(k)
-                    self.emergency_obstacle = k
-                    self.emergency_until = t + EMERGENCY_MAX_S
-                    evasive = m._evasive_path(t, k)
-                    self.vehicle.set_path(evasive)
-                    if self.reference_planner:
-                        # As in the mission, the evasive path becomes the path being flown: the
-                        # re-plan after it is seeded from it and cannot keep it (no goal).
-                        self.cursor = PlanCursor(evasive, self._lookahead_m, self._end_tol)
-                    self.sensing_until = max(self.sensing_until, self.emergency_until)
+            self.vehicle.set_path(evasive)
+            if self.reference_planner:
+                # As in the mission, the evasive path becomes the path being flown: the
+                # re-plan after it is seeded from it and cannot keep it (no goal).
+                self.cursor = PlanCursor(evasive, self._lookahead_m, self._end_tol)
+            self.sensing_until = max(self.sensing_until, threats.emergency_until_s)
         if len(traj.t_s):
             d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
             inside = np.flatnonzero(d_goal <= ms.goal_radius_m)
@@ -328,14 +306,10 @@ class SteppedMission:
                 self.arrival_t = float(traj.t_s[inside[0]])
                 ev.elapsed_s = self.arrival_t - t_before
                 return ev
-        if self.emergency_obstacle >= 0:
-            far = clear.size == 0 or clear[-1, self.emergency_obstacle] > safety + 10.0
-            if far or t >= self.emergency_until:
-                self.emergency_obstacle = -1
-                self.emergency_until = t
-                ev.emergency_ended = True
-                if self.reference_planner:
-                    self._replan_at, self._replan_trigger = t, "after_emergency"
+        if threats.emergency_ends(t):  # the obstacle is clear, or the manoeuvre's time is up
+            ev.emergency_ended = True
+            if self.reference_planner:
+                self._replan_at, self._replan_trigger = t, "after_emergency"
         if self.sensing == "continuous" or t <= self.sensing_until:
             m._sense(t, xy, self.vehicle.heading_rad)
         if self.reference_planner:
@@ -349,14 +323,14 @@ class SteppedMission:
     # ------------------------------------------------------------------ reference plan
     def _replanning(self, t: float, ev: TickEvents) -> None:
         """The mission's re-plan schedule (triggers, sensing before a re-plan, path end)."""
-        if self._replan_at is None and self.emergency_obstacle < 0:
+        if self._replan_at is None and not self.in_emergency:
             if self._replan_due(t):
                 self.sensing_until = t + float(self.ms.replan.sensing_s)
                 self._replan_at = self.sensing_until
                 self._replan_trigger = self.m.replan_mode
             elif self.cursor is not None and self.cursor.done:
                 self._replan_at, self._replan_trigger = t, "path_end"
-        if self._replan_at is not None and t >= self._replan_at and self.emergency_obstacle < 0:
+        if self._replan_at is not None and t >= self._replan_at and not self.in_emergency:
             self._replan_at = None
             before = self.cursor
             result = self._plan(t, self._replan_trigger)
@@ -374,6 +348,11 @@ class SteppedMission:
             return False
         if mode == "interval":
             return t_s - self._last_plan_t >= rp.interval_s
+        rest = None if self.cursor is None else self.cursor.rest(self.vehicle.position)
+        if self.m.resense.due(  # issue 11: unexplored water ahead, or an old plan
+            t_s, self._last_plan_t, rest, self.m.currents.coverage
+        ):
+            return True
         return self.m._trace_trigger(t_s, float(rp.trigger_trace_m2))
 
     def _plan(self, t_s: float, trigger: str):
@@ -383,10 +362,10 @@ class SteppedMission:
         (Eq. 34) and seeded with the rest of the current plan, and the rest of the current plan
         is kept when, on the new forecast, it is no slower than the new path.
         """
-        m = self.m
+        ob = self.m.onboard
         xy = self.vehicle.position
-        forecast = m._forecast(t_s)
-        chart = m.planning_chart if bool(m.planning_chart.is_free(xy)) else self.world.chart
+        forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
+        chart = ob.planning_chart if bool(ob.planning_chart.is_free(xy)) else self.world.chart
         heading = seed = None
         if self.plans:
             heading = self.vehicle.heading_rad
@@ -395,16 +374,25 @@ class SteppedMission:
         warm = None
         if self._last_plan is not None and self._last_plan.population is not None:
             warm = (self._last_plan.population, self._last_plan.costs)
-        result = m._plan_path(xy, t_s, forecast, chart, warm, seed, heading)
+        result = ob.planner.plan(
+            PlanRequest(
+                start_xy=xy,
+                goal_xy=self.goal,
+                t_start_s=t_s,
+                forecast=forecast,
+                chart=chart,
+                bounds=self.world.chart.bounds,
+                warm_start=warm,  # Eq. 34
+                seed_control_points=seed,
+                start_heading_rad=heading,
+                lead_in_m=LEAD_IN_M,
+            )
+        )
         expected, path = result.expected_time_s, result.path
         if self.plans and self.cursor is not None:
             rest = self.cursor.rest(xy)
             if rest is not None and np.hypot(*(rest[-1] - self.goal)) < 1e-6:
-                t_rest = float(
-                    path_travel_times(
-                        rest[None], t_s, forecast, chart, m.planner_settings.evaluator
-                    )[0]
-                )
+                t_rest = float(path_travel_times(rest[None], t_s, forecast, chart, ob.evaluator)[0])
                 if math.isfinite(t_rest) and t_rest <= expected:
                     result = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
                     expected, path, trigger = t_rest, rest, f"{trigger}:kept"
@@ -426,7 +414,7 @@ class SteppedMission:
         centres, held Γ and δ), the field the FCP forecast starts from; zero with no track.
         """
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
-        tracks = self.m.vortex_tracker.tracks
+        tracks = self.m.onboard.vortex_tracker.tracks
         if not tracks:
             return np.zeros_like(pts)
         states, _ = predict_tracks(tracks, self.t_s)  # (V, 6): x, y, vx, vy, Γ, δ
@@ -438,7 +426,7 @@ class SteppedMission:
 
     def obstacle_estimates(self) -> tuple[np.ndarray, np.ndarray]:
         """Confirmed obstacle tracks predicted to now -> states (K, 4) [m, m/s], P (K, 4, 4)."""
-        return predict_tracks(self.m.obstacle_tracker.tracks, self.t_s)
+        return predict_tracks(self.m.onboard.obstacle_tracker.tracks, self.t_s)
 
     # ------------------------------------------------------------------ metrics
     def metrics(self, planner_name: str, wall_s: float) -> dict:
@@ -466,8 +454,8 @@ class SteppedMission:
             "penalty_time_s": self.penalty_s,
             "energy_j": float(self.vehicle.energy_j),
             "path_length_m": path_len,
-            "min_obstacle_clearance_m": _finite_or_none(self.min_obstacle_clearance),
-            "min_land_clearance_m": _finite_or_none(self.min_land_clearance),
+            "min_obstacle_clearance_m": _finite_or_none(self.threats.min_obstacle_clearance_m),
+            "min_land_clearance_m": _finite_or_none(self.threats.min_land_clearance_m),
             "collisions": self.collisions,
             "emergency_maneuvers": self.manoeuvres,
             "replans": max(0, len(self.plans) - 1),
