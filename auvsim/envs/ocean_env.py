@@ -131,7 +131,7 @@ class AUVOceanEnv(gym.Env):
         goal_bonus: float = 1000.0,
         render_mode: str | None = None,
     ) -> None:
-        from auvsim.run import prepare
+        from auvsim.prepare import prepare
 
         if not isinstance(scenario, str) or not scenario:
             _fail(f"scenario must be a scenario name; got {scenario!r}")
@@ -288,12 +288,9 @@ class AUVOceanEnv(gym.Env):
         if world is None:
             from auvsim.world import TruthWorld
 
+            # The world of `python -m auvsim.run ... seed=<seed>` (fixed truth horizon).
             world = TruthWorld.generate(
-                cfg.scenario,
-                seed,
-                env_seed=cfg.env_seed,
-                horizon_s=float(cfg.mission.max_time_s) + 100.0,
-                chart=self._chart,
+                cfg.scenario, seed, env_seed=cfg.env_seed, chart=self._chart
             )
             self._world_cache = {seed: world}  # keep one: a repeated seed skips regeneration
         return world

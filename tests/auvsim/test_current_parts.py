@@ -213,15 +213,16 @@ def test_kalman_forecast_carries_the_background_and_the_snapshot_freezes_it():
     # The pre-departure estimate of the tide: within 4 standard deviations (about 2 cm/s).
     sd = cs.mean_flow.velocity_std(0.0)
     assert np.all(np.abs(est.velocity(np.zeros(2), 0.0) - truth0) < 4 * sd + 1e-3)
-    fc = mission._forecast(0.0)
+    ob = mission.onboard
+    fc = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, 0.0)
     xy = np.array([[250.0, 250.0], [100.0, 400.0]])
     from planner.forecast import kalman_forecast
 
     bare = kalman_forecast(
-        mission.obstacle_tracker.tracks,
-        mission.vortex_tracker.tracks,
+        ob.obstacle_tracker.tracks,
+        ob.vortex_tracker.tracks,
         0.0,
-        mission.forecast_settings,
+        ob.forecast.settings,
     )
     for t in (0.0, 600.0):
         np.testing.assert_allclose(
@@ -288,8 +289,8 @@ def test_beam_hadcp_mission_tracks_the_vortices_and_the_tide():
     truth0 = world.background.velocity(np.zeros(2), 0.0)
     assert np.all(np.abs(mission.currents.mean_flow.x[:2] - truth0) < 0.05)
     # Every vortex track sits on a true vortex (within 20 m) at the end of the run.
-    t = mission.vortex_tracker.t_s
+    t = mission.onboard.vortex_tracker.t_s
     truth = world.vortex_states(t)
-    for tr in mission.vortex_tracker.tracks:
+    for tr in mission.onboard.vortex_tracker.tracks:
         assert np.min(np.hypot(*(truth[:, :2] - tr.position).T)) < 20.0
     assert m["expected_time_s"] == pytest.approx(m["execution_time_s"], rel=0.05)

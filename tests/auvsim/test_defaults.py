@@ -15,7 +15,10 @@ from auvsim.sensors import HADCPSettings, SonarSettings
 from planner.de import DESettings
 from planner.evaluate import EvaluatorSettings
 from planner.forecast import ForecastSettings
-from planner.planners import PLANNER_ALIASES, PLANNER_NAMES
+from planner.jade import JADESettings
+from planner.planners import PLANNER_ALIASES, PLANNER_NAMES, PlannerSettings
+from planner.polish import PolishSettings
+from planner.testbed import TestbedSettings
 
 
 def _defaults(cls) -> dict:
@@ -25,7 +28,18 @@ def _defaults(cls) -> dict:
             out[f.name] = f.default
         elif f.default_factory is not dataclasses.MISSING:
             out[f.name] = f.default_factory()
+        if isinstance(out.get(f.name), list):  # a config list is a settings tuple
+            out[f.name] = tuple(out[f.name])
     return out
+
+
+#: Config keys of the testbed optimiser whose settings field has another name (the config is
+#: flat: ``planner.testbed_population`` is ``TestbedSettings.de.population``).
+RENAMED = {
+    "testbed_population": (JADESettings, "population"),
+    "testbed_iterations": (JADESettings, "iterations"),
+    "polish_iterations": (PolishSettings, "iterations"),
+}
 
 
 #: (config section, its settings dataclasses, config keys that belong to no settings class)
@@ -34,7 +48,7 @@ SECTIONS = [
     (config.HADCPConfig, (HADCPSettings,), ("presense_bearings",)),
     (
         config.PlannerConfig,
-        (DESettings, EvaluatorSettings, ForecastSettings),
+        (DESettings, EvaluatorSettings, ForecastSettings, PlannerSettings, TestbedSettings),
         ("name", "_target_", "forecast"),
     ),
 ]
@@ -48,6 +62,11 @@ def test_every_config_default_is_the_settings_default(section, settings, own):
     mapped = 0
     for key, value in cfg.items():
         if key in own:
+            continue
+        if key in RENAMED:
+            cls, name = RENAMED[key]
+            assert _defaults(cls)[name] == value, (section.__name__, key, cls.__name__)
+            mapped += 1
             continue
         holders = [s for s in settings if key in _defaults(s)]
         assert holders, f"{section.__name__}.{key} maps onto no settings field"

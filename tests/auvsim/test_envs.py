@@ -31,6 +31,9 @@ def _episode(env, policy, seed, max_steps=10_000):
 
 
 @pytest.mark.parametrize("env_id", list(ENV_IDS))
+# The checker's advice (a normalised Box action, finite observation bounds) is a UserWarning;
+# the spaces are physical units on purpose (ocean_env's docstring). Errors still fail.
+@pytest.mark.filterwarnings("ignore:.*WARN.*:UserWarning:gymnasium")
 def test_check_env_passes_for_every_registered_id(env_id):
     from gymnasium.utils.env_checker import check_env
 
@@ -61,7 +64,7 @@ def test_bad_arguments_raise_one_clear_error():
 
 
 def test_same_seed_same_observations_and_rewards_and_the_world_of_auvsim_run():
-    from auvsim.run import prepare
+    from auvsim.prepare import prepare
 
     env = gym.make("auvsim/DynamicObstacles-v0")
     runs = []
@@ -188,7 +191,7 @@ def test_current_observation_is_the_lamb_oseen_field_of_the_tracks_and_near_the_
     env = gym.make("auvsim/OpenWater-v0", grid_size=3, grid_spacing_m=40.0)
     obs, _ = env.reset(seed=2)
     ms = env.unwrapped.mission
-    tracks = ms.m.vortex_tracker.tracks
+    tracks = ms.m.onboard.vortex_tracker.tracks
     assert len(tracks) == 4  # four vortices, all confirmed after pre-departure sensing
     xy = obs["pose"][:2].astype(float)
     pts = xy + np.array([[dx, dy] for dy in (-40.0, 0.0, 40.0) for dx in (-40.0, 0.0, 40.0)])
@@ -228,7 +231,9 @@ def test_sensing_duty_cycle_keeps_the_pre_departure_estimates_continuous_updates
         env.reset(seed=1)
         for _ in range(6):
             obs, *_ = env.step(np.array([0.7], np.float32))
-        last_scan[sensing] = max(tr.t_s for tr in env.unwrapped.mission.m.vortex_tracker.tracks)
+        last_scan[sensing] = max(
+            tr.t_s for tr in env.unwrapped.mission.m.onboard.vortex_tracker.tracks
+        )
     assert last_scan["duty_cycle"] < 0.0  # the last H-ADCP scan was before departure
     assert last_scan["continuous"] >= 20.0  # 10 s H-ADCP period: scans at 20 s and 30 s
     with pytest.raises(ConfigError, match="duty_cycle, continuous"):

@@ -144,6 +144,7 @@ def test_grid_sweep_killed_then_resumed_finishes_only_the_missing_cells(tmp_path
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
+        proc.stderr.close()  # warnings are errors: an unclosed pipe is a ResourceWarning
     first = {p.name: p.read_bytes() for p in (out / "results").glob("*.json")}
     assert 8 <= len(first) < 24
     # Cell-major order: the first cell is complete, the last has not started.

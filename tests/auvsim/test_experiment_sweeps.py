@@ -86,6 +86,7 @@ def test_second_sweep_on_a_busy_out_dir_refuses_and_the_first_is_not_mixed(tmp_p
         if first.poll() is None:
             first.kill()
             first.wait()
+        first.stderr.close()  # warnings are errors: an unclosed pipe is a ResourceWarning
     rows = read_csv(out / "results.csv")
     assert len(rows) == 9
     assert all("synthetic.sleep_s=0.3" in r["overrides"] for r in rows)
@@ -209,6 +210,7 @@ def test_kill_9_of_the_sweep_ends_its_workers(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        proc.stderr.close()  # warnings are errors: an unclosed pipe is a ResourceWarning
 
 
 def test_worker_watchdog_ends_a_process_whose_parent_died(tmp_path):
@@ -328,3 +330,4 @@ def test_kill_9_of_a_ray_sweep_ends_its_ray_workers(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        proc.stderr.close()  # warnings are errors: an unclosed pipe is a ResourceWarning

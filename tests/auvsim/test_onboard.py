@@ -39,8 +39,11 @@ def _request(**kw) -> PlanRequest:
 
 
 def _no_seeds(population: int = 20) -> PlannerSettings:
+    """The paper's DE (Eq. 13-15), whose generation 0 is the warm start plus random splines."""
     de = DESettings(population=population, iterations=1, control_points=3)
-    return PlannerSettings(de=de, seed_straight_line=False, seed_chart_route=False)
+    return PlannerSettings(
+        optimizer="paper", de=de, seed_straight_line=False, seed_chart_route=False
+    )
 
 
 def test_de_planner_starts_from_the_warm_population():
@@ -69,11 +72,21 @@ def test_de_planner_honours_the_heading_and_ignore_current():
 
 
 def test_optimality_builds_its_planner_with_the_configured_strategy():
-    """optimality.py used to drop planner.strategy; it now builds through the onboard builder."""
+    """optimality.py used to drop planner.strategy; it now builds through the onboard builder.
+
+    The strategy is the paper optimiser's (``planner.optimizer=paper``); the builder takes
+    every planner key through ``auvsim.planner_config.planner_settings``.
+    """
     from auvsim.optimality import _plan_fcp, _truth_forecast
     from auvsim.world import TruthWorld
 
-    over = ["scenario=open_water", "planner.population=8", "planner.iterations=3"]
+    assert make_planner(compose([]), np.random.default_rng(0)).settings.optimizer == "testbed"
+    over = [
+        "scenario=open_water",
+        "planner.optimizer=paper",
+        "planner.population=8",
+        "planner.iterations=3",
+    ]
     results = {}
     for strategy in ("paper", "rand1"):
         cfg = compose([*over, f"planner.strategy={strategy}"])
