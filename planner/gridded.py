@@ -136,14 +136,14 @@ def load_netcdf_current(
             da = ds[name]
             if depth and depth in da.dims:
                 da = da.isel({depth: int(np.argmin(np.abs(ds[depth].values)))})
-            order = ((t_name,) if t_name and t_name in da.dims else ()) + h_dims
-            extra = [d for d in da.dims if d not in order]
-            if extra or len(da.dims) != len(order):
+            dims = ((t_name,) if t_name and t_name in da.dims else ()) + h_dims
+            extra = [d for d in da.dims if d not in dims]
+            if extra or len(da.dims) != len(dims):
                 raise GriddedDataError(
                     f"{path}: variable {name!r} has dimensions {tuple(da.dims)}; accepted: "
                     "(time,) (depth,) latitude, longitude or (time,) y, x"
                 )
-            data[name] = np.asarray(da.transpose(*order).values, dtype=float) * sc
+            data[name] = np.asarray(da.transpose(*dims).values, dtype=float) * sc
         ycoord = np.asarray(ds[h_dims[0]].values, dtype=float)
         xcoord = np.asarray(ds[h_dims[1]].values, dtype=float)
         if t_name and t_name in ds[u_name].dims:
@@ -165,6 +165,7 @@ def load_netcdf_current(
                 data[name] = data[name][None]
     u, v = data[u_name], data[v_name]
     if lon and lat:
+        assert origin_lonlat is not None  # checked with the axes above
         o = (float(origin_lonlat[0]), float(origin_lonlat[1]))
         x_m = lonlat_to_local(np.column_stack((xcoord, np.full_like(xcoord, o[1]))), o)[:, 0]
         y_m = lonlat_to_local(np.column_stack((np.full_like(ycoord, o[0]), ycoord)), o)[:, 1]
