@@ -13,7 +13,13 @@ This is the one module that wires the onboard algorithms (``planner``) to the si
    from the current position with a warm start (Eq. 34);
 5. online collision avoidance (Sec. 5.2/5.4): an obstacle within the safety distance triggers an
    emergency manoeuvre flown by the hull, the paper's 30 s penalty, then a re-plan;
-6. the goal is reached within ``mission.goal_radius_m``; or the run fails with a reason.
+6. the goal is reached within ``mission.goal_radius_m``; or the run fails with a reason
+   (land, ``left_region``, ``stalled``, ``divergence``, timeout, no feasible path; a run
+   stopped by an exception or a signal gets :func:`auvsim.safeguards.record_stop`'s record).
+
+Sensing of the current goes through :class:`auvsim.current_sensing.CurrentSensing` (the
+H-ADCP's scan model with its measurement covariances, the mean flow, the sensed-water map),
+and :class:`auvsim.resense.ResenseTrigger` adds a re-plan rule for unexplored water.
 
 Clocks (nested, explicit): physics step (``physics_dt_s``, inside the vehicle), control period
 (``control_dt_s``, inside the vehicle), the loop tick (``TICK_S`` = 1 s: sensing, threat checks,
