@@ -21,16 +21,15 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
 # One source of defaults: the settings dataclasses of the components; the schema maps onto
-# them (tests/auvsim/test_defaults.py compares every pair).
+# them (tests/auvsim/test_defaults.py compares every pair). The schema reads them from the
+# light modules (no scipy, no numba: a bad override is answered before any simulator code
+# loads, tests/test_import_cost.py); the few whose classes live in planner modules that load
+# scipy/numba (evaluate, forecast, planners, testbed) are written here and the test holds
+# them equal to their classes' defaults.
 from auvsim.sensors import HADCPSettings, SonarSettings
 from planner.de import DESettings
-from planner.evaluate import EvaluatorSettings
-from planner.forecast import ForecastSettings
 from planner.jade import JADESettings
-from planner.planners import PLANNER_ALIASES as _MODE_ALIASES
-from planner.planners import PLANNER_NAMES, PlannerSettings
 from planner.polish import PolishSettings
-from planner.testbed import TestbedSettings
 
 __all__ = [
     "AppConfig",
@@ -47,7 +46,8 @@ __all__ = [
 
 CONF_DIR = Path(__file__).resolve().parent / "conf"
 #: Every accepted planner name -> its mode (the names and aliases of planner.planners).
-PLANNER_ALIASES = {**{n: n for n in PLANNER_NAMES}, **_MODE_ALIASES}
+#: (planner.planners.PLANNER_NAMES and PLANNER_ALIASES, equal by tests/auvsim/test_defaults.py)
+PLANNER_ALIASES = {"ocip": "ocip", "scp": "scp", "fcp": "fcp", "sep": "scp", "fep": "fcp"}
 CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
 
@@ -270,8 +270,8 @@ class PlannerConfig:
     forecast: str = "auto"
     # The search: testbed (lattice route -> JADE -> polish, planner/testbed.py) | paper (the
     # Table 1 DE below, Eq. 13-15, for reproduction).
-    optimizer: str = PlannerSettings.optimizer
-    lattice_spacing_m: float = TestbedSettings.lattice_spacing_m  # global-stage lattice h
+    optimizer: str = "testbed"  # PlannerSettings.optimizer
+    lattice_spacing_m: float = 20.0  # testbed: global-stage lattice h (TestbedSettings)
     testbed_population: int = JADESettings.population  # testbed: JADE population
     testbed_iterations: int = JADESettings.iterations  # testbed: JADE generations
     # testbed: BFGS iterations per polished candidate (0 = off)
@@ -285,14 +285,15 @@ class PlannerConfig:
     control_points: int = DESettings.control_points
     reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
     # Algorithm 1 maps ("piecewise") or "continuous"
-    time_mode: str = EvaluatorSettings.time_mode
-    interval_s: float = ForecastSettings.interval_s  # T_s
-    n_maps: int = ForecastSettings.n_maps
-    eta: float = ForecastSettings.eta  # tolerable collision probability (Eq. 8)
-    radius_method: str = ForecastSettings.radius_method
-    safety_margin_m: float = ForecastSettings.safety_margin_m
+    time_mode: str = "piecewise"  # EvaluatorSettings
+    # ForecastSettings:
+    interval_s: float = 50.0  # T_s
+    n_maps: int = 30
+    eta: float = 0.01  # tolerable collision probability (Eq. 8)
+    radius_method: str = "exact"
+    safety_margin_m: float = 3.0
     # A track whose uncertainty radius exceeds this is left out of the map (lost track).
-    max_uncertainty_radius_m: float = ForecastSettings.max_uncertainty_radius_m
+    max_uncertainty_radius_m: float = 150.0  # ForecastSettings
 
 
 # --------------------------------------------------------------------------- mission schema

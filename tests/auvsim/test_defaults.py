@@ -1,5 +1,9 @@
 """One source of defaults: every config default is its component's settings default.
 
+Most schema defaults are read from the settings classes; those of classes in planner
+modules that load scipy/numba are written in the schema (the CLI answers bad input before
+loading them), and these tests are what keeps them equal.
+
 The schema (``auvsim/config.py``) maps onto the settings dataclasses the components take; a
 default defined twice used to disagree (sonar clutter 2.0 vs 5.0, safety margin 3.0 vs 2.0).
 """
@@ -92,3 +96,4 @@ def test_the_formerly_disagreeing_defaults():
 def test_planner_names_are_defined_once():
     assert set(config.PLANNER_ALIASES) == set(PLANNER_NAMES) | set(PLANNER_ALIASES)
     assert config.PLANNER_ALIASES["fep"] == PLANNER_ALIASES["fep"] == "fcp"
+    assert config.PLANNER_ALIASES == {**{n: n for n in PLANNER_NAMES}, **PLANNER_ALIASES}
