@@ -73,6 +73,9 @@ def test_a_viewer_that_binds_then_dies_is_refused(tmp_path, monkeypatch):
     assert url is None and "status 3" in msg
 
 
+# The viewer is started to outlive the run (the user's window): its Popen is dropped while
+# the (fake, 10 s) viewer still runs, which Python reports as a ResourceWarning.
+@pytest.mark.filterwarnings("ignore:subprocess .* is still running:ResourceWarning")
 def test_a_viewer_that_starts_and_stays_is_used(tmp_path, monkeypatch):
     monkeypatch.setattr(viewer, "viewer_executable", lambda: _fake_viewer(tmp_path, 10.0))
     monkeypatch.setattr(viewer, "ALIVE_CHECK_S", 0.2)
