@@ -18,7 +18,18 @@ from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig
+
+# One source of defaults: the settings dataclasses of the components; the schema maps onto
+# them (tests/auvsim/test_defaults.py compares every pair). The schema reads them from the
+# light modules (no scipy, no numba: a bad override is answered before any simulator code
+# loads, tests/test_import_cost.py); the few whose classes live in planner modules that load
+# scipy/numba (evaluate, forecast, planners, testbed) are written here and the test holds
+# them equal to their classes' defaults.
+from auvsim.sensors import HADCPSettings, SonarSettings
+from planner.de import DESettings
+from planner.jade import JADESettings
+from planner.polish import PolishSettings
 
 __all__ = [
     "AppConfig",
@@ -34,6 +45,8 @@ __all__ = [
 ]
 
 CONF_DIR = Path(__file__).resolve().parent / "conf"
+#: Every accepted planner name -> its mode (the names and aliases of planner.planners).
+#: (planner.planners.PLANNER_NAMES and PLANNER_ALIASES, equal by tests/auvsim/test_defaults.py)
 PLANNER_ALIASES = {"ocip": "ocip", "scp": "scp", "fcp": "fcp", "sep": "scp", "fep": "fcp"}
 CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
@@ -174,41 +187,46 @@ class StaticZone:
 
 @dataclass
 class SonarConfig:
-    range_m: float = 300.0
-    fov_deg: float = 360.0
-    p_detect: float = 0.9
-    clutter_rate: float = 2.0  # mean false alarms per scan over the covered area
-    sigma_m: float = 1.0
-    period_s: float = 2.0
+    """The sonar's settings by name (auvsim.sensors.SonarSettings, whose defaults these are)."""
+
+    range_m: float = SonarSettings.range_m
+    fov_deg: float = SonarSettings.fov_deg
+    p_detect: float = SonarSettings.p_detect
+    clutter_rate: float = SonarSettings.clutter_rate  # mean false alarms per scan
+    sigma_m: float = SonarSettings.sigma_m
+    period_s: float = SonarSettings.period_s
 
 
 @dataclass
 class HADCPConfig:
     """H-ADCP as a vortex-parameter sensor; noise as variances (paper 5.1: N(0,1), (0,0.5))."""
 
-    range_m: float = 300.0  # look-ahead beam length
-    influence_factor: float = (
-        2.0  # a vortex is sensed when its centre is within this x δ of the beam
-    )
-    p_detect: float = 1.0
-    centre_var_m2: float = 1.0
-    gamma_var: float = 0.5
-    delta_var: float = 0.5
-    period_s: float = 10.0
+    range_m: float = HADCPSettings.range_m  # look-ahead beam length
+    # a vortex is sensed when its centre is within this x δ of the beam
+    influence_factor: float = HADCPSettings.influence_factor
+    p_detect: float = HADCPSettings.p_detect
+    centre_var_m2: float = HADCPSettings.centre_var_m2
+    gamma_var: float = HADCPSettings.gamma_var
+    delta_var: float = HADCPSettings.delta_var
+    period_s: float = HADCPSettings.period_s
     # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
     presense_bearings: int = 36
     # parameters: the paper's vortex-parameter sensor; beams: along-beam velocity bins fitted
     # by planner/beam_estimator.py (see auvsim/sensors.py).
-    model: str = "parameters"
+    model: str = HADCPSettings.model
     # Noise of the mean water velocity the parameter sensor reports besides the vortices (m/s).
-    background_std_mps: float = 0.02
-    beam_angles_deg: list[float] = field(default_factory=lambda: [-30.0, 0.0, 30.0])
-    cell_size_m: float = 10.0
-    n_cells: int = 30
-    blanking_m: float = 5.0
-    cell_noise_mps: float = 0.02  # per-cell Doppler noise (1 sigma)
-    nav_velocity_sigma_mps: float = 0.01  # error of the own velocity removed from the bins
-    mean_flow: str = "auto"  # estimate the background onboard: auto (= non-vortex parts) | on | off
+    background_std_mps: float = HADCPSettings.background_std_mps
+    beam_angles_deg: list[float] = field(
+        default_factory=lambda: list(HADCPSettings.beam_angles_deg)
+    )
+    cell_size_m: float = HADCPSettings.cell_size_m
+    n_cells: int = HADCPSettings.n_cells
+    blanking_m: float = HADCPSettings.blanking_m
+    cell_noise_mps: float = HADCPSettings.cell_noise_mps  # per-cell Doppler noise (1 sigma)
+    # error of the own velocity removed from the bins
+    nav_velocity_sigma_mps: float = HADCPSettings.nav_velocity_sigma_mps
+    # estimate the background onboard: auto (= non-vortex parts) | on | off
+    mean_flow: str = HADCPSettings.mean_flow
 
 
 @dataclass
@@ -244,31 +262,38 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
+    # A user's path planner (auvsim.onboard.make_planner): "module.Class", "module:Class" or an
+    # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
+    _target_: str | None = None
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
     # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
     forecast: str = "auto"
     # The search: testbed (lattice route -> JADE -> polish, planner/testbed.py) | paper (the
     # Table 1 DE below, Eq. 13-15, for reproduction).
-    optimizer: str = "testbed"
-    lattice_spacing_m: float = 20.0  # testbed: global-stage lattice spacing h
-    testbed_population: int = 30  # testbed: JADE population
-    testbed_iterations: int = 60  # testbed: JADE generations
-    polish_iterations: int = 25  # testbed: BFGS iterations per polished candidate (0 = off)
-    strategy: str = "paper"  # paper DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
-    population: int = 50
-    iterations: int = 100
-    scale_f: float = 0.5
-    crossover: float = 0.6
-    control_points: int = 5
-    reuse_rate: float = 0.3  # λ of Eq. 34
-    time_mode: str = "piecewise"  # Algorithm 1 maps ("piecewise") or "continuous"
+    optimizer: str = "testbed"  # PlannerSettings.optimizer
+    lattice_spacing_m: float = 20.0  # testbed: global-stage lattice h (TestbedSettings)
+    testbed_population: int = JADESettings.population  # testbed: JADE population
+    testbed_iterations: int = JADESettings.iterations  # testbed: JADE generations
+    # testbed: BFGS iterations per polished candidate (0 = off)
+    polish_iterations: int = PolishSettings.iterations
+    # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
+    strategy: str = DESettings.strategy
+    population: int = DESettings.population
+    iterations: int = DESettings.iterations
+    scale_f: float = DESettings.scale_f
+    crossover: float = DESettings.crossover
+    control_points: int = DESettings.control_points
+    reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
+    # Algorithm 1 maps ("piecewise") or "continuous"
+    time_mode: str = "piecewise"  # EvaluatorSettings
+    # ForecastSettings:
     interval_s: float = 50.0  # T_s
     n_maps: int = 30
     eta: float = 0.01  # tolerable collision probability (Eq. 8)
     radius_method: str = "exact"
     safety_margin_m: float = 3.0
     # A track whose uncertainty radius exceeds this is left out of the map (lost track).
-    max_uncertainty_radius_m: float = 150.0
+    max_uncertainty_radius_m: float = 150.0  # ForecastSettings
 
 
 # --------------------------------------------------------------------------- mission schema
@@ -296,7 +321,6 @@ class MissionConfig:
     emergency_penalty_s: float = 30.0
     physics_dt_s: float = 0.01
     control_dt_s: float = 0.1
-    chunk_s: float = 5.0  # the loop's outer step
     replan: ReplanConfig = field(default_factory=ReplanConfig)
     record: bool = True
 
@@ -529,7 +553,3 @@ def validate(cfg: DictConfig) -> None:
     _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
     validation.check_relations(cfg)
     validation.check_memory(cfg)
-
-
-def to_container(cfg: DictConfig) -> dict:
-    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]

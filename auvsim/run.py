@@ -35,16 +35,22 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
 from omegaconf import OmegaConf
 
 from auvsim.config import ConfigError, compose
 from auvsim.current_parts import resolve_parts
+from auvsim.prepare import (
+    OUTPUT_FILES,
+    _one_line,
+    build_world,
+    check_planner_target,
+    plain_config,
+    prepare,
+    write_config,
+)
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
-#: The files a run writes into its directory.
-OUTPUT_FILES = ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd")
 #: Hydra's command-line flags that take a value (the next argument) / that do not.
 _HYDRA_FLAGS_WITH_VALUE = {"--cfg", "-c", "--package", "-p", "--info", "-i"}
 #: Hydra flags that would run another configuration than the one validated here.
@@ -59,46 +65,8 @@ _job_status: list[int] = []
 
 
 # --------------------------------------------------------------------------- preparation
-def build_world(cfg):
-    """The chart and the seeded truth world of a validated config; ConfigError on bad input."""
-    from auvsim.world import TruthWorld, build_chart
-
-    sc = cfg.scenario
-    try:
-        chart = build_chart(sc)
-    except MemoryError:
-        raise ConfigError(
-            f"scenario.chart {sc.chart!r}: the chart does not fit in memory"
-        ) from None
-    except Exception as exc:  # noqa: BLE001 - a user's chart file can fail in any way
-        text = str(exc).strip().splitlines()
-        why = text[0] if text else type(exc).__name__
-        if not isinstance(exc, OSError | ValueError):
-            why = f"not a readable chart ({type(exc).__name__}: {why})"
-        raise ConfigError(f"scenario.chart {sc.chart!r}: {why}") from None
-    for name in ("start", "goal"):
-        p = np.asarray(sc[name], float)
-        if not bool(chart.is_free(p)):
-            raise ConfigError(f"scenario.{name} {list(sc[name])} is on land or a no-go area")
-    try:
-        return TruthWorld.generate(
-            sc,
-            int(cfg.seed),
-            env_seed=cfg.env_seed,
-            horizon_s=float(cfg.mission.max_time_s) + 100.0,
-            chart=chart,
-        )
-    except ValueError as exc:  # e.g. obstacles that cannot be placed in their spawn box
-        raise ConfigError(f"scenario: {_one_line(exc)}") from None
-
-
-def prepare(overrides: list[str]):
-    """Compose the config and build the world; raise ConfigError on any user error.
-
-    Returns ``(cfg, world, run_dir)``; nothing has been written yet.
-    """
-    cfg = compose(overrides, with_hydra=True)
-    return cfg, build_world(cfg), Path(cfg.hydra.run.dir)
+# build_world, prepare, plain_config and write_config live in auvsim/prepare.py (shared with
+# the experiments and the env); the CLI re-exports them.
 
 
 def build_mission(cfg, world, progress: bool):
@@ -110,11 +78,6 @@ def build_mission(cfg, world, progress: bool):
         return Mission(cfg, world, recorder=None, progress=progress)
     except (ValueError, TypeError) as exc:
         raise ConfigError(f"the configuration cannot build the mission: {_one_line(exc)}") from None
-
-
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else type(exc).__name__
 
 
 def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
@@ -169,24 +132,6 @@ def summary_lines(cfg, world) -> list[str]:
         )
     lines.append(f"planner    {cfg.planner.name}, seed {cfg.seed}")
     return lines
-
-
-def plain_config(cfg) -> dict:
-    """The resolved config without Hydra's own section (what ``config.yaml`` holds)."""
-    keys = [k for k in cfg if k != "hydra"]
-    return {
-        k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k]) else cfg[k]
-        for k in keys
-    }
-
-
-def write_config(cfg, run_dir: Path) -> None:
-    """Write ``config.yaml`` (with ``overwrite=true``, first remove the old run's files)."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    if cfg.get("overwrite", False):
-        for name in OUTPUT_FILES:
-            (run_dir / name).unlink(missing_ok=True)
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(plain_config(cfg)))
 
 
 # --------------------------------------------------------------------------- one run
@@ -250,9 +195,12 @@ def run_one(overrides: list[str]) -> int:
         cfg = compose(overrides, with_hydra=True)
         run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
+        check_planner_target(cfg)
         if not cfg.quiet and _many_movers(cfg) > SLOW_WORLD_MOVERS:
+            from auvsim.world import TRUTH_HORIZON_S
+
             print(f"generating the truth world: {_many_movers(cfg)} vortices and obstacles "
-                  f"over {cfg.mission.max_time_s + 100:g} s ...", flush=True)  # fmt: skip
+                  f"over {TRUTH_HORIZON_S:g} s ...", flush=True)  # fmt: skip
         world = build_world(cfg)
         mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:
@@ -340,6 +288,7 @@ def _hydra_task(cfg) -> None:
 
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
+        check_planner_target(cfg)
         world = build_world(cfg)
         mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:  # validated before launch; a job still fails cleanly
@@ -404,6 +353,7 @@ def run_hydra(flags: list[str], overrides: list[str]) -> int:
             mode = ["hydra.mode=MULTIRUN"] if multirun else []
             cfg = compose(job + mode, with_hydra=True)
             if multirun:
+                check_planner_target(cfg)
                 build_world(cfg)  # start/goal on land, chart files, obstacle placement
                 sweep_dir = Path(cfg.hydra.sweep.dir)
         if multirun and sweep_dir is not None and "--cfg" not in flags and "-c" not in flags:

@@ -168,7 +168,7 @@ def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
         with contextlib.suppress(Exception):  # a clearance is a nicety here, never a 2nd crash
             min_land = float(mission.world.chart.clearance(rows).min())
         with contextlib.suppress(Exception):
-            clear = mission._obstacle_clearance(traj)
+            clear = mission.threats.obstacle_clearance(traj)
             if clear.size:
                 min_obs = float(clear.min())
     plans = list(getattr(mission, "plans", []))

@@ -10,11 +10,12 @@ Prints one JSON object (seconds unless named otherwise):
   ``luxi_compile_s`` its ``compile_s`` (loading the cached kernels);
 * ``import_s``: ``import auvsim.mission`` in a fresh process, less an empty interpreter;
 * in this process, after :func:`auvsim.warmup.warm_up` and ``import rerun`` (timed as
-  ``rerun_import_s``), the mission with and without recording, interleaved, best of
-  ``--rounds``: ``mission_wall_s`` / ``mission_wall_no_recording_s`` (``run_mission``: the
-  loop plus building the mission, the recorder and writing the files) and their ratio
-  ``recording_cost_ratio``;
-* ``split_s`` of the recorded mission: the loop's timed parts (physics + guidance, sensing +
+  ``rerun_import_s``), the mission with and without recording in ABBA order over
+  ``--rounds`` (recorded, bare, bare, recorded, ...: warm caches and a drifting machine load
+  weigh on both arms alike), mean wall times: ``mission_wall_s`` /
+  ``mission_wall_no_recording_s`` (``run_mission``: the loop plus building the mission, the
+  recorder and writing the files) and their ratio ``recording_cost_ratio``;
+* ``split_s`` of the last recorded mission: the loop's timed parts (physics + guidance, sensing +
   tracking, planning, recording), ``loop_other`` (the rest of the loop: clearance, threat
   and goal checks, bookkeeping) and ``outside_loop`` (building the mission and the recorder,
   closing the recording, writing the files); ``split_share`` the same over
@@ -64,7 +65,7 @@ def _mission(seed: int, run_dir: Path | None, record: bool):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=2)  # 2 = one ABBA block
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -80,20 +81,20 @@ def main() -> None:
         import rerun  # noqa: F401
 
         rerun_import_s = time.perf_counter() - t0
-        best_rec = best_bare = None
+        walls: dict[bool, list[float]] = {True: [], False: []}
+        runs = {}
         for k in range(args.rounds):
-            rec, rec_wall = _mission(args.seed, tmp / f"rec{k}", record=True)
-            bare, bare_wall = _mission(args.seed, None, record=False)
-            if best_rec is None or rec_wall < best_rec[1]:
-                best_rec = (rec, rec_wall)
-            if best_bare is None or bare_wall < best_bare[1]:
-                best_bare = (bare, bare_wall)
-    rec, rec_wall = best_rec
-    bare, bare_wall = best_bare
+            for record in (True, False) if k % 2 == 0 else (False, True):  # ABBA
+                run_dir = tmp / f"rec{k}" if record else None
+                runs[record] = _mission(args.seed, run_dir, record=record)
+                walls[record].append(runs[record][1])
+    (rec, rec_last_wall), (bare, _) = runs[True], runs[False]
+    rec_wall = sum(walls[True]) / len(walls[True])
+    bare_wall = sum(walls[False]) / len(walls[False])
     loop_wall = rec.metrics["wall_s"]
     split = {k: round(v, 3) for k, v in rec.timing.items()}
     split["loop_other"] = round(loop_wall - sum(rec.timing.values()), 3)
-    split["outside_loop"] = round(rec_wall - loop_wall, 3)
+    split["outside_loop"] = round(rec_last_wall - loop_wall, 3)
     sim = rec.metrics["sim_time_s"]
     out = {
         "first_run_wall_s": round(first_wall, 2),
@@ -112,7 +113,7 @@ def main() -> None:
         "replans": rec.metrics["replans"],
         "planning_cpu_s": round(rec.metrics["planning_cpu_s"], 3),
         "split_s": split,
-        "split_share": {k: round(v / rec_wall, 3) for k, v in split.items()},
+        "split_share": {k: round(v / rec_last_wall, 3) for k, v in split.items()},
         "load_average_1min": round(os.getloadavg()[0], 2),
     }
     print(json.dumps(out))

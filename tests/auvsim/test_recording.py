@@ -25,8 +25,6 @@ from planner.chart import Chart
 from planner.currents import MovingVortexField, UniformCurrent
 from planner.environment import ForecastMaps
 
-pytest.importorskip("rerun")
-
 N_MAPS = 14
 MAX_MAPS = 10
 INTERVAL_S = 5.0
