@@ -38,7 +38,6 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from auvsim.config import ConfigError, compose
-from auvsim.current_parts import resolve_parts
 from auvsim.prepare import (
     OUTPUT_FILES,
     _one_line,
@@ -67,6 +66,13 @@ _job_status: list[int] = []
 # --------------------------------------------------------------------------- preparation
 # build_world, prepare, plain_config and write_config live in auvsim/prepare.py (shared with
 # the experiments and the env); the CLI re-exports them.
+
+
+def _current_parts(current) -> list[str]:
+    """The current's part names (imported here: the CLI answers bad input before numpy/scipy)."""
+    from auvsim.current_parts import resolve_parts
+
+    return resolve_parts(current)
 
 
 def build_mission(cfg, world, progress: bool):
@@ -115,7 +121,7 @@ def summary_lines(cfg, world) -> list[str]:
         f"water {100 * world.chart.water_fraction:.1f} %",
         f"start      ({sc.start[0]:g}, {sc.start[1]:g}) -> goal ({sc.goal[0]:g}, {sc.goal[1]:g}), "
         f"speed {sc.speed_mps:g} m/s",
-        f"current    {' + '.join(resolve_parts(sc.current)) or 'none'}, "
+        f"current    {' + '.join(_current_parts(sc.current)) or 'none'}, "
         f"{world.n_vortices} vortices",
     ]
     for i, v in enumerate(world.vortex_states(0.0)):

@@ -92,7 +92,7 @@ def _bad(tmp_path):
         (["scenario=gridded_example", "scenario.current.gridded.file=/no/such.nc"],
          "scenario.current.gridded.file '/no/such.nc' does not exist"),
         (["scenario=tidal_vortices", "scenario.current.tide.constituents.0.amplitude_mps=-0.2"],
-         "scenario.current.tide.constituents[0].amplitude_mps must be >= 0 m/s; got -0.2"),
+         "scenario.current.tide.constituents[0].amplitude_mps must be in [0, inf); got -0.2"),
         (["scenario=gridded_example", "scenario.region=[3000,1000]", "scenario.goal=[2900,900]"],
          "spans x [-197, 1378] m, the region needs [0, 3000] m"),
         (["scenario=gridded_example", "mission.max_time_s=20000"],
@@ -103,7 +103,7 @@ def _bad(tmp_path):
          "scenario.current.kind and scenario.current.parts are exclusive"),
         (["scenario.sensors.hadcp.model=doppler"],
          "scenario.sensors.hadcp: H-ADCP model 'doppler' unknown; accepted: parameters, beams"),
-        (["scenario.sensors.hadcp.n_cells=0"], "an integer n_cells >= 1; got 10.0, 0"),
+        (["scenario.sensors.hadcp.n_cells=0"], "scenario.sensors.hadcp.n_cells must be in int [1, 1000]; got 0"),
         (["mission.replan.unexplored=maybe"],
          "mission.replan.unexplored 'maybe' unknown; accepted: auto, on, off"),
     ]  # fmt: skip
