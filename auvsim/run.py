@@ -38,7 +38,6 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from auvsim.config import ConfigError, compose
-from auvsim.current_parts import resolve_parts
 from auvsim.prepare import (
     OUTPUT_FILES,
     _one_line,
@@ -107,6 +106,9 @@ def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") ->
 
 
 def summary_lines(cfg, world) -> list[str]:
+    # Imported here: current_parts loads scipy, and bad input is answered before that.
+    from auvsim.current_parts import resolve_parts
+
     sc = cfg.scenario
     (x0, y0), (x1, y1) = world.chart.bounds
     lines = [

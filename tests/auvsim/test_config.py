@@ -58,7 +58,10 @@ def test_user_can_pose_any_case_by_overrides():
 
 
 BAD = [
-    (["scenario=nowhere"], "unknown scenario 'nowhere'; known: dynamic_obstacles, luxi"),
+    (
+        ["scenario=nowhere"],
+        "unknown scenario 'nowhere'; known: dynamic_obstacles, gridded_example, luxi",
+    ),
     (["scenario.speedd=1"], "unknown config key 'scenario.speedd'"),
     (["scenario.speed_mps=fast"], "wrong type for scenario.speed_mps"),
     (["scenario.speed_mps=0"], "scenario.speed_mps must be in (0, 2.5]"),

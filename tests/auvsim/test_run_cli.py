@@ -147,9 +147,16 @@ def test_cfg_info_and_help(tmp_path):
     helped = _cli(["--help"], tmp_path)
     assert helped.returncode == 0
     groups = helped.stdout.split("== Config groups (group=option) ==")[1].split("==")[0]
-    assert "scenario: dynamic_obstacles, luxi, open_water, replanning" in groups
+    # Every option file of a group, sorted (the groups grow as scenarios and experiments land).
+    from auvsim.config import CONF_DIR
+
+    def options(group: str) -> str:
+        return ", ".join(sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml")))
+
+    assert "luxi" in options("scenario") and "table2" in options("experiment")
+    assert f"scenario: {options('scenario')}   (default luxi)" in groups
     assert "planner: fcp, fep, ocip, scp, sep" in groups
-    assert "experiment: luxi, replanning, safety, table2" in groups
+    assert f"experiment: {options('experiment')}" in groups
     assert "schema" not in groups
     assert not any(tmp_path.iterdir())  # none of these writes anything
 
