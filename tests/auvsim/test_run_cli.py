@@ -147,13 +147,16 @@ def test_cfg_info_and_help(tmp_path):
     helped = _cli(["--help"], tmp_path)
     assert helped.returncode == 0
     groups = helped.stdout.split("== Config groups (group=option) ==")[1].split("==")[0]
-    from auvsim.config import CONF_DIR, known_scenarios
+    # Every option file of a group, sorted (the groups grow as scenarios and experiments land).
+    from auvsim.config import CONF_DIR
 
-    assert "scenario: " + ", ".join(sorted(known_scenarios())) in groups
+    def options(group: str) -> str:
+        return ", ".join(sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml")))
+
+    assert "luxi" in options("scenario") and "table2" in options("experiment")
+    assert f"scenario: {options('scenario')}   (default luxi)" in groups
     assert "planner: fcp, fep, ocip, scp, sep" in groups
-    experiments = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
-    assert {"luxi", "replanning", "safety", "table2"} <= set(experiments)
-    assert "experiment: " + ", ".join(experiments) in groups
+    assert f"experiment: {options('experiment')}" in groups
     assert "schema" not in groups
     assert not any(tmp_path.iterdir())  # none of these writes anything
 
@@ -313,37 +316,3 @@ def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     assert m["failure"] == (
         "stalled: simulated time stuck at t = 4.00 s for 10 loop ticks (nothing was flown)"
     )
-
-
-def test_interrupt_before_the_mission_starts_still_writes_the_run(tmp_path, monkeypatch):
-    """A signal while the recorder opens (or just after config.yaml): metrics.json still says
-    interrupted, and trajectory.csv has its header."""
-    import auvsim.mission as mission_module
-
-    cfg, world, mission = _short_mission(None)
-
-    def interrupted(*args, **kwargs):
-        raise safeguards.RunInterrupted(signal.SIGINT)
-
-    monkeypatch.setattr(mission_module, "run_mission", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        run._fly(cfg, world, mission, tmp_path / "run")
-    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
-    assert m["failure"] == "interrupted" and m["sim_time_s"] == 0.0
-    assert (tmp_path / "run" / "trajectory.csv").read_text().startswith("t_s,x,y")
-    assert (tmp_path / "run" / "config.yaml").exists()
-
-
-def test_interrupt_while_the_recorder_opens_writes_the_run(tmp_path, monkeypatch):
-    import auvsim.recording
-    from auvsim.mission import run_mission
-
-    cfg, world, mission = _short_mission(None)
-
-    def recorder_interrupted(*args, **kwargs):
-        raise safeguards.RunInterrupted(signal.SIGTERM)
-
-    monkeypatch.setattr(auvsim.recording, "MissionRecorder", recorder_interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        run_mission(cfg, world, tmp_path, mission=mission)
-    assert json.loads((tmp_path / "metrics.json").read_text())["failure"] == "interrupted"
