@@ -31,7 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["DEResult", "DESettings", "differential_evolution", "warm_start_population"]
+__all__ = [
+    "DEResult",
+    "DESettings",
+    "crossover_and_bounce",
+    "differential_evolution",
+    "warm_start_population",
+]
 
 _STRATEGIES = ("paper", "rand1")
 
@@ -127,6 +133,34 @@ def _costs(objective, x: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(c), np.inf, c)
 
 
+def crossover_and_bounce(
+    pop: np.ndarray,
+    donor: np.ndarray,
+    rate,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Binomial crossover (Eq. 14) and bounce-back bounds -> trial vectors (P, D).
+
+    Gene j of individual i comes from the donor when ``rand_ij < rate`` (``rate`` a scalar K
+    or a (P, 1) column of per-individual rates) and one random gene per individual always
+    does; a trial gene outside [lo, hi] is put at a uniformly random point between the
+    parent's gene and the violated bound (module docstring).
+    """
+    n, dim = pop.shape
+    rows = np.arange(n)
+    take = rng.random((n, dim)) < rate
+    take[rows, rng.integers(0, dim, size=n)] = True
+    trial = np.where(take, donor, pop)
+    below, above = trial < lo, trial > hi
+    if below.any() or above.any():
+        u = rng.random((n, dim))
+        trial = np.where(below, lo + u * (pop - lo), trial)
+        trial = np.where(above, hi - u * (hi - pop), trial)
+    return trial
+
+
 def differential_evolution(
     objective: Callable[[np.ndarray], np.ndarray],
     lower,
@@ -178,14 +212,7 @@ def differential_evolution(
         else:
             base = pop
         donor = base + f * (pop[(rows + k1) % n] - pop[(rows + k2) % n])  # Eq. 13
-        take = rng.random((n, dim)) < k  # Eq. 14
-        take[rows, rng.integers(0, dim, size=n)] = True
-        trial = np.where(take, donor, pop)
-        below, above = trial < lo, trial > hi
-        if below.any() or above.any():
-            u = rng.random((n, dim))
-            trial = np.where(below, lo + u * (pop - lo), trial)
-            trial = np.where(above, hi - u * (hi - pop), trial)
+        trial = crossover_and_bounce(pop, donor, k, lo, hi, rng)  # Eq. 14 + bounds
         trial_costs = _costs(objective, trial)
         n_eval += n
         better = trial_costs < costs  # Eq. 15

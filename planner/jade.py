@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.de import DEResult
+from planner.de import DEResult, crossover_and_bounce
 
 __all__ = ["JADESettings", "jade"]
 
@@ -134,14 +134,7 @@ def jade(
             clash = (r2 == rows) | (r2 == r1)
         fi = f[:, None]
         donor = pop + fi * (pbest - pop) + fi * (pop[r1] - pool[r2])
-        take = rng.random((n, dim)) < cr[:, None]
-        take[rows, rng.integers(0, dim, size=n)] = True
-        trial = np.where(take, donor, pop)
-        below, above = trial < lo, trial > hi
-        if below.any() or above.any():
-            u = rng.random((n, dim))
-            trial = np.where(below, lo + u * (pop - lo), trial)
-            trial = np.where(above, hi - u * (hi - pop), trial)
+        trial = crossover_and_bounce(pop, donor, cr[:, None], lo, hi, rng)
         trial_costs = _costs(objective, trial)
         n_eval += n
         better = trial_costs < costs
