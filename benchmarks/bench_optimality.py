@@ -46,7 +46,7 @@ from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-from scipy.optimize import differential_evolution as scipy_de  # noqa: E402
+from scipy_baseline import scipy_rand1bin  # noqa: E402
 
 from auvsim.config import compose  # noqa: E402
 from auvsim.planner_config import planner_settings  # noqa: E402
@@ -106,21 +106,10 @@ def plan(name, world, forecast, settings, seed: int) -> float:
     rng = np.random.default_rng(seed)
     init = rng.uniform(lower, upper, size=(s.de.population, 2 * r))
     init[-1] = control_points_to_chromosome(straight_line_control_points(a, b, r))
-    out = scipy_de(
-        lambda x: objective(np.asarray(x).T),
-        list(zip(lower, upper, strict=True)),
-        strategy="rand1bin",
-        mutation=0.5,
-        recombination=0.6,
-        maxiter=s.de.iterations,
-        tol=0,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        init=init,
-        rng=np.random.default_rng(seed + 1),
+    best_x = scipy_rand1bin(
+        objective, lower, upper, init, s.de.iterations, np.random.default_rng(seed + 1)
     )
-    _, ev, violation = detail(out.x[None])
+    _, ev, violation = detail(best_x[None])
     return float(ev.time_s[0]) if violation[0] == 0 else float("inf")
 
 

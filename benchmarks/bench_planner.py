@@ -38,7 +38,7 @@ import json  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-from scipy.optimize import differential_evolution as scipy_de  # noqa: E402
+from scipy_baseline import scipy_rand1bin  # noqa: E402
 
 from planner.chart import Chart  # noqa: E402
 from planner.currents import MovingVortexField  # noqa: E402
@@ -135,22 +135,16 @@ def main() -> None:
         init = rng.uniform(lower, upper, size=(settings.de.population, 2 * r))
         init[-1] = control_points_to_chromosome(straight_line_control_points(A, B, r))
         t0 = time.perf_counter()
-        out = scipy_de(
-            lambda x: objective(np.asarray(x).T),
-            list(zip(lower, upper, strict=True)),
-            strategy="rand1bin",
-            mutation=0.5,
-            recombination=0.6,
-            maxiter=settings.de.iterations,
-            tol=0,
-            polish=False,
-            vectorized=True,
-            updating="deferred",
-            init=init,
-            rng=np.random.default_rng(seed + 1000),
+        best_x = scipy_rand1bin(
+            objective,
+            lower,
+            upper,
+            init,
+            settings.de.iterations,
+            np.random.default_rng(seed + 1000),
         )
         scipy_ms.append(1e3 * (time.perf_counter() - t0))
-        scipy_costs.append(expected_time(detail, out.x))
+        scipy_costs.append(expected_time(detail, best_x))
 
     # The one-path reference evaluator: time a few generations of the same DE, and check
     # that it follows the same trajectory as the fast evaluator.
