@@ -1,7 +1,7 @@
 """The figures of issue 11's acceptance, printed as one JSON object.
 
 * ``uniform``: FCP in uniform currents (the whole sensing chain) against the Zermelo closed
-  form of ``shared/reference/algorithms.md``;
+  form (``planner.optimal.zermelo_uniform_time``);
 * ``tidal``: tidal stream + vortices, seeds 0-9, FCP / SCP / OCIP: expected and flown times;
 * ``luxi``: seeds 0-9, FCP with re-sensing for the unexplored water: expected / flown - 1.
 
