@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auvsim.hydro_kernels import project_on_path
+from auvsim import guidance_kernels as gk
 
 __all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "wrap_angle"]
 
@@ -127,14 +127,69 @@ class GuidanceSettings:
         """Yaw-rate cap r_max = U/R_min [rad/s]."""
         return self.speed_mps / self.r_min_m
 
+    def kernel_vector(self) -> np.ndarray:
+        """These settings as the compiled law's vector (``auvsim.guidance_kernels.S_*``)."""
+        v = np.zeros(gk.N_SETTINGS)
+        v[gk.S_LAW] = GUIDANCE_LAWS.index(self.law)
+        v[gk.S_LOOKAHEAD] = self.lookahead_m
+        v[gk.S_WINDOW] = 3.0 * self.lookahead_m + 5.0
+        v[gk.S_KAPPA] = self.ilos_kappa
+        v[gk.S_GAMMA] = self.alos_gamma
+        v[gk.S_CRAB_TAU] = self.crab_filter_s
+        v[gk.S_CRAB_MIN_SPEED] = self.crab_min_speed_mps
+        v[gk.S_HEADING_GAIN] = self.heading_gain_per_s
+        v[gk.S_RATE_MAX] = self.yaw_rate_max
+        v[gk.S_YAW_ACCEL_MAX] = self.yaw_accel_max
+        v[gk.S_NOMOTO_K] = self.nomoto_k_per_s
+        v[gk.S_RATE_KP] = self.rate_kp
+        v[gk.S_RATE_KI] = self.rate_ki
+        v[gk.S_RUDDER_MAX] = self.rudder_max_rad
+        v[gk.S_RPM_PER_MPS] = self.rpm_per_mps
+        v[gk.S_SPEED] = self.speed_mps
+        v[gk.S_SPEED_KP] = self.speed_kp
+        v[gk.S_SPEED_KI] = self.speed_ki
+        v[gk.S_RPM_MAX] = self.rpm_max
+        v[gk.S_END_TOLERANCE] = self.end_tolerance_m
+        return v
+
+
+def _state_slot(slot: int, doc: str, optional: bool = False) -> property:
+    """An attribute of :class:`PathFollower` that is a view of one slot of its state vector."""
+
+    def get(self):
+        v = float(self.state[slot])
+        return None if optional and math.isnan(v) else v
+
+    def set(self, value) -> None:
+        self.state[slot] = math.nan if value is None else value
+
+    return property(get, set, doc=doc)
+
 
 class PathFollower:
     """Follows a sampled path (n, 2) [m]: guidance + heading autopilot + speed loop.
 
     Call :meth:`update` once per control period with the navigation state; it returns the
     rudder and rpm commands and updates :attr:`cross_track_m`, :attr:`progress_m` (arc length
-    of the projection along the path) and :attr:`done`.
+    of the projection along the path) and :attr:`done`. The arithmetic is compiled
+    (:func:`auvsim.guidance_kernels.follow_path`); the follower's state is the vector
+    :attr:`state`, and the attributes below are views of it, so the hull's compiled loop
+    and a Python caller share one follower.
     """
+
+    cross_track_m = _state_slot(gk.G_YE, "Cross-track error y_e [m], positive left of the path.")
+    progress_m = _state_slot(gk.G_PROGRESS, "Arc length of the projection along the path [m].")
+    path_angle = _state_slot(gk.G_ANGLE, "Angle π_p of the segment of the projection [rad].")
+    heading_ref = _state_slot(
+        gk.G_HEADING_REF, "Heading reference ψ_ref [rad] (None: unset).", True
+    )
+    yaw_rate_ref = _state_slot(gk.G_RATE_REF, "Rate of the heading reference [rad/s].")
+    yaw_rate_cmd = _state_slot(gk.G_RATE_CMD, "Slew-limited yaw-rate command [rad/s].")
+    _y_int = _state_slot(gk.G_Y_INT, "ILOS cross-track integral [m].")
+    _beta_hat = _state_slot(gk.G_BETA_HAT, "ALOS crab estimate [rad].")
+    _crab = _state_slot(gk.G_CRAB, "Filtered crab angle of course LOS [rad].")
+    _r_int = _state_slot(gk.G_R_INT, "Yaw-rate loop integral [rad].")
+    _u_int = _state_slot(gk.G_U_INT, "Speed loop integral [m].")
 
     def __init__(self, path_xy: np.ndarray, settings: GuidanceSettings | None = None) -> None:
         path = np.asarray(path_xy, dtype=float)
@@ -145,30 +200,24 @@ class PathFollower:
         seg = np.diff(path, axis=0)
         length = np.hypot(seg[:, 0], seg[:, 1])
         keep = np.concatenate(([True], length > 1e-9))  # drop repeated samples
-        path = path[keep]
+        path = np.ascontiguousarray(path[keep])
         if path.shape[0] < 2:
             raise ValueError("path_xy has fewer than two distinct points")
         self.settings = settings or GuidanceSettings()
         self.path = path
-        self._seg = np.diff(path, axis=0)
-        self._len = np.hypot(self._seg[:, 0], self._seg[:, 1])
-        self._angle = np.arctan2(self._seg[:, 1], self._seg[:, 0])
-        self._s = np.concatenate(([0.0], np.cumsum(self._len)))
-        self.length_m = float(self._s[-1])
-        self._i = 0
-        self._proj = np.zeros(3)
-        self.cross_track_m = 0.0
-        self.progress_m = 0.0
-        self.path_angle = float(self._angle[0])
-        self.done = False
-        self.heading_ref: float | None = None
-        self.yaw_rate_ref = 0.0
-        self._y_int = 0.0
-        self._beta_hat = 0.0
-        self._crab = 0.0
-        self._r_int = 0.0
-        self.yaw_rate_cmd = 0.0
-        self._u_int = 0.0
+        self.seg = np.diff(path, axis=0)
+        self.seg_len = np.hypot(self.seg[:, 0], self.seg[:, 1])
+        self.seg_angle = np.arctan2(self.seg[:, 1], self.seg[:, 0])
+        self.s_cum = np.concatenate(([0.0], np.cumsum(self.seg_len)))
+        self.length_m = float(self.s_cum[-1])
+        self.settings_vector = self.settings.kernel_vector()
+        self.state = gk.new_state(float(self.seg_angle[0]))
+        self._cmd = np.zeros(2)
+
+    @property
+    def done(self) -> bool:
+        """The projection is within ``end_tolerance_m`` of the path end."""
+        return bool(self.state[gk.G_DONE])
 
     def continue_from(self, previous: PathFollower) -> None:
         """Take over the autopilot state of the follower of the previous path.
@@ -178,33 +227,10 @@ class PathFollower:
         Gymnasium environment's actions) does not restart the loops; the cross-track
         integral of ILOS belongs to the old path and starts from zero.
         """
-        self.heading_ref = previous.heading_ref
-        self.yaw_rate_ref = previous.yaw_rate_ref
-        self.yaw_rate_cmd = previous.yaw_rate_cmd
-        self._beta_hat = previous._beta_hat
-        self._crab = previous._crab
-        self._r_int = previous._r_int
-        self._u_int = previous._u_int
+        for slot in (gk.G_HEADING_REF, gk.G_RATE_REF, gk.G_RATE_CMD, gk.G_BETA_HAT, gk.G_CRAB,
+                     gk.G_R_INT, gk.G_U_INT):  # fmt: skip
+            self.state[slot] = previous.state[slot]
 
-    # -- geometry -------------------------------------------------------------------------
-    def _project(self, x: float, y: float) -> None:
-        """Nearest point on the path in a window ahead of the last segment (keeps progress
-        monotone and stops a lawnmower's neighbouring lane from capturing the projection)."""
-        s_now = self._s[self._i]
-        hi = int(np.searchsorted(self._s, s_now + 3.0 * self.settings.lookahead_m + 5.0))
-        lo = max(self._i - 1, 0)
-        hi = min(max(hi, self._i + 2), self._seg.shape[0])
-        out = self._proj
-        project_on_path(self.path, self._seg, self._len, lo, hi, x, y, out)
-        i = int(out[0])
-        self._i = i
-        self.path_angle = float(self._angle[i])
-        self.cross_track_m = float(out[2])
-        self.progress_m = float(self._s[i] + out[1] * self._len[i])
-        if self.progress_m >= self.length_m - self.settings.end_tolerance_m:
-            self.done = True
-
-    # -- control --------------------------------------------------------------------------
     def update(
         self,
         x: float,
@@ -226,56 +252,9 @@ class PathFollower:
         Returns:
             (rudder command [rad], propeller command [rpm]).
         """
-        st = self.settings
-        self._project(x, y)
-        ye = self.cross_track_m
-        delta_l = st.lookahead_m
-        pi_p = self.path_angle
-        if st.law == "los":
-            psi_d = pi_p - math.atan(ye / delta_l)
-        elif st.law == "ilos":
-            e = ye + st.ilos_kappa * self._y_int
-            psi_d = pi_p - math.atan(e / delta_l)
-            self._y_int += dt * delta_l * ye / (delta_l * delta_l + e * e)
-        elif st.law == "alos":
-            psi_d = pi_p - self._beta_hat - math.atan(ye / delta_l)
-            self._beta_hat += dt * st.alos_gamma * delta_l * ye / math.hypot(delta_l, ye)
-        else:  # "clos"
-            if math.hypot(vg_x, vg_y) > st.crab_min_speed_mps:
-                crab = wrap_angle(math.atan2(vg_y, vg_x) - psi)
-                self._crab += (1.0 - math.exp(-dt / st.crab_filter_s)) * wrap_angle(
-                    crab - self._crab
-                )
-            psi_d = pi_p - math.atan(ye / delta_l) - self._crab
-
-        # Rate-limited heading reference (the R_min cap).
-        if self.heading_ref is None:
-            self.heading_ref = psi
-        r_max = st.yaw_rate_max
-        step = min(max(wrap_angle(psi_d - self.heading_ref), -r_max * dt), r_max * dt)
-        self.heading_ref = self.heading_ref + step
-        self.yaw_rate_ref = step / dt
-
-        # Heading autopilot, a cascade: the heading loop asks for a yaw rate that is clipped to
-        # the cap (so corrections never command a turn tighter than R_min either), and a PI
-        # yaw-rate loop with a Nomoto feedforward turns it into rudder.
-        e_psi = wrap_angle(psi - self.heading_ref)
-        r_cmd = min(max(self.yaw_rate_ref - st.heading_gain_per_s * e_psi, -r_max), r_max)
-        # Slew-limit the rate command: the hull's first response to rudder is a fast yaw
-        # before the sway drift builds up, so a rate step overshoots the cap.
-        a = st.yaw_accel_max * dt
-        r_cmd = min(max(r_cmd, self.yaw_rate_cmd - a), self.yaw_rate_cmd + a)
-        self.yaw_rate_cmd = r_cmd
-        e_r = r_cmd - r
-        rud = r_cmd / st.nomoto_k_per_s + st.rate_kp * e_r + st.rate_ki * self._r_int
-        if abs(rud) < st.rudder_max_rad:  # conditional integration = anti-windup
-            self._r_int += e_r * dt
-        rud = min(max(rud, -st.rudder_max_rad), st.rudder_max_rad)
-
-        # Speed loop on the water-relative surge speed.
-        e_u = st.speed_mps - u_r
-        rpm = st.rpm_per_mps * st.speed_mps + st.speed_kp * e_u + st.speed_ki * self._u_int
-        if abs(rpm) < st.rpm_max:
-            self._u_int += e_u * dt
-        rpm = min(max(rpm, -st.rpm_max), st.rpm_max)
-        return rud, rpm
+        cmd = self._cmd
+        gk.follow_path(
+            self.state, self.settings_vector, self.path, self.seg, self.seg_len, self.seg_angle,
+            self.s_cum, x, y, psi, r, u_r, vg_x, vg_y, dt, cmd,
+        )  # fmt: skip
+        return float(cmd[0]), float(cmd[1])

@@ -25,6 +25,8 @@ import math
 import numpy as np
 from numba import njit
 
+from auvsim.guidance_kernels import G_PROGRESS, G_YE, follow_path, project_on_path
+
 __all__ = [
     "CURRENT_TAYLOR",
     "CURRENT_UNIFORM",
@@ -32,8 +34,11 @@ __all__ = [
     "N_AUX",
     "N_KERNEL_PARAMS",
     "current_at",
+    "finish_interval",
+    "guide_and_predict",
     "hull_acceleration",
     "predict_interval",
+    "project_on_path",
     "sampled_nodes",
     "step_force",
 ]
@@ -384,38 +389,93 @@ def sampled_nodes(times, states, t0, offsets, out):
             out[k, j, 1] += out[k, j, 3] * dt
 
 
-@njit(cache=True)
-def project_on_path(path, seg, seg_len, lo, hi, x, y, out):
-    """Nearest point of (x, y) on path segments lo..hi-1 -> ``out`` = (index, t, ye).
+# -- one control interval of the hull loop, fused (auvsim.vehicle.VehicleSimulator._run)
+#: Columns of a trajectory row written by :func:`finish_interval` (auvsim.vehicle.Trajectory).
+N_ROW = 17
+#: Status codes of :func:`finish_interval`.
+STATUS_OK = 0
+STATUS_DIVERGED = 1
 
-    Of (near-)equal distances the latest segment wins: past a corner the end of one segment
-    and the start of the next are equally near, and only the next one steers.
-    ye = -(x - x_k) sin π_p + (y - y_k) cos π_p (positive left of the path).
+
+@njit(cache=True)
+def guide_and_predict(
+    g, gs, path, seg, seg_len, angle, s_cum, qpos, qvel, act, ctrl, cmd, nsub, dt, kind, nodes,
+    uniform, taylor, p, hold, acc, aux, mdiag, qfrc,
+):  # fmt: skip
+    """Guidance commands for the interval, then its held force -> False on a bad command.
+
+    :func:`auvsim.guidance_kernels.follow_path` on the navigation state (``g``, ``gs`` the
+    follower's state and settings, the path arrays), its commands into ``cmd`` (2,) and
+    ``ctrl``, then
+    :func:`predict_interval` and the compensated effort ``qfrc = diag(M) q̈`` for
+    ``mj_step(m, d, nsub)``. One compiled call instead of a Python guidance step and two
+    kernel calls (the loop's cost was a Python round trip per piece). Returns False, with
+    ``ctrl`` untouched, when a command is not finite (MuJoCo would silently reset).
     """
-    best = 1e300
-    bi = lo
-    bt = 0.0
-    bye = 0.0
-    for i in range(lo, hi):
-        px = x - path[i, 0]
-        py = y - path[i, 1]
-        dx = seg[i, 0]
-        dy = seg[i, 1]
-        ln = seg_len[i]
-        t = (px * dx + py * dy) / (ln * ln)
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        ex = px - t * dx
-        ey = py - t * dy
-        d2 = ex * ex + ey * ey
-        if d2 <= best + 1e-9:
-            if d2 < best:
-                best = d2
-            bi = i
-            bt = t
-            bye = (-px * dy + py * dx) / ln
-    out[0] = bi
-    out[1] = bt
-    out[2] = bye
+    follow_path(g, gs, path, seg, seg_len, angle, s_cum, qpos[0], qpos[1], qpos[2], qvel[2],
+                aux[A_UR], qvel[0], qvel[1], nsub * dt, cmd)  # fmt: skip
+    if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
+        return False
+    ctrl[0] = cmd[0]
+    ctrl[1] = cmd[1]
+    predict_interval(qpos, qvel, act, ctrl, nsub, dt, kind, nodes, uniform, taylor, p, hold,
+                     acc, aux)  # fmt: skip
+    qfrc[0] = mdiag[0] * acc[0]
+    qfrc[1] = mdiag[1] * acc[1]
+    qfrc[2] = mdiag[2] * acc[2]
+    return True
+
+
+@njit(cache=True)
+def finish_interval(
+    qpos, qvel, act, k, frac, dt, kind, nodes, uniform, taylor, curbuf, aux, g, t_s,
+    max_speed_mps, max_yaw_rate, rows, row,
+):  # fmt: skip
+    """After ``mj_step``: the current at the hull, the sanity bounds and one trajectory row.
+
+    Evaluates the current at the end of the interval (step ``k``, fraction ``frac``) into
+    ``curbuf`` and the aux slots (current, water-relative surge u_r), checks that the state is
+    finite, the speed over ground below ``max_speed_mps`` and the yaw rate below
+    ``max_yaw_rate``, and writes ``rows[row]`` in the column order of
+    :class:`auvsim.vehicle.Trajectory` (``g`` the follower state, None-free: zeros when the
+    loop flies open loop). Returns :data:`STATUS_OK` or :data:`STATUS_DIVERGED` (row unwritten).
+    """
+    x = qpos[0]
+    y = qpos[1]
+    current_at(x, y, k, frac, dt, kind, nodes, uniform, taylor, curbuf)
+    psi = qpos[2]
+    vx = qvel[0]
+    vy = qvel[1]
+    r = qvel[2]
+    cx = curbuf[0]
+    cy = curbuf[1]
+    if not (
+        math.isfinite(x + y + psi + vx + vy + r + cx + cy + aux[A_ENERGY])
+        and vx * vx + vy * vy < max_speed_mps * max_speed_mps
+        and abs(r) < max_yaw_rate
+    ):
+        return STATUS_DIVERGED
+    c = math.cos(psi)
+    s = math.sin(psi)
+    aux[A_CX] = cx
+    aux[A_CY] = cy
+    aux[A_UR] = c * (vx - cx) + s * (vy - cy)
+    out = rows[row]
+    out[0] = t_s
+    out[1] = x
+    out[2] = y
+    out[3] = psi
+    out[4] = c * vx + s * vy
+    out[5] = -s * vx + c * vy
+    out[6] = r
+    out[7] = vx
+    out[8] = vy
+    out[9] = cx
+    out[10] = cy
+    out[11] = aux[A_UR]
+    out[12] = g[G_YE]
+    out[13] = aux[A_ENERGY]
+    out[14] = act[1]
+    out[15] = act[0]
+    out[16] = g[G_PROGRESS]
+    return STATUS_OK

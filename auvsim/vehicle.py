@@ -44,6 +44,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from auvsim import guidance_kernels as gk
 from auvsim import hydro_kernels as hk
 from auvsim.guidance import GuidanceSettings, PathFollower, wrap_angle
 from auvsim.resources import models_dir
@@ -354,7 +355,9 @@ class _CurrentAdapter:
         self.vortex_fields: list[MovingVortexField] = []
         self.taylor = np.zeros(11)
         self.nodes = np.zeros((1, 1, 6))
-        self._cv_buf: dict[int, np.ndarray] = {}
+        self._fills: list = []  # per vortex field: how to fill its states (bind)
+        self._slots: list = []
+        self._fills_k = 0
         self.nodes[..., 5] = 1.0
         flat = self._flatten(current)
         if flat is None:
@@ -383,29 +386,40 @@ class _CurrentAdapter:
         return None
 
     def prepare(self, t_s: float, offsets_s: np.ndarray) -> None:
-        """Vortex states at the physics-step times ``t_s + offsets_s`` (K + 1,)."""
-        if self.kind == hk.CURRENT_VORTEX:
-            parts = [self._states(vf, t_s, offsets_s) for vf in self.vortex_fields]
-            self.nodes = parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
+        """Vortex states at the physics-step times ``t_s + offsets_s`` (K + 1,) -> ``nodes``."""
+        if self.kind != hk.CURRENT_VORTEX:
+            return
+        if self._fills_k != offsets_s.shape[0]:
+            self.bind(offsets_s.shape[0])
+        # Called every control period: the per-field work is decided once in bind.
+        for constant_velocity, a, b, buf in self._fills:
+            if constant_velocity:  # Eq. 11 exactly: a = states at time b
+                hk.cv_nodes(a, t_s - b, offsets_s, buf)
+            else:  # sampled (noisy) tracks, the compiled twin of states_at: a times, b states
+                hk.sampled_nodes(a, b, float(t_s), offsets_s, buf)
+        for lo, hi, buf in self._slots:
+            self.nodes[:, lo:hi] = buf
 
-    def _states(self, vf: MovingVortexField, t_s: float, offsets_s: np.ndarray) -> np.ndarray:
-        if vf.times_s.shape[0] == 1:
-            # Constant-velocity field (Eq. 11): exact and compiled, no table lookup.
-            key = id(vf)
-            buf = self._cv_buf.get(key)
-            if buf is None or buf.shape[0] != offsets_s.shape[0]:
-                buf = np.empty((offsets_s.shape[0], vf.n_vortices, 6))
-                self._cv_buf[key] = buf
-            hk.cv_nodes(vf.states[0], t_s - vf.times_s[0], offsets_s, buf)
-            return buf
-        # Sampled (noisy) vortex tracks: the compiled twin of vf.states_at(t_s + offsets_s).
-        key = id(vf)
-        buf = self._cv_buf.get(key)
-        if buf is None or buf.shape[0] != offsets_s.shape[0]:
-            buf = np.empty((offsets_s.shape[0], vf.n_vortices, 6))
-            self._cv_buf[key] = buf
-        hk.sampled_nodes(vf.times_s, vf.states, float(t_s), offsets_s, buf)
-        return buf
+    def bind(self, k1: int) -> None:
+        """Buffers (K + 1, V, 6) per vortex field, and where each goes in ``nodes`` (which
+        then stays the same array, so the hull loop may hold on to it)."""
+        if self.kind != hk.CURRENT_VORTEX:
+            return
+        self._fills, self._slots, self._fills_k = [], [], k1
+        lo = 0
+        for vf in self.vortex_fields:
+            buf = np.empty((k1, vf.n_vortices, 6))
+            if vf.times_s.shape[0] == 1:
+                self._fills.append((True, vf.states[0], float(vf.times_s[0]), buf))
+            else:
+                self._fills.append((False, vf.times_s, vf.states, buf))
+            self._slots.append((lo, lo + vf.n_vortices, buf))
+            lo += vf.n_vortices
+        if len(self._fills) == 1:
+            self.nodes = self._fills[0][3]  # one field: its buffer is the nodes, no copy
+            self._slots = []
+        else:
+            self.nodes = np.empty((k1, lo, 6))
 
     def expand(self, x: float, y: float, t_s: float, h_m: float = 0.5, h_s: float = 0.5) -> None:
         """First-order Taylor expansion of a generic field about (x, y, t_s)."""
@@ -489,6 +503,7 @@ class VehicleSimulator:
         self._p = self.params.kernel_vector()
         self._cur = _CurrentAdapter(current)
         self._offsets = self.physics_dt_s * np.arange(self.nsub + 1)
+        self._cur.bind(self._offsets.shape[0])
 
         named = self.physics.named
         mujoco.mj_forward(self.model, self.data)
@@ -644,106 +659,110 @@ class VehicleSimulator:
         )
 
     def _run(self, n: int, commands, stop_at_end: bool = True) -> Trajectory:
+        """Fly ``n`` control intervals -> their trajectory rows.
+
+        The common case (the path follower's commands, a vortex or uniform current, the
+        interval-mean force) runs as two compiled calls around ``mj_step`` per interval
+        (:func:`~auvsim.hydro_kernels.guide_and_predict`, then
+        :func:`~auvsim.hydro_kernels.finish_interval`); open-loop commands, per-step forces
+        and generic (Taylor-expanded) currents take the general branch, which calls the same
+        kernels piece by piece.
+        """
         mj = self._mj
         m, d = self.model, self.data
         dt = self.physics_dt_s
         nsub = self.nsub
         qpos, qvel, act, ctrl, qfrc, aux = (
-            self._qpos,
-            self._qvel,
-            self._act,
-            self._ctrl,
-            self._qfrc,
-            self._aux,
-        )
+            self._qpos, self._qvel, self._act, self._ctrl, self._qfrc, self._aux
+        )  # fmt: skip
         cur = self._cur
         kind = cur.kind
         p = self._p
         mdiag = self._mdiag
         acc = self._acc
         curbuf = self._curbuf
-        rows = np.empty((n, 17))  # the Trajectory columns, in the order unpacked below
+        rows = np.empty((n, hk.N_ROW))  # the Trajectory columns, in the order unpacked below
         hold = self._hold_code
         per_step = self.force_hold == "per_step"
         generic = kind == hk.CURRENT_TAYLOR
-        count = 0
+        fol = self.follower
+        fast = commands == self._guidance_commands and not per_step and not generic
+        if fast:
+            g, gs, cmd = fol.state, fol.settings_vector, np.zeros(2)
+            path, seg, seg_len, angle, s_cum = (
+                fol.path,
+                fol.seg,
+                fol.seg_len,
+                fol.seg_angle,
+                fol.s_cum,
+            )
+        g_row = fol.state if fol is not None else gk.new_state(0.0)  # zeros in the row
         wc = self._warning_counts
         w0, w1, w2, w3 = self._bad_warning_ids
-        x, y, vx, vy = qpos[0], qpos[1], qvel[0], qvel[1]
+        vmax, rmax = self.params.max_speed_mps, self.params.max_yaw_rate
+        # The current at the end of an interval: its last physics step's end, or, for a
+        # Taylor expansion, the expansion about that point.
+        end_k, end_frac = (0, 0.0) if generic else (nsub - 1, 1.0)
+        start_state = (qpos[0], qpos[1], qvel[0], qvel[1])  # for the bad-state message
+        watch_end = stop_at_end and fol is not None
+        vortex = kind == hk.CURRENT_VORTEX
+        offsets = self._offsets
+        nodes, uniform, taylor = cur.nodes, cur.uniform, cur.taylor  # bound once (adapter)
+        t0 = self.t0_s
+        count = 0
         for _ in range(n):
-            if stop_at_end and self.follower is not None and self.follower.done:
+            if watch_end and g_row[gk.G_DONE]:
                 break
-            rud, rpm = commands()
-            if not (math.isfinite(rud) and math.isfinite(rpm)):
-                # MuJoCo would silently reset the state on a NaN control; fail loudly instead.
-                raise SimulationDiverged(
-                    f"non-finite actuator command at t = {self.t_s:.2f} s: rudder {rud}, rpm {rpm}"
-                    f" (current at the hull {aux[hk.A_CX]}, {aux[hk.A_CY]})"
-                )
-            ctrl[0] = rud
-            ctrl[1] = rpm
-            t_start = self.t0_s + self._k * dt
-            if kind == hk.CURRENT_VORTEX:
-                cur.prepare(t_start, self._offsets)
-            if per_step:
-                for k in range(nsub):
-                    if generic:
-                        cur.expand(qpos[0], qpos[1], t_start + k * dt)
-                        kk = 0
-                    else:
-                        kk = k
-                    hk.step_force(
-                        qpos, qvel, act, kk, dt, kind, cur.nodes, cur.uniform, cur.taylor, p,
-                        mdiag, qfrc, aux,
-                    )  # fmt: skip
-                    mj.mj_step(m, d)
-            else:
-                if generic:
-                    cur.expand(qpos[0], qpos[1], t_start)
-                hk.predict_interval(
-                    qpos, qvel, act, ctrl, nsub, dt, kind, cur.nodes, cur.uniform, cur.taylor,
-                    p, hold, acc, aux,
+            t_start = t0 + self._k * dt
+            if vortex:
+                cur.prepare(t_start, offsets)
+            if fast:
+                ok = hk.guide_and_predict(
+                    g, gs, path, seg, seg_len, angle, s_cum, qpos, qvel, act, ctrl, cmd, nsub, dt,
+                    kind, nodes, uniform, taylor, p, hold, acc, aux, mdiag, qfrc,
                 )  # fmt: skip
-                qfrc[0] = mdiag[0] * acc[0]
-                qfrc[1] = mdiag[1] * acc[1]
-                qfrc[2] = mdiag[2] * acc[2]
+                if not ok:
+                    self._raise_bad_command(cmd[0], cmd[1])
                 mj.mj_step(m, d, nsub)
-            self._k += nsub
-            if wc[w0] or wc[w1] or wc[w2] or wc[w3]:  # MuJoCo reset a bad state (x, y, vx, vy
-                # still hold the last good one)
-                self._raise_mujoco_bad_state((x, y, vx, vy))
-            # Current and water speed at the hull at the end of the interval.
-            if generic:
-                cur.expand(qpos[0], qpos[1], self.t0_s + self._k * dt)
-                hk.current_at(qpos[0], qpos[1], 0, 0.0, dt, kind, cur.nodes, cur.uniform,
-                              cur.taylor, curbuf)  # fmt: skip
             else:
-                hk.current_at(qpos[0], qpos[1], nsub - 1, 1.0, dt, kind, cur.nodes,
-                              cur.uniform, cur.taylor, curbuf)  # fmt: skip
-            x, y, psi = qpos[0], qpos[1], qpos[2]
-            vx, vy, r = qvel[0], qvel[1], qvel[2]
-            if not (
-                math.isfinite(x + y + psi + vx + vy + r + curbuf[0] + curbuf[1] + aux[hk.A_ENERGY])
-                and vx * vx + vy * vy < self.params.max_speed_mps**2
-                and abs(r) < self.params.max_yaw_rate
-            ):
+                rud, rpm = commands()
+                if not (math.isfinite(rud) and math.isfinite(rpm)):
+                    self._raise_bad_command(rud, rpm)
+                ctrl[0] = rud
+                ctrl[1] = rpm
+                if per_step:
+                    for k in range(nsub):
+                        if generic:
+                            cur.expand(qpos[0], qpos[1], t_start + k * dt)
+                        hk.step_force(qpos, qvel, act, 0 if generic else k, dt, kind, nodes,
+                                      uniform, taylor, p, mdiag, qfrc, aux)  # fmt: skip
+                        mj.mj_step(m, d)
+                else:
+                    if generic:
+                        cur.expand(qpos[0], qpos[1], t_start)
+                    hk.predict_interval(qpos, qvel, act, ctrl, nsub, dt, kind, nodes, uniform,
+                                        taylor, p, hold, acc, aux)  # fmt: skip
+                    qfrc[0] = mdiag[0] * acc[0]
+                    qfrc[1] = mdiag[1] * acc[1]
+                    qfrc[2] = mdiag[2] * acc[2]
+                    mj.mj_step(m, d, nsub)
+            self._k += nsub
+            t_end = t0 + self._k * dt
+            if wc[w0] or wc[w1] or wc[w2] or wc[w3]:  # MuJoCo reset a bad state: name the
+                # last good one (x, y, vx, vy), the previous row or the start
+                last = rows[count - 1] if count else None
+                good = start_state if last is None else (last[1], last[2], last[7], last[8])
+                self._raise_mujoco_bad_state(good)
+            if generic:
+                cur.expand(qpos[0], qpos[1], t_end)
+            status = hk.finish_interval(qpos, qvel, act, end_k, end_frac, dt, kind, nodes, uniform,
+                                        taylor, curbuf, aux, g_row, t_end, vmax, rmax, rows,
+                                        count)  # fmt: skip
+            if status != hk.STATUS_OK:
                 raise SimulationDiverged(
-                    f"hull state diverged at t = {self.t_s:.2f} s: pos ({x}, {y}), psi {psi}, "
-                    f"ground velocity ({vx}, {vy}), yaw rate {r}"
+                    f"hull state diverged at t = {t_end:.2f} s: pos ({qpos[0]}, {qpos[1]}), "
+                    f"psi {qpos[2]}, ground velocity ({qvel[0]}, {qvel[1]}), yaw rate {qvel[2]}"
                 )
-            c, s = math.cos(psi), math.sin(psi)
-            cx, cy = curbuf[0], curbuf[1]
-            aux[hk.A_CX] = cx
-            aux[hk.A_CY] = cy
-            aux[hk.A_UR] = c * (vx - cx) + s * (vy - cy)
-            fol = self.follower
-            rows[count] = (
-                self.t_s, x, y, psi, c * vx + s * vy, -s * vx + c * vy, r, vx, vy, cx, cy,
-                aux[hk.A_UR],
-                0.0 if fol is None else fol.cross_track_m,
-                aux[hk.A_ENERGY], act[1], act[0],
-                0.0 if fol is None else fol.progress_m,
-            )  # fmt: skip
             count += 1
         rows = rows[:count]
         done = self.follower is not None and self.follower.done
@@ -764,6 +783,14 @@ class VehicleSimulator:
             rudder_rad=rows[:, 15].copy(),
             progress_m=rows[:, 16].copy(),
             reached_end=done,
+        )
+
+    def _raise_bad_command(self, rud: float, rpm: float) -> None:
+        # MuJoCo would silently reset the state on a NaN control; fail loudly instead.
+        aux = self._aux
+        raise SimulationDiverged(
+            f"non-finite actuator command at t = {self.t_s:.2f} s: rudder {rud}, rpm {rpm}"
+            f" (current at the hull {aux[hk.A_CX]}, {aux[hk.A_CY]})"
         )
 
 

@@ -1,9 +1,13 @@
 <!-- Scene for the TH-B050R stand-in: open water, no gravity (neutral buoyancy, planar model),
-     no MuJoCo fluid model (density 0, viscosity 0): the hydrodynamics are auvsim's. -->
+     no MuJoCo fluid model (density 0, viscosity 0): the hydrodynamics are auvsim's.
+     Collision and the constraint solver are switched off: no geom collides (contype 0) and no
+     joint is limited, so they would only cost time (about a fifth of mj_step). -->
 <mujoco model="th_b050r_scene">
   <include file="auv.xml"/>
   <option timestep="0.01" integrator="Euler" gravity="0 0 0" density="0" viscosity="0"
-          wind="0 0 0"/>
+          wind="0 0 0">
+    <flag contact="disable" constraint="disable"/>
+  </option>
   <visual>
     <global offwidth="1280" offheight="720"/>
   </visual>

@@ -31,6 +31,9 @@ def test_every_mission_kernel_is_known():
         "auvsim.hydro_kernels.predict_interval",
         "auvsim.hydro_kernels.current_at",
         "auvsim.hydro_kernels.project_on_path",
+        "auvsim.hydro_kernels.guide_and_predict",
+        "auvsim.hydro_kernels.finish_interval",
+        "auvsim.guidance_kernels.follow_path",
         "planner.evaluate._algorithm1_compiled",
         "planner.spline._curvature_and_resample",
     ):
@@ -59,7 +62,9 @@ def test_missions_after_the_warm_up_compile_nothing():
     # used by force_hold=per_step alone, may show 0: a cached caller carries them inside.)
     counts = res["counts"]
     assert max(counts.values()) == 1, counts
-    for top in ("predict_interval", "current_at", "cv_nodes", "project_on_path"):
+    # The hull loop's compiled calls from Python: the fused interval kernels and the vortex
+    # states (predict_interval, current_at and follow_path are called inside the fused ones).
+    for top in ("guide_and_predict", "finish_interval", "cv_nodes"):
         assert counts[f"auvsim.hydro_kernels.{top}"] == 1
     assert counts["planner.evaluate._algorithm1_compiled"] == 1
     assert counts["planner.spline._curvature_and_resample"] == 1
