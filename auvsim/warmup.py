@@ -14,15 +14,30 @@ Every kernel is declared with ``cache=True``: the machine code is kept on disk (
 ``__pycache__`` beside the module, or in its per-user cache directory when the installed
 package is read-only; ``NUMBA_CACHE_DIR`` overrides both), so only the first run after an
 install compiles and later runs load (``compile_s`` of a few tenths of a second).
+
+The first run compiles in two processes: when the hull kernels are not in the cache yet
+(:func:`hull_kernels_cached`) and the machine has a second core, a child interpreter
+compiles them (and writes the cache) while this process compiles the planner's; this
+process then loads the hull kernels from the cache. The two halves take about the same
+time, so the first run's compilation takes about half as long (``benchmarks/
+bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
+:data:`CHILD_TIMEOUT_S`, this process compiles them itself: slower, never wrong.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
 
-__all__ = ["numba_kernels", "warm_up"]
+__all__ = ["hull_kernels_cached", "numba_kernels", "warm_up"]
+
+#: The child compiling the hull kernels is given this long [s] (a few seconds is typical).
+CHILD_TIMEOUT_S = 300.0
+_CHILD_CODE = "from auvsim.warmup import _warm_vehicle; _warm_vehicle()"
 
 _DONE = False
 
@@ -96,17 +111,64 @@ def _warm_vehicle() -> None:
     sim.advance(2.0)
 
 
-def warm_up(force: bool = False) -> float:
+def hull_kernels_cached() -> bool:
+    """True when numba's on-disk cache holds the hull loop's kernels for their present source.
+
+    Reads the cache index the way numba's loader does (an index is dropped when the source
+    file changed); numba has no public call for this, so any surprise answers True (then
+    nothing runs in parallel, which is only slower).
+    """
+    from auvsim import hydro_kernels as hk
+
+    try:
+        return all(
+            bool(k._cache._cache_file._load_index())
+            for k in (hk.guide_and_predict, hk.finish_interval, hk.cv_nodes, hk.sampled_nodes)
+        )
+    except Exception:  # noqa: BLE001 - a private numba detail; the safe answer is "cached"
+        return True
+
+
+def _start_hull_compiler() -> subprocess.Popen | None:
+    """A child interpreter compiling the hull kernels into the cache, or None (not needed)."""
+    if (os.cpu_count() or 1) < 2 or hull_kernels_cached():
+        return None
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-c", _CHILD_CODE],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+    except OSError:
+        return None
+
+
+def _join(child: subprocess.Popen | None) -> None:
+    if child is None:
+        return
+    try:
+        child.wait(timeout=CHILD_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+
+
+def warm_up(force: bool = False, parallel: bool = True) -> float:
     """Make the first call of every mission kernel now -> wall seconds spent (``compile_s``).
 
     Idempotent within a process: a second call returns 0.0 at once (the kernels are
     compiled) unless ``force``. Uses its own random generator and touches no global state.
+    ``parallel``: compile the hull kernels in a child process when they are not cached
+    (module docstring).
     """
     global _DONE
     if _DONE and not force:
         return 0.0
     t0 = time.perf_counter()
-    _warm_planner()
-    _warm_vehicle()
+    child = _start_hull_compiler() if parallel else None
+    try:
+        _warm_planner()
+    finally:
+        _join(child)
+    _warm_vehicle()  # loads what the child cached, or compiles
     _DONE = True
     return time.perf_counter() - t0
