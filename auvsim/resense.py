@@ -53,12 +53,22 @@ class CoverageMap:
         """Cover every cell whose centre lies within ``half_width_m`` of the beam segment."""
         a = np.asarray(own_xy, dtype=float)
         b = a + range_m * np.array([np.cos(heading_rad), np.sin(heading_rad)])
+        # Only the cells around the beam can be covered: test the block of centres inside its
+        # bounding box grown by the half width (a beam covers a few dozen of the thousands of
+        # cells, and this runs every sensing tick). One cell of slack on each side.
+        lo = (np.minimum(a, b) - half_width_m - self.origin) / self.cell_m - 1.5
+        hi = (np.maximum(a, b) + half_width_m - self.origin) / self.cell_m + 1.5
+        ny, nx = self.shape
+        i0, i1 = max(0, int(np.floor(lo[0]))), min(nx, int(np.ceil(hi[0])))
+        j0, j1 = max(0, int(np.floor(lo[1]))), min(ny, int(np.ceil(hi[1])))
+        if i0 >= i1 or j0 >= j1:
+            return
         ab = b - a
-        ap = self._centres - a
+        ap = self._centres[j0:j1, i0:i1] - a
         L2 = float(ab @ ab)
-        u = np.clip((ap @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(self.shape)
+        u = np.clip((ap @ ab) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(ap.shape[:2])
         d = ap - u[..., None] * ab
-        self.covered |= (d[..., 0] ** 2 + d[..., 1] ** 2) <= half_width_m**2
+        self.covered[j0:j1, i0:i1] |= (d[..., 0] ** 2 + d[..., 1] ** 2) <= half_width_m**2
 
     def is_covered(self, xy: np.ndarray) -> np.ndarray:
         """Covered flag of points ``xy`` (..., 2); points off the grid count as uncovered."""

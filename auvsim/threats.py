@@ -35,6 +35,9 @@ EVASIVE_POINTS = 9  # ... sampled at this many points (5 m apart)
 #: Weight of the current heading in the evasive direction: the hull keeps way on (a 15 m
 #: turning radius cannot reverse), so it turns towards "away from the obstacle", not onto it.
 HEADING_WEIGHT = 0.5
+#: A cell whose centre is more than this many cell sizes (√2, the diagonal, with a rounding
+#: allowance) from the nearest land-cell centre has eight water neighbours.
+_ALL_NEIGHBOURS_WATER = math.sqrt(2.0) * (1.0 + 1e-9)
 
 
 def evasive_path(
@@ -92,12 +95,17 @@ class ThreatMonitor:
         """Track the land clearance of the rows; True if a land cell is under the hull."""
         if len(traj.t_s) == 0:
             return False
+        chart = self.world.chart
         rows = np.stack((traj.x, traj.y), -1)
-        if not bool(np.all(self.world.chart.is_free(rows))):
+        nearest = float(chart.clearance(rows).min())
+        # The clearance is the distance between cell centres, so a point whose cell is more
+        # than a cell diagonal from land has only water cells around it: it is free, and the
+        # exact (and dearer) test is needed only near land.
+        if nearest <= _ALL_NEIGHBOURS_WATER * chart.resolution_m and not bool(
+            np.all(chart.is_free(rows))
+        ):
             return True
-        self.min_land_clearance_m = min(
-            self.min_land_clearance_m, float(self.world.chart.clearance(rows).min())
-        )
+        self.min_land_clearance_m = min(self.min_land_clearance_m, nearest)
         return False
 
     def obstacle_clearance(self, traj: Trajectory) -> np.ndarray:
@@ -105,9 +113,10 @@ class ThreatMonitor:
         w = self.world
         if w.n_obstacles == 0 or len(traj.t_s) == 0:
             return np.full((len(traj.t_s), 0), np.inf)
-        obs = w.obstacle_states_many(traj.t_s)[..., :2]  # (n, K, 2)
-        xy = np.stack((traj.x, traj.y), axis=-1)[:, None, :]
-        return np.linalg.norm(obs - xy, axis=-1) - w.obstacle_radii[None, :]
+        obs = w.obstacle_states_many(traj.t_s)  # (n, K, 4)
+        dx = obs[..., 0] - traj.x[:, None]
+        dy = obs[..., 1] - traj.y[:, None]
+        return np.hypot(dx, dy) - w.obstacle_radii[None, :]
 
     def check(self, t_s: float, traj: Trajectory, log_event) -> int | None:
         """Clearances, collisions and threats of one tick's rows (Sec. 5.2).

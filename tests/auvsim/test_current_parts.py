@@ -294,3 +294,23 @@ def test_beam_hadcp_mission_tracks_the_vortices_and_the_tide():
     for tr in mission.onboard.vortex_tracker.tracks:
         assert np.min(np.hypot(*(truth[:, :2] - tr.position).T)) < 20.0
     assert m["expected_time_s"] == pytest.approx(m["execution_time_s"], rel=0.05)
+
+
+def test_mark_beam_covers_exactly_the_cells_within_the_footprint():
+    """The windowed update equals the footprint test on every centre of the grid (beams
+    inside, across the edge and off the grid; zero range)."""
+    from auvsim.resense import CoverageMap
+
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        cov = CoverageMap(((0.0, 0.0), (1500.0, 1200.0)), cell_m=20.0)
+        a = rng.uniform(-200.0, 1700.0, 2)
+        heading, reach, half = rng.uniform(-np.pi, np.pi), rng.choice([0.0, 150.0, 400.0]), 45.0
+        cov.mark_beam(a, heading, reach, half)
+        b = a + reach * np.array([np.cos(heading), np.sin(heading)])
+        ap = cov._centres - a
+        ab = b - a
+        u = np.clip((ap @ ab) / (ab @ ab), 0.0, 1.0) if reach > 0 else np.zeros(cov.shape)
+        d = ap - u[..., None] * ab
+        expected = np.hypot(d[..., 0], d[..., 1]) <= half
+        np.testing.assert_array_equal(cov.covered, expected)
