@@ -4,12 +4,21 @@ The Luxi Island chart (paper Section 5.4) is rebuilt from the GeoJSON layers in
 ``models/charts/luxi/`` (see the README there for the frame, the licences and the fact
 that the cage layout is SYNTHETIC): OpenStreetMap land, plus the synthetic aquaculture
 no-go areas marked as land.
+
+The default chart (5 m cells, OSM land, cages) also ships rasterised,
+``models/charts/luxi/luxi_chart_5m.npz``, with the SHA-256 of the GeoJSON files it was made
+from: a run loads it (a few milliseconds) instead of rasterising (about 0.25 s with the
+import of matplotlib), and falls back to rasterising if the GeoJSON no longer matches.
+``python -m auvsim.charts`` writes it again; a test holds it equal to the rasterisation.
 """
 
 from __future__ import annotations
 
+import hashlib
 from functools import lru_cache
 from pathlib import Path
+
+import numpy as np
 
 from auvsim.resources import models_dir
 from planner.chart import Chart
@@ -23,6 +32,8 @@ __all__ = [
     "MODELS_DIR",
     "load_chart",
     "luxi_chart",
+    "rasterise_luxi",
+    "write_luxi_raster",
 ]
 
 #: The shipped data folder (``auvsim/models`` package data; ``models/`` in a checkout).
@@ -39,6 +50,9 @@ LUXI_GOAL_XY = (850.0, 500.0)
 
 _LAND_FILES = {"osm": "luxi_land_osm.geojson", "gshhg": "luxi_land_gshhg.geojson"}
 _CAGES_FILE = "luxi_synthetic_cages.geojson"
+#: The shipped raster of the default chart, and the settings it was made with.
+LUXI_RASTER = LUXI_DIR / "luxi_chart_5m.npz"
+_RASTER_KEY = (5.0, True, "osm")
 
 
 def luxi_chart(resolution_m: float = 5.0, include_cages: bool = True, land: str = "osm") -> Chart:
@@ -61,6 +75,48 @@ def luxi_chart(resolution_m: float = 5.0, include_cages: bool = True, land: str 
 
 @lru_cache(maxsize=8)
 def _luxi_chart_cached(resolution_m: float, include_cages: bool, land: str) -> Chart:
+    if (resolution_m, include_cages, land) == _RASTER_KEY:
+        shipped = _shipped_raster()
+        if shipped is not None:
+            return Chart(shipped, (0.0, 0.0), resolution_m)
+    return rasterise_luxi(resolution_m, include_cages, land)
+
+
+def _sources_digest(land: str = "osm") -> str:
+    """SHA-256 over the GeoJSON files the default chart is made from."""
+    h = hashlib.sha256()
+    for name in (_LAND_FILES[land], _CAGES_FILE):
+        h.update((LUXI_DIR / name).read_bytes())
+    return h.hexdigest()
+
+
+def _shipped_raster() -> np.ndarray | None:
+    """The shipped water grid of the default chart, or None if missing or out of date."""
+    try:
+        with np.load(LUXI_RASTER) as f:
+            if str(f["sources_sha256"]) != _sources_digest():
+                return None
+            shape = tuple(int(n) for n in f["shape"])
+            bits = np.unpackbits(f["water_bits"], count=shape[0] * shape[1])
+    except (OSError, KeyError, ValueError):
+        return None
+    return bits.reshape(shape).astype(bool)
+
+
+def write_luxi_raster(path: Path = LUXI_RASTER) -> Path:
+    """Rasterise the default chart from its GeoJSON and write it where runs look for it."""
+    water = rasterise_luxi(*_RASTER_KEY).water
+    np.savez_compressed(
+        path,
+        water_bits=np.packbits(water.ravel()),
+        shape=np.array(water.shape),
+        sources_sha256=np.array(_sources_digest()),
+    )
+    return path
+
+
+def rasterise_luxi(resolution_m: float, include_cages: bool, land: str) -> Chart:
+    """The Luxi chart rasterised from its GeoJSON layers (what :func:`luxi_chart` documents)."""
     width, height = LUXI_SIZE_M
     chart = Chart.from_geojson(
         LUXI_DIR / _LAND_FILES[land], LUXI_ORIGIN_LONLAT, width, height, resolution_m
@@ -119,3 +175,7 @@ def load_chart(
     raise ValueError(
         f"unknown chart spec {spec!r}: expected 'luxi' or a path ending in .geojson, .png or .npy"
     )
+
+
+if __name__ == "__main__":
+    print(f"wrote {write_luxi_raster()}")

@@ -193,3 +193,15 @@ def test_load_chart(tmp_path):
     with pytest.raises(FileNotFoundError, match="missing.png"):
         load_chart(str(tmp_path / "missing.png"))
     assert isinstance(c, Chart)
+
+
+def test_the_shipped_luxi_raster_is_the_rasterised_geojson(monkeypatch):
+    """The default chart loads from models/charts/luxi/luxi_chart_5m.npz; that grid must be
+    what rasterising the GeoJSON gives, and an out-of-date raster must not be used."""
+    from auvsim import charts
+
+    shipped = charts._shipped_raster()
+    assert shipped is not None, "run `python -m auvsim.charts` after changing the GeoJSON"
+    np.testing.assert_array_equal(shipped, charts.rasterise_luxi(5.0, True, "osm").water)
+    monkeypatch.setattr(charts, "_sources_digest", lambda land="osm": "changed")
+    assert charts._shipped_raster() is None
