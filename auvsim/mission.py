@@ -42,7 +42,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -59,14 +59,12 @@ from auvsim.outputs import (
     write_metrics,
     write_trajectory_csv,
 )
+from auvsim.replanning import LEAD_IN_M, PathRest, ReplanRule, keep_if_no_slower, replan_request
 from auvsim.resense import ResenseTrigger
 from auvsim.threats import EMERGENCY_MAX_S, ThreatMonitor, evasive_path
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world import RandomStreams, TruthWorld
 from planner.environment import ForecastMaps
-from planner.evaluate import path_travel_times
-from planner.forecast import replan_trigger
-from planner.interfaces import PlanRequest
 from planner.planners import PlanResult
 
 __all__ = [
@@ -79,11 +77,6 @@ __all__ = [
 ]
 
 TICK_S = 1.0  # the loop tick [s]: sensing, threat checks and re-plan triggers
-LEAD_IN_M = 15.0  # a re-plan's fixed first control point, this far ahead on the heading [m]
-#: A remaining path shorter than this [m] is finished: nothing is left to carry on with.
-MIN_REMAINING_PATH_M = 1.0
-#: The rest of a path ends at the goal (so it is a plan, not an evasive run) within this [m].
-GOAL_MATCH_M = 1e-6
 
 
 @dataclass
@@ -158,6 +151,11 @@ class Mission:
         self.replan_mode = self.ms.replan.mode
         if self.replan_mode == "auto":
             self.replan_mode = "trigger" if sc.replanning else "none"
+        ob = self.onboard
+        self.replan_rule = ReplanRule(
+            self.replan_mode, self.ms.replan, self.resense,
+            ob.sonar.settings.range_m, ob.hadcp.settings.range_m,
+        )  # fmt: skip
         start = np.asarray(sc.start, float)
         goal = np.asarray(sc.goal, float)
         heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
@@ -182,7 +180,7 @@ class Mission:
         self._last_forecast: ForecastMaps | None = None
         self._last_plan_t = 0.0
         self._last_plan_expected_arrival = math.inf
-        self._current_path: np.ndarray | None = None
+        self._current_path: PathRest | None = None  # the planned or evasive path being flown
         #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
         self.timing = dict.fromkeys(
             ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
@@ -255,6 +253,10 @@ class Mission:
             failure = f"divergence: {exc}"
         finally:
             bar.close()
+        return self._finish(failure, arrival_t, wall0)
+
+    def _finish(self, failure: str | None, arrival_t: float | None, wall0: float) -> dict:
+        """The flown trajectory and ``metrics`` of the run (``metrics.json``)."""
         self.trajectory_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
         self.metrics = mission_metrics(
             self.cfg,
@@ -305,8 +307,7 @@ class Mission:
         evasive = evasive_path(
             self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
         )
-        self._current_path = evasive
-        self.vehicle.set_path(evasive)
+        self._fly(evasive)
         self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
         safety = self.threats.safety_distance_m
         self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
@@ -397,114 +398,56 @@ class Mission:
         return None
 
     def _replan_due(self, t_s: float) -> bool:
-        rp = self.ms.replan
-        if self.replan_mode == "none" or self.n_replans >= rp.max_replans:
-            return False
-        if self._last_plan_expected_arrival - t_s < rp.min_remaining_s:
-            return False  # nearly there: a re-plan cannot gain, and a late turn can lose much
-        if self.replan_mode == "interval":
-            return t_s - self._last_plan_t >= rp.interval_s
-        if self.resense.due(  # issue 11: unexplored water ahead, or an old plan
-            t_s, self._last_plan_t, self._remaining_path(), self.currents.coverage
-        ):
-            return True
-        # trigger: trace of the predicted covariance of any track exceeds S (Eq. 35)
-        return self._trace_trigger(t_s, float(rp.trigger_trace_m2))
-
-    def _trace_trigger(self, t_s: float, threshold: float) -> bool:
-        """Eq. 35 on the tracks that re-sensing can correct.
-
-        trace P(t|k) of the position block of each confirmed track, predicted to now, is
-        compared with S. Only tracks whose predicted position lies within the sensor's range
-        of the vehicle count: re-sensing cannot shrink the covariance of a target out of
-        reach, so triggering on it would re-plan every sensing period without new
-        information.
-        """
         ob = self.onboard
-        xy = self.vehicle.position
-        for tracks, reach in (
-            (ob.obstacle_tracker.tracks, float(ob.sonar.settings.range_m)),
-            (ob.vortex_tracker.tracks, float(ob.hadcp.settings.range_m)),
-        ):
-            if not tracks:
-                continue
-            near = [tr for tr in tracks if np.hypot(*(tr.position - xy)) <= reach]
-            if near and replan_trigger(near, t_s, threshold):
-                return True
-        return False
+        return self.replan_rule.due(
+            t_s,
+            n_replans=self.n_replans,
+            last_plan_t_s=self._last_plan_t,
+            expected_arrival_s=self._last_plan_expected_arrival,
+            rest=self._remaining_path,
+            xy=self.vehicle.position,
+            obstacle_tracks=ob.obstacle_tracker.tracks,
+            vortex_tracks=ob.vortex_tracker.tracks,
+            coverage=self.currents.coverage,
+        )
 
     @property
     def n_replans(self) -> int:
         return max(0, len(self.plans) - 1)
 
-    # ------------------------------------------------------------------ planning
-    def _rest_of_path(self, skip_m: float) -> tuple[np.ndarray, np.ndarray, float] | None:
-        """(path, its arc length s (n,), where the rest starts [m]) of the path being flown."""
-        path = self._current_path
-        if path is None or len(path) < 2:
-            return None
-        s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))))
-        return path, s, min(self.vehicle.progress_m + skip_m, s[-1])
-
     def _remaining_path(self) -> np.ndarray | None:
         """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
-        rest = self._rest_of_path(0.0)
-        if rest is None:
+        if self._current_path is None:
             return None
-        path, s, s0 = rest
-        if s[-1] - s0 < MIN_REMAINING_PATH_M:
-            return None
-        q = np.concatenate(([s0], s[s > s0]))
-        out = np.column_stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])))
-        out[0] = self.vehicle.position
-        return out
-
-    def _remaining_control_points(self, skip_m: float) -> np.ndarray | None:
-        """(1, r, 2) points spread along the rest of the path being flown (a re-plan's seed)."""
-        rest = self._rest_of_path(skip_m)
-        if rest is None:
-            return None
-        path, s, s0 = rest
-        r = int(self.cfg.planner.control_points)
-        q = s0 + (s[-1] - s0) * np.arange(1, r + 1) / (r + 1)
-        return np.stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])), -1)[None]
+        return self._current_path.rest(self.vehicle.progress_m, self.vehicle.position)
 
     def _plan(self, t_s: float, trigger: str) -> PlanResult:
         """Forecast, then plan from here to the goal; the vehicle takes the path if feasible.
 
-        A re-plan leaves along the current heading (a fixed control point ``LEAD_IN_M``
-        ahead: the hull cannot turn on the spot, and the turning-radius check then covers the
-        turn from the current heading), is warm-started from the previous population (Eq. 34)
-        and is also seeded with the rest of the current path, so it never does worse than
-        carrying on.
+        In flight (:mod:`auvsim.replanning`) the plan leaves along the current heading, is
+        warm-started from the previous population (Eq. 34) and seeded with the rest of the
+        current path, and that rest is kept when it is no slower, so a re-plan never does
+        worse than carrying on.
         """
         ob = self.onboard
         xy = self.vehicle.position
+        in_flight = bool(self.plans)
+        path = self._current_path
         with self._timed("planning"):
             forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
-        chart = ob.planning_chart
-        if not bool(chart.is_free(xy)):  # inside the margin (after a manoeuvre): raw chart
-            chart = self.world.chart
-        in_flight = bool(self.plans)
-        last = self._last_plan
-        warm = None if last is None or last.population is None else (last.population, last.costs)
-        request = PlanRequest(
-            start_xy=xy,
-            goal_xy=self.goal,
-            t_start_s=t_s,
-            forecast=forecast,
-            chart=chart,
-            bounds=self.world.chart.bounds,
-            warm_start=warm,  # Eq. 34
-            # In flight: leave along the current heading, seeded with the rest of the path.
-            seed_control_points=self._remaining_control_points(LEAD_IN_M) if in_flight else None,
-            start_heading_rad=self.vehicle.heading_rad if in_flight else None,
-            lead_in_m=LEAD_IN_M,
-        )
-        with self._timed("planning"):
+            request = replan_request(
+                xy=xy, goal_xy=self.goal, t_s=t_s, forecast=forecast,
+                planning_chart=ob.planning_chart, raw_chart=self.world.chart,
+                last_plan=self._last_plan,
+                heading_rad=self.vehicle.heading_rad if in_flight else None,
+                seed_control_points=None if not in_flight or path is None else path.control_points(
+                    self.vehicle.progress_m, LEAD_IN_M, int(self.cfg.planner.control_points)),
+            )  # fmt: skip
             result = ob.planner.plan(request)
-        if in_flight:
-            result, trigger = self._better_of_carrying_on(result, trigger, t_s, forecast, chart)
+            if in_flight:
+                result, trigger = keep_if_no_slower(
+                    result, trigger, self._remaining_path(), request, ob.evaluator
+                )
         log = PlanLog(
             t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
         )
@@ -528,27 +471,13 @@ class Mission:
             self._last_forecast = forecast
             self._last_plan_t = t_s
             if not trigger.endswith(":kept"):
-                self._current_path = result.path
-                self.vehicle.set_path(result.path)
+                self._fly(result.path)
         return result
 
-    def _better_of_carrying_on(self, result, trigger, t_s, forecast, chart):
-        """Keep the current path when, on the new forecast, carrying on is at least as good.
-
-        Only a planned path (one that ends at the goal) can be kept, not an evasive one.
-        Returns ``(result, trigger)``; a kept path's trigger ends in ``:kept``.
-        """
-        rest = self._remaining_path() if self._current_path is not None else None
-        if rest is None or np.hypot(*(rest[-1] - self.goal)) >= GOAL_MATCH_M:
-            return result, trigger
-        with self._timed("planning"):
-            t_rest = float(
-                path_travel_times(rest[None], t_s, forecast, chart, self.onboard.evaluator)[0]
-            )
-        if math.isfinite(t_rest) and t_rest <= result.expected_time_s:
-            kept = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
-            return kept, f"{trigger}:kept"
-        return result, trigger
+    def _fly(self, path: np.ndarray) -> None:
+        """Hand a path (planned or evasive) to the guidance; it is the path being flown."""
+        self._current_path = PathRest(path)
+        self.vehicle.set_path(path)
 
     def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self.events.append((t_s, text))

@@ -25,10 +25,10 @@ What it takes from :mod:`auvsim.mission`: the ``Mission`` constructor, which bui
 onboard components with :func:`auvsim.onboard.build_onboard` (``m.onboard``: sensors,
 trackers, forecast provider, path planner, planning chart, evaluator settings; ``m.currents``
 and ``m.resense``: the current sensing and re-sensing trigger) plus ``vehicle``, ``threats``,
-``replan_mode``, ``ms``, ``goal``; its steps ``_presense``, ``_sense``, ``_trace_trigger``;
-and ``TICK_S``, ``LEAD_IN_M``, ``PlanLog``. Plans go through the same
-:class:`planner.interfaces.PathPlanner` with the same :class:`~planner.interfaces.PlanRequest`
-as :meth:`Mission._plan`. The slow test
+``replan_rule``, ``ms``, ``goal``; its steps ``_presense``, ``_sense``; ``TICK_S`` and
+``PlanLog``. Re-plans follow the same rules (:mod:`auvsim.replanning`: when one is due, its
+:class:`~planner.interfaces.PlanRequest`, keeping the rest of the plan when no slower) and go
+through the same :class:`planner.interfaces.PathPlanner` as :meth:`Mission._plan`. The slow test
 ``test_plan_following_reproduces_the_mission_within_one_percent`` fails if the two loops
 drift apart.
 
@@ -47,13 +47,12 @@ import numpy as np
 from auvsim.guidance import PathFollower
 from auvsim.hydro_kernels import project_on_path
 from auvsim.metrics import METRIC_KEYS
-from auvsim.mission import LEAD_IN_M, TICK_S, Mission, PlanLog
+from auvsim.mission import TICK_S, Mission, PlanLog
+from auvsim.replanning import LEAD_IN_M, PathRest, keep_if_no_slower, replan_request
 from auvsim.threats import evasive_path
 from auvsim.vehicle import SimulationDiverged, Trajectory
 from auvsim.world import TruthWorld
-from planner.evaluate import path_travel_times
 from planner.forecast import predict_tracks
-from planner.interfaces import PlanRequest
 
 __all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents", "left_region"]
 
@@ -88,6 +87,7 @@ class PlanCursor:
         self._len = np.hypot(self._seg[:, 0], self._seg[:, 1])
         self._s = np.concatenate(([0.0], np.cumsum(self._len)))
         self.length_m = float(self._s[-1])
+        self._rest = PathRest(path)
         self._window_m = 3.0 * lookahead_m + 5.0
         self._end_tol = end_tolerance_m
         self._i = 0
@@ -121,24 +121,11 @@ class PlanCursor:
 
     def rest(self, from_xy: np.ndarray) -> np.ndarray | None:
         """The path still ahead, starting at ``from_xy`` -> (m, 2), or None when < 1 m is left."""
-        s0 = min(self.progress_m, self.length_m)
-        if self.length_m - s0 < 1.0:
-            return None
-        q = np.concatenate(([s0], self._s[self._s > s0]))
-        out = np.column_stack(
-            (np.interp(q, self._s, self.path[:, 0]), np.interp(q, self._s, self.path[:, 1]))
-        )
-        out[0] = from_xy
-        return out
+        return self._rest.rest(self.progress_m, from_xy)
 
     def control_points(self, skip_m: float, r: int) -> np.ndarray:
         """``r`` points spread along the path beyond progress + ``skip_m`` -> (1, r, 2)."""
-        s0 = min(self.progress_m + skip_m, self.length_m)
-        q = s0 + (self.length_m - s0) * np.arange(1, r + 1) / (r + 1)
-        xy = np.stack(
-            (np.interp(q, self._s, self.path[:, 0]), np.interp(q, self._s, self.path[:, 1])), -1
-        )
-        return xy[None]
+        return self._rest.control_points(self.progress_m, skip_m, r)
 
 
 @dataclass
@@ -327,7 +314,7 @@ class SteppedMission:
             if self._replan_due(t):
                 self.sensing_until = t + float(self.ms.replan.sensing_s)
                 self._replan_at = self.sensing_until
-                self._replan_trigger = self.m.replan_mode
+                self._replan_trigger = self.m.replan_rule.mode
             elif self.cursor is not None and self.cursor.done:
                 self._replan_at, self._replan_trigger = t, "path_end"
         if self._replan_at is not None and t >= self._replan_at and not self.in_emergency:
@@ -340,62 +327,43 @@ class SteppedMission:
                 self.failure = ev.failure = f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
 
     def _replan_due(self, t_s: float) -> bool:
-        rp = self.ms.replan
-        mode = self.m.replan_mode
-        if mode == "none" or len(self.plans) - 1 >= rp.max_replans:
-            return False
-        if self._last_expected_arrival - t_s < rp.min_remaining_s:
-            return False
-        if mode == "interval":
-            return t_s - self._last_plan_t >= rp.interval_s
-        rest = None if self.cursor is None else self.cursor.rest(self.vehicle.position)
-        if self.m.resense.due(  # issue 11: unexplored water ahead, or an old plan
-            t_s, self._last_plan_t, rest, self.m.currents.coverage
-        ):
-            return True
-        return self.m._trace_trigger(t_s, float(rp.trigger_trace_m2))
-
-    def _plan(self, t_s: float, trigger: str):
-        """Forecast and plan from here to the goal, as ``Mission._plan`` does.
-
-        A re-plan leaves along the current heading (lead-in control point), is warm-started
-        (Eq. 34) and seeded with the rest of the current plan, and the rest of the current plan
-        is kept when, on the new forecast, it is no slower than the new path.
-        """
         ob = self.m.onboard
         xy = self.vehicle.position
-        forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
-        chart = ob.planning_chart if bool(ob.planning_chart.is_free(xy)) else self.world.chart
-        heading = seed = None
-        if self.plans:
-            heading = self.vehicle.heading_rad
-            if self.cursor is not None:
-                seed = self.cursor.control_points(LEAD_IN_M, int(self.cfg.planner.control_points))
-        warm = None
-        if self._last_plan is not None and self._last_plan.population is not None:
-            warm = (self._last_plan.population, self._last_plan.costs)
-        result = ob.planner.plan(
-            PlanRequest(
-                start_xy=xy,
-                goal_xy=self.goal,
-                t_start_s=t_s,
-                forecast=forecast,
-                chart=chart,
-                bounds=self.world.chart.bounds,
-                warm_start=warm,  # Eq. 34
-                seed_control_points=seed,
-                start_heading_rad=heading,
-                lead_in_m=LEAD_IN_M,
-            )
+        return self.m.replan_rule.due(
+            t_s,
+            n_replans=len(self.plans) - 1,
+            last_plan_t_s=self._last_plan_t,
+            expected_arrival_s=self._last_expected_arrival,
+            rest=lambda: None if self.cursor is None else self.cursor.rest(xy),
+            xy=xy,
+            obstacle_tracks=ob.obstacle_tracker.tracks,
+            vortex_tracks=ob.vortex_tracker.tracks,
+            coverage=self.m.currents.coverage,
         )
-        expected, path = result.expected_time_s, result.path
-        if self.plans and self.cursor is not None:
-            rest = self.cursor.rest(xy)
-            if rest is not None and np.hypot(*(rest[-1] - self.goal)) < 1e-6:
-                t_rest = float(path_travel_times(rest[None], t_s, forecast, chart, ob.evaluator)[0])
-                if math.isfinite(t_rest) and t_rest <= expected:
-                    result = replace(result, feasible=True, expected_time_s=t_rest, path=rest)
-                    expected, path, trigger = t_rest, rest, f"{trigger}:kept"
+
+    def _plan(self, t_s: float, trigger: str):
+        """Forecast and plan from here to the goal with the mission's rules
+        (:mod:`auvsim.replanning`): lead-in along the heading, warm start (Eq. 34), the rest
+        of the current plan as a seed, and kept when no slower."""
+        ob = self.m.onboard
+        xy = self.vehicle.position
+        in_flight = bool(self.plans)
+        cursor = self.cursor
+        forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
+        request = replan_request(
+            xy=xy, goal_xy=self.goal, t_s=t_s, forecast=forecast,
+            planning_chart=ob.planning_chart, raw_chart=self.world.chart,
+            last_plan=self._last_plan,
+            heading_rad=self.vehicle.heading_rad if in_flight else None,
+            seed_control_points=None if not in_flight or cursor is None else cursor.control_points(
+                LEAD_IN_M, int(self.cfg.planner.control_points)),
+        )  # fmt: skip
+        result = ob.planner.plan(request)
+        if in_flight and cursor is not None:
+            result, trigger = keep_if_no_slower(
+                result, trigger, cursor.rest(xy), request, ob.evaluator
+            )
+        path, expected = result.path, result.expected_time_s
         self.plans.append(PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path))
         if result.feasible:
             self._last_expected_arrival = t_s + expected
