@@ -59,7 +59,7 @@ from auvsim.outputs import (
     write_metrics,
     write_trajectory_csv,
 )
-from auvsim.replanning import LEAD_IN_M, PathRest, ReplanRule, keep_if_no_slower, replan_request
+from auvsim.replanning import LEAD_IN_M, PathRest, ReplanRule, plan_from_here
 from auvsim.resense import ResenseTrigger
 from auvsim.threats import EMERGENCY_MAX_S, ThreatMonitor, evasive_path
 from auvsim.vehicle import SimulationDiverged, Trajectory, VehicleSimulator
@@ -430,24 +430,17 @@ class Mission:
         worse than carrying on.
         """
         ob = self.onboard
-        xy = self.vehicle.position
-        in_flight = bool(self.plans)
-        path = self._current_path
+        flying = self._current_path if self.plans else None  # in flight: the path being flown
+        v = self.vehicle
         with self._timed("planning"):
-            forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
-            request = replan_request(
-                xy=xy, goal_xy=self.goal, t_s=t_s, forecast=forecast,
-                planning_chart=ob.planning_chart, raw_chart=self.world.chart,
-                last_plan=self._last_plan,
-                heading_rad=self.vehicle.heading_rad if in_flight else None,
-                seed_control_points=None if not in_flight or path is None else path.control_points(
-                    self.vehicle.progress_m, LEAD_IN_M, int(self.cfg.planner.control_points)),
+            result, trigger, forecast = plan_from_here(
+                ob, raw_chart=self.world.chart, goal_xy=self.goal, t_s=t_s, xy=v.position,
+                trigger=trigger, last_plan=self._last_plan,
+                heading_rad=v.heading_rad if self.plans else None,
+                seed_control_points=None if flying is None else flying.control_points(
+                    v.progress_m, LEAD_IN_M, int(self.cfg.planner.control_points)),
+                rest=self._remaining_path(),
             )  # fmt: skip
-            result = ob.planner.plan(request)
-            if in_flight:
-                result, trigger = keep_if_no_slower(
-                    result, trigger, self._remaining_path(), request, ob.evaluator
-                )
         log = PlanLog(
             t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
         )

@@ -16,7 +16,8 @@ whether carrying on is better. One implementation for the mission loop
   cannot turn on the spot) and seeded with the rest of the path being flown.
 * :func:`keep_if_no_slower`: on the new forecast, the rest of the current plan (if it still
   ends at the goal) replaces the new plan when it is at least as fast (trigger ``…:kept``),
-  so a re-plan never makes the expected arrival later.
+  so a re-plan never makes the expected arrival later;
+* :func:`plan_from_here`: the three in a row, with the onboard forecast and planner.
 
 Units: SI (metres, seconds); positions (2,) and paths (n, 2) in the ENU mission frame.
 """
@@ -39,6 +40,7 @@ __all__ = [
     "PathRest",
     "ReplanRule",
     "keep_if_no_slower",
+    "plan_from_here",
     "replan_request",
     "trace_trigger",
 ]
@@ -194,3 +196,35 @@ def keep_if_no_slower(result, trigger: str, rest, request: PlanRequest, evaluato
     if math.isfinite(t_rest) and t_rest <= result.expected_time_s:
         return replace(result, feasible=True, expected_time_s=t_rest, path=rest), f"{trigger}:kept"
     return result, trigger
+
+
+def plan_from_here(
+    onboard,
+    *,
+    raw_chart,
+    goal_xy: np.ndarray,
+    t_s: float,
+    xy: np.ndarray,
+    trigger: str,
+    last_plan,
+    heading_rad: float | None = None,
+    seed_control_points: np.ndarray | None = None,
+    rest: np.ndarray | None = None,
+):
+    """Forecast from the onboard tracks, plan, and keep ``rest`` when no slower.
+
+    ``onboard`` (:class:`auvsim.onboard.Onboard`) gives the trackers, the forecast provider,
+    the path planner, the planning chart and the evaluator. In flight, ``heading_rad``, the
+    seed and the ``rest`` of the path being flown are given; at departure they are None.
+    Returns ``(result, trigger, forecast)``; a kept rest's trigger ends in ``:kept``.
+    """
+    forecast = onboard.forecast(onboard.obstacle_tracker.tracks, onboard.vortex_tracker.tracks, t_s)
+    request = replan_request(
+        xy=xy, goal_xy=goal_xy, t_s=t_s, forecast=forecast, planning_chart=onboard.planning_chart,
+        raw_chart=raw_chart, last_plan=last_plan, heading_rad=heading_rad,
+        seed_control_points=seed_control_points,
+    )  # fmt: skip
+    result = onboard.planner.plan(request)
+    if heading_rad is not None:
+        result, trigger = keep_if_no_slower(result, trigger, rest, request, onboard.evaluator)
+    return result, trigger, forecast

@@ -48,7 +48,7 @@ from auvsim.guidance import PathFollower
 from auvsim.hydro_kernels import project_on_path
 from auvsim.metrics import METRIC_KEYS
 from auvsim.mission import TICK_S, Mission, PlanLog
-from auvsim.replanning import LEAD_IN_M, PathRest, keep_if_no_slower, replan_request
+from auvsim.replanning import LEAD_IN_M, PathRest, plan_from_here
 from auvsim.threats import evasive_path
 from auvsim.vehicle import SimulationDiverged, Trajectory
 from auvsim.world import TruthWorld
@@ -345,24 +345,16 @@ class SteppedMission:
         """Forecast and plan from here to the goal with the mission's rules
         (:mod:`auvsim.replanning`): lead-in along the heading, warm start (Eq. 34), the rest
         of the current plan as a seed, and kept when no slower."""
-        ob = self.m.onboard
         xy = self.vehicle.position
-        in_flight = bool(self.plans)
-        cursor = self.cursor
-        forecast = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, t_s)
-        request = replan_request(
-            xy=xy, goal_xy=self.goal, t_s=t_s, forecast=forecast,
-            planning_chart=ob.planning_chart, raw_chart=self.world.chart,
-            last_plan=self._last_plan,
-            heading_rad=self.vehicle.heading_rad if in_flight else None,
-            seed_control_points=None if not in_flight or cursor is None else cursor.control_points(
+        cursor = self.cursor if self.plans else None  # in flight: the plan being followed
+        result, trigger, _ = plan_from_here(
+            self.m.onboard, raw_chart=self.world.chart, goal_xy=self.goal, t_s=t_s, xy=xy,
+            trigger=trigger, last_plan=self._last_plan,
+            heading_rad=self.vehicle.heading_rad if self.plans else None,
+            seed_control_points=None if cursor is None else cursor.control_points(
                 LEAD_IN_M, int(self.cfg.planner.control_points)),
+            rest=None if cursor is None else cursor.rest(xy),
         )  # fmt: skip
-        result = ob.planner.plan(request)
-        if in_flight and cursor is not None:
-            result, trigger = keep_if_no_slower(
-                result, trigger, cursor.rest(xy), request, ob.evaluator
-            )
         path, expected = result.path, result.expected_time_s
         self.plans.append(PlanLog(t_s, result.cpu_s, expected, trigger, result.feasible, path))
         if result.feasible:
