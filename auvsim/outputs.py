@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auvsim.vehicle import Trajectory
+from auvsim.trajectory import Trajectory
 
 __all__ = [
     "TRAJECTORY_COLUMNS",

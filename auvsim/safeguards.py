@@ -149,10 +149,10 @@ def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
     """``metrics.json`` of a run that stopped early: what was flown up to the stop.
 
     Times, energy, path length and clearances come from the trajectory rows recorded so far
-    (``mission.trajectory``, a list of ``auvsim.vehicle.Trajectory``) and from the vehicle;
+    (``mission.trajectory``, a list of ``auvsim.trajectory.Trajectory``) and from the vehicle;
     the goal counts as not reached.
     """
-    from auvsim.vehicle import Trajectory
+    from auvsim.trajectory import Trajectory
 
     cfg = mission.cfg
     parts = [p for p in getattr(mission, "trajectory", []) if len(p.t_s)]
@@ -212,7 +212,7 @@ def record_stop(mission, stop: BaseException) -> None:
     ``interrupted`` and an ERROR event in the recording saying it is incomplete; any other
     exception -> failure ``internal error: ...``.
     """
-    from auvsim.vehicle import Trajectory
+    from auvsim.trajectory import Trajectory
 
     if isinstance(stop, KeyboardInterrupt):
         failure = INTERRUPTED

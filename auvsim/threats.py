@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvsim.vehicle import Trajectory
+from auvsim.trajectory import Trajectory
 from auvsim.world import TruthWorld
 
 __all__ = ["EMERGENCY_MAX_S", "REARM_MARGIN_M", "ThreatMonitor", "evasive_path"]

@@ -261,7 +261,7 @@ def test_vortex_kernel_gradient_and_time_derivative():
     field = four_vortices()
     t0, dt = 37.0, 0.01
     offs = dt * np.arange(11)
-    from auvsim.vehicle import _CurrentAdapter
+    from auvsim.current_adapter import CurrentAdapter as _CurrentAdapter
 
     ad = _CurrentAdapter(field)
     ad.prepare(t0, offs)
