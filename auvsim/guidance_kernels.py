@@ -141,7 +141,16 @@ def _project(g, st, path, seg, seg_len, angle, s_cum, x, y):
     monotone and stops a lawnmower's neighbouring lane from capturing the projection)."""
     i_now = int(g[G_SEG])
     n_seg = seg.shape[0]
-    hi = np.searchsorted(s_cum, s_cum[i_now] + st[S_WINDOW])
+    # First index with s_cum >= the window's end (np.searchsorted, side "left"), by
+    # bisection: the numpy call costs numba a second of typing on the first run.
+    s_end = s_cum[i_now] + st[S_WINDOW]
+    lo_b, hi = 0, s_cum.shape[0]
+    while lo_b < hi:
+        mid = (lo_b + hi) // 2
+        if s_cum[mid] < s_end:
+            lo_b = mid + 1
+        else:
+            hi = mid
     lo = i_now - 1 if i_now > 0 else 0
     hi = hi if hi > i_now + 2 else i_now + 2
     hi = hi if hi < n_seg else n_seg
