@@ -20,16 +20,30 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
-# One source of defaults: the settings dataclasses of the components; the schema maps onto
-# them (tests/auvsim/test_defaults.py compares every pair). The schema reads them from the
-# light modules (no scipy, no numba: a bad override is answered before any simulator code
-# loads, tests/test_import_cost.py); the few whose classes live in planner modules that load
-# scipy/numba (evaluate, forecast, planners, testbed) are written here and the test holds
-# them equal to their classes' defaults.
+# One source of defaults: every default below is read from the settings dataclass of the
+# component it configures, never written here (tests/auvsim/test_defaults.py compares every
+# pair, so a literal that creeps back in, or a key mapped onto the wrong field, is caught).
+# All of those classes live in light modules (no scipy, no numba: a bad override is answered
+# before any simulator code loads, tests/test_import_cost.py): the sensors' in auvsim.sensors,
+# DE's, JADE's and the polish's in their own planner modules, and those of the modules that
+# load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
+# planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
+# from there too.
 from auvsim.sensors import HADCPSettings, SonarSettings
 from planner.de import DESettings
 from planner.jade import JADESettings
 from planner.polish import PolishSettings
+from planner.settings import (
+    OPTIMIZERS,
+    PLANNER_ALIASES,
+    PLANNER_NAMES,
+    RADIUS_METHODS,
+    TIME_MODES,
+    EvaluatorSettings,
+    ForecastSettings,
+    PlannerSettings,
+    TestbedSettings,
+)
 
 __all__ = [
     "AppConfig",
@@ -45,9 +59,6 @@ __all__ = [
 ]
 
 CONF_DIR = Path(__file__).resolve().parent / "conf"
-#: Every accepted planner name -> its mode (the names and aliases of planner.planners).
-#: (planner.planners.PLANNER_NAMES and PLANNER_ALIASES, equal by tests/auvsim/test_defaults.py)
-PLANNER_ALIASES = {"ocip": "ocip", "scp": "scp", "fcp": "fcp", "sep": "scp", "fep": "fcp"}
 CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
 
@@ -270,8 +281,8 @@ class PlannerConfig:
     forecast: str = "auto"
     # The search: testbed (lattice route -> JADE -> polish, planner/testbed.py) | paper (the
     # Table 1 DE below, Eq. 13-15, for reproduction).
-    optimizer: str = "testbed"  # PlannerSettings.optimizer
-    lattice_spacing_m: float = 20.0  # testbed: global-stage lattice h (TestbedSettings)
+    optimizer: str = PlannerSettings.optimizer
+    lattice_spacing_m: float = TestbedSettings.lattice_spacing_m  # testbed: global-stage lattice h
     testbed_population: int = JADESettings.population  # testbed: JADE population
     testbed_iterations: int = JADESettings.iterations  # testbed: JADE generations
     # testbed: BFGS iterations per polished candidate (0 = off)
@@ -285,15 +296,15 @@ class PlannerConfig:
     control_points: int = DESettings.control_points
     reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
     # Algorithm 1 maps ("piecewise") or "continuous"
-    time_mode: str = "piecewise"  # EvaluatorSettings
-    # ForecastSettings:
-    interval_s: float = 50.0  # T_s
-    n_maps: int = 30
-    eta: float = 0.01  # tolerable collision probability (Eq. 8)
-    radius_method: str = "exact"
-    safety_margin_m: float = 3.0
+    time_mode: str = EvaluatorSettings.time_mode
+    # The forecast maps:
+    interval_s: float = ForecastSettings.interval_s  # T_s
+    n_maps: int = ForecastSettings.n_maps
+    eta: float = ForecastSettings.eta  # tolerable collision probability (Eq. 8)
+    radius_method: str = ForecastSettings.radius_method
+    safety_margin_m: float = ForecastSettings.safety_margin_m
     # A track whose uncertainty radius exceeds this is left out of the map (lost track).
-    max_uncertainty_radius_m: float = 150.0  # ForecastSettings
+    max_uncertainty_radius_m: float = ForecastSettings.max_uncertainty_radius_m
 
 
 # --------------------------------------------------------------------------- mission schema
@@ -495,10 +506,8 @@ def validate(cfg: DictConfig) -> None:
         _check(s >= 0, f"obstacle speeds must be >= 0; got {s}")
 
     pl = cfg.planner
-    _check(
-        pl.name in PLANNER_ALIASES,
-        f"planner.name {pl.name!r} unknown; accepted: {', '.join(PLANNER_ALIASES)}",
-    )
+    names = PLANNER_NAMES + tuple(PLANNER_ALIASES)
+    _check(pl.name in names, f"planner.name {pl.name!r} unknown; accepted: {', '.join(names)}")
     _check(
         pl.forecast in ("auto", "kalman", "static", "oracle"),
         f"planner.forecast {pl.forecast!r} unknown; accepted: auto, kalman, static, oracle",
@@ -508,8 +517,8 @@ def validate(cfg: DictConfig) -> None:
         f"planner.strategy {pl.strategy!r} unknown; accepted: paper, rand1",
     )
     _check(
-        pl.optimizer in ("testbed", "paper"),
-        f"planner.optimizer {pl.optimizer!r} unknown; accepted: testbed, paper",
+        pl.optimizer in OPTIMIZERS,
+        f"planner.optimizer {pl.optimizer!r} unknown; accepted: {', '.join(OPTIMIZERS)}",
     )
     _check(
         math.isfinite(pl.lattice_spacing_m) and pl.lattice_spacing_m > 0,
@@ -536,12 +545,13 @@ def validate(cfg: DictConfig) -> None:
     _check(0 < pl.eta < 1, f"planner.eta must be in (0, 1); got {pl.eta}")
     _check(pl.interval_s > 0 and pl.n_maps >= 1, "planner.interval_s > 0 and n_maps >= 1 needed")
     _check(
-        pl.time_mode in ("piecewise", "continuous"),
-        f"planner.time_mode {pl.time_mode!r} unknown; accepted: piecewise, continuous",
+        pl.time_mode in TIME_MODES,
+        f"planner.time_mode {pl.time_mode!r} unknown; accepted: {', '.join(TIME_MODES)}",
     )
     _check(
-        pl.radius_method in ("exact", "conservative"),
-        f"planner.radius_method {pl.radius_method!r} unknown; accepted: exact, conservative",
+        pl.radius_method in RADIUS_METHODS,
+        f"planner.radius_method {pl.radius_method!r} unknown; "
+        f"accepted: {', '.join(RADIUS_METHODS)}",
     )
     ms = cfg.mission
     _check(

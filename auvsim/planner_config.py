@@ -1,7 +1,7 @@
 """The planner's settings from the ``planner`` section of the configuration.
 
 One mapping from the schema (:class:`auvsim.config.PlannerConfig`) to the planner package's
-settings (:class:`planner.planners.PlannerSettings`), used by the mission, the optimality
+settings (:class:`planner.settings.PlannerSettings`), used by the mission, the optimality
 command and anything else that plans, so that every caller honours every key (optimizer,
 DE strategy, budgets, time mode).
 """
@@ -11,9 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from planner.de import DESettings
-from planner.evaluate import EvaluatorSettings
-from planner.planners import PlannerSettings
-from planner.testbed import TestbedSettings
+from planner.settings import EvaluatorSettings, PlannerSettings, TestbedSettings
 
 __all__ = ["planner_settings"]
 

@@ -64,6 +64,7 @@ from planner.currents import (
     ZeroCurrent,
 )
 from planner.environment import ForecastMaps
+from planner.settings import EvaluatorSettings
 
 __all__ = [
     "EvaluatorSettings",
@@ -74,9 +75,6 @@ __all__ = [
     "path_travel_times",
 ]
 
-_TIME_MODES = ("piecewise", "continuous")
-_CURRENT_SAMPLES = ("midpoint", "start")
-
 
 class SegmentChecker(Protocol):
     """What the evaluator needs of a chart (:class:`planner.chart.Chart` provides it)."""
@@ -84,42 +82,6 @@ class SegmentChecker(Protocol):
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(..., 2), (..., 2) -> bool (...): the segment a-b touches no land cell."""
         ...
-
-
-@dataclass(frozen=True)
-class EvaluatorSettings:
-    """Settings of Algorithm 1.
-
-    Attributes:
-        speed_mps: V_a, water-referenced cruise speed [m/s] (paper: 1 m/s).
-        time_mode: ``"piecewise"`` (the paper: map in force, Eq. 28) or ``"continuous"``.
-        current_sample: where on a segment the current is taken: ``"midpoint"`` or ``"start"``.
-        check_no_fly: test the moving no-fly disks (False: current and chart only).
-    """
-
-    speed_mps: float = 1.0
-    time_mode: str = "piecewise"
-    current_sample: str = "midpoint"
-    check_no_fly: bool = True
-
-    def __post_init__(self) -> None:
-        if not np.isfinite(self.speed_mps) or self.speed_mps <= 0:
-            raise ValueError(f"speed_mps must be a positive number; got {self.speed_mps}")
-        if self.time_mode not in _TIME_MODES:
-            raise ValueError(f"time_mode must be one of {_TIME_MODES}; got {self.time_mode!r}")
-        if self.current_sample not in _CURRENT_SAMPLES:
-            raise ValueError(
-                f"current_sample must be one of {_CURRENT_SAMPLES}; got {self.current_sample!r}"
-            )
-
-    @classmethod
-    def paper(cls) -> EvaluatorSettings:
-        """The paper's evaluator: 1 m/s, piecewise-constant maps."""
-        return cls()
-
-    @property
-    def piecewise(self) -> bool:
-        return self.time_mode == "piecewise"
 
 
 @dataclass(frozen=True)

@@ -23,12 +23,12 @@ interpolation between them is the CV motion itself, at scalar and array times al
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from planner.currents import CurrentField, MovingVortexField, SumCurrent, ZeroCurrent
 from planner.environment import ForecastMaps
+from planner.settings import ForecastSettings
 from planner.tracking import Track, cv_process_noise, cv_transition
 
 __all__ = [
@@ -185,63 +185,6 @@ def no_fly_radius(P_xy: np.ndarray, eta: float, method: str = "exact") -> np.nda
 # --------------------------------------------------------------------------------------
 # Forecast maps
 # --------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ForecastSettings:
-    """Forecast-map series.
-
-    Attributes:
-        interval_s: T_s, time between maps [s] (paper: the field is updated every 50 s).
-        n_maps: N, number of maps (30 × 50 s = 1500 s of horizon).
-        eta: tolerable collision probability η of Eq. 8.
-        radius_method: ``"exact"`` or ``"conservative"`` (see :func:`no_fly_radius`).
-        obstacle_radius_m: radius of a tracked obstacle (the sonar gives points) [m]
-            (5 m, as the truth world's default obstacles).
-        safety_margin_m: AUV half-size + safety distance added to every disk [m]
-            (the paper's Fig. 10 starts at a 2 m safety distance).
-        max_uncertainty_radius_m: a track whose uncertainty radius R_η exceeds this in a map
-            is left out of that map (its disk gets radius 0). A lost track (out of sonar reach,
-            coasting) would otherwise grow a disk that covers the region and makes every path
-            infeasible; beyond this size a prediction carries no usable position, and the
-            online collision avoidance is what protects the vehicle. ``inf`` disables it.
-    """
-
-    interval_s: float = 50.0
-    n_maps: int = 30
-    eta: float = 0.01
-    radius_method: str = "exact"
-    obstacle_radius_m: float = 5.0
-    safety_margin_m: float = 3.0
-    max_uncertainty_radius_m: float = 150.0
-
-    def __post_init__(self) -> None:
-        if not self.interval_s > 0:
-            raise ValueError(f"forecast interval_s must be > 0; got {self.interval_s}")
-        if int(self.n_maps) != self.n_maps or self.n_maps < 1:
-            raise ValueError(f"forecast n_maps must be an integer >= 1; got {self.n_maps}")
-        if not 0 < self.eta < 1:
-            raise ValueError(f"forecast eta must be in (0, 1); got {self.eta}")
-        if self.radius_method not in ("exact", "conservative"):
-            raise ValueError(
-                f"radius_method must be 'exact' or 'conservative'; got {self.radius_method!r}"
-            )
-        if not self.max_uncertainty_radius_m > 0:
-            raise ValueError(
-                f"max_uncertainty_radius_m must be > 0; got {self.max_uncertainty_radius_m}"
-            )
-        if self.obstacle_radius_m < 0 or self.safety_margin_m < 0:
-            raise ValueError(
-                "obstacle_radius_m and safety_margin_m must be >= 0; got "
-                f"{self.obstacle_radius_m}, {self.safety_margin_m}"
-            )
-
-    @classmethod
-    def paper(cls) -> ForecastSettings:
-        return cls()
-
-    def map_times(self, t0_s: float) -> np.ndarray:
-        return float(t0_s) + self.interval_s * np.arange(self.n_maps)
 
 
 def _vortex_field(states: np.ndarray, t0_s: float, t1_s: float) -> CurrentField:

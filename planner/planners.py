@@ -49,17 +49,23 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planner.currents import ZeroCurrent
-from planner.de import DESettings, differential_evolution, warm_start_population
+from planner.de import differential_evolution, warm_start_population
 from planner.environment import ForecastMaps
-from planner.evaluate import EvaluatorSettings, SegmentChecker, evaluate_paths
+from planner.evaluate import SegmentChecker, evaluate_paths
 from planner.geodesic import route_seeds
+from planner.settings import (
+    OPTIMIZERS,
+    PLANNER_ALIASES,
+    PLANNER_NAMES,
+    PlannerSettings,
+)
 from planner.spline import (
     chromosome_to_control_points,
     control_points_to_chromosome,
     sample_paths,
     straight_line_control_points,
 )
-from planner.testbed import TestbedSettings, testbed_search
+from planner.testbed import testbed_search
 
 __all__ = [
     "OPTIMIZERS",
@@ -73,14 +79,6 @@ __all__ = [
     "make_objective",
     "plan_path",
 ]
-
-PLANNER_NAMES = ("ocip", "scp", "fcp")
-#: The paper's names of scp/fcp when obstacles are present (Section 5.2).
-PLANNER_ALIASES = {"sep": "scp", "fep": "fcp"}
-#: Search strategies over the same chromosome, objective and constraints: ``testbed``
-#: (lattice route -> JADE -> polish, :mod:`planner.testbed`) and ``paper`` (Table 1 DE,
-#: Eq. 13-15, exactly as published).
-OPTIMIZERS = ("testbed", "paper")
 
 
 def canonical_planner(name: str) -> str:
@@ -96,63 +94,6 @@ def canonical_planner(name: str) -> str:
 def ignores_current(name: str) -> bool:
     """True for the mode whose evaluation ignores the current (OCIP)."""
     return canonical_planner(name) == "ocip"
-
-
-@dataclass(frozen=True)
-class PlannerSettings:
-    """Settings of :func:`plan_path`.
-
-    Attributes:
-        optimizer: ``"testbed"`` (default: :mod:`planner.testbed`) or ``"paper"`` (the
-            Table 1 DE of :mod:`planner.de`, for reproduction).
-        de: DE parameters (Table 1) including r = ``de.control_points`` and λ =
-            ``de.reuse_rate`` (both optimisers); population, iterations, F, K and the
-            strategy are the paper optimiser's.
-        testbed: the testbed optimiser's stages (lattice, JADE, polish).
-        evaluator: Algorithm 1 settings (speed V_a, piecewise/continuous maps).
-        n_path_samples: points per sampled path (n - 1 segments evaluated by Algorithm 1).
-        spline_degree: B-spline degree (3 = cubic).
-        oversampling: dense spline samples per path segment (arc-length table, curvature).
-        r_min_m: minimum turning radius [m] (paper: 15 m).
-        enforce_turn_radius: treat a tighter turn as infeasible (see module docstring).
-        seed_straight_line: put the straight start-goal path into the first generation.
-        seed_chart_route: also seed control points along the shortest route through the
-            chart's water cells (``planner.geodesic``), when the chart has cells.
-        infeasible_offset_s: cost offset of infeasible paths [s]; must exceed any feasible
-            travel time (1e9 s is 30 years).
-    """
-
-    optimizer: str = "testbed"
-    de: DESettings = field(default_factory=DESettings)
-    testbed: TestbedSettings = field(default_factory=TestbedSettings)
-    evaluator: EvaluatorSettings = field(default_factory=EvaluatorSettings)
-    n_path_samples: int = 101
-    spline_degree: int = 3
-    oversampling: int = 4
-    r_min_m: float = 15.0
-    enforce_turn_radius: bool = True
-    seed_straight_line: bool = True
-    seed_chart_route: bool = True
-    infeasible_offset_s: float = 1e9
-
-    def __post_init__(self) -> None:
-        if self.optimizer not in OPTIMIZERS:
-            raise ValueError(f"optimizer must be one of {OPTIMIZERS}; got {self.optimizer!r}")
-        if int(self.n_path_samples) != self.n_path_samples or self.n_path_samples < 2:
-            raise ValueError(f"n_path_samples must be an integer >= 2; got {self.n_path_samples}")
-        if self.spline_degree < 1:
-            raise ValueError(f"spline_degree must be >= 1; got {self.spline_degree}")
-        if self.oversampling < 1:
-            raise ValueError(f"oversampling must be >= 1; got {self.oversampling}")
-        if not self.r_min_m > 0:
-            raise ValueError(f"r_min_m must be > 0; got {self.r_min_m}")
-        if not self.infeasible_offset_s > 0:
-            raise ValueError(f"infeasible_offset_s must be > 0; got {self.infeasible_offset_s}")
-
-    @classmethod
-    def paper(cls) -> PlannerSettings:
-        """The paper's planner: Table 1 DE, 1 m/s, piecewise maps, R_min = 15 m."""
-        return cls(optimizer="paper", de=DESettings.paper(), evaluator=EvaluatorSettings.paper())
 
 
 @dataclass

@@ -33,14 +33,15 @@ budget; the polish closes the last few tenths of a percent that DE leaves. The b
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from planner.de import DEResult, DESettings, warm_start_population
-from planner.jade import JADESettings, jade
+from planner.jade import jade
 from planner.lattice import fastest_lattice_route
-from planner.polish import PolishSettings, polish
+from planner.polish import polish
+from planner.settings import TestbedSettings
 from planner.spline import (
     control_points_to_chromosome,
     fit_control_points,
@@ -48,41 +49,6 @@ from planner.spline import (
 )
 
 __all__ = ["TestbedSettings", "testbed_search"]
-
-
-@dataclass(frozen=True)
-class TestbedSettings:
-    """Settings of the testbed optimiser (module docstring).
-
-    Attributes:
-        lattice_spacing_m: node spacing h of the global stage's lattice [m].
-        de: JADE's population and generations (the DE stage).
-        polish: the local stage.
-        n_polished: distinct best individuals of the final population that are polished.
-        seed_spread_m: standard deviation of the Gaussian perturbations of the lattice seed
-            in the first generation [m].
-        perturbed_fraction: share of the first generation made of those perturbations (the
-            rest, after the seeds and the warm start, is uniform in the region).
-    """
-
-    __test__ = False  # not a pytest test class despite its name
-
-    lattice_spacing_m: float = 20.0
-    de: JADESettings = field(default_factory=JADESettings)
-    polish: PolishSettings = field(default_factory=PolishSettings)
-    n_polished: int = 2
-    seed_spread_m: float = 20.0
-    perturbed_fraction: float = 0.4
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.lattice_spacing_m) and self.lattice_spacing_m > 0):
-            raise ValueError(f"lattice_spacing_m must be > 0; got {self.lattice_spacing_m}")
-        if int(self.n_polished) != self.n_polished or self.n_polished < 0:
-            raise ValueError(f"n_polished must be an integer >= 0; got {self.n_polished}")
-        if not (np.isfinite(self.seed_spread_m) and self.seed_spread_m >= 0):
-            raise ValueError(f"seed_spread_m must be >= 0; got {self.seed_spread_m}")
-        if not 0.0 <= self.perturbed_fraction <= 1.0:
-            raise ValueError(f"perturbed_fraction must be in [0, 1]; got {self.perturbed_fraction}")
 
 
 def _distinct_best(pop: np.ndarray, costs: np.ndarray, k: int, limit: float, min_gap_m: float):

@@ -1,11 +1,13 @@
 """One source of defaults: every config default is its component's settings default.
 
-Most schema defaults are read from the settings classes; those of classes in planner
-modules that load scipy/numba are written in the schema (the CLI answers bad input before
-loading them), and these tests are what keeps them equal.
-
-The schema (``auvsim/config.py``) maps onto the settings dataclasses the components take; a
-default defined twice used to disagree (sonar clutter 2.0 vs 5.0, safety margin 3.0 vs 2.0).
+The schema (``auvsim/config.py``) maps onto the settings dataclasses the components take, and
+reads every default from them: the sensors' from ``auvsim.sensors``, DE's, JADE's and the
+polish's from their planner modules, and the evaluator's, forecast's, planner's and testbed
+optimiser's from ``planner.settings`` (a light module, so the CLI still answers bad input
+before scipy or numba load). Nothing is written twice; these tests compare every pair anyway,
+so that a literal default that creeps back into the schema, or a key that maps onto the wrong
+field or onto none, is caught. (A default defined twice used to disagree: sonar clutter 2.0 vs
+5.0, safety margin 3.0 vs 2.0.)
 """
 
 from __future__ import annotations
@@ -16,13 +18,18 @@ import pytest
 
 from auvsim import config
 from auvsim.sensors import HADCPSettings, SonarSettings
+from planner import settings as planner_settings
 from planner.de import DESettings
-from planner.evaluate import EvaluatorSettings
-from planner.forecast import ForecastSettings
 from planner.jade import JADESettings
-from planner.planners import PLANNER_ALIASES, PLANNER_NAMES, PlannerSettings
 from planner.polish import PolishSettings
-from planner.testbed import TestbedSettings
+from planner.settings import (
+    PLANNER_ALIASES,
+    PLANNER_NAMES,
+    EvaluatorSettings,
+    ForecastSettings,
+    PlannerSettings,
+    TestbedSettings,
+)
 
 
 def _defaults(cls) -> dict:
@@ -94,6 +101,18 @@ def test_the_formerly_disagreeing_defaults():
 
 
 def test_planner_names_are_defined_once():
-    assert set(config.PLANNER_ALIASES) == set(PLANNER_NAMES) | set(PLANNER_ALIASES)
-    assert config.PLANNER_ALIASES["fep"] == PLANNER_ALIASES["fep"] == "fcp"
-    assert config.PLANNER_ALIASES == {**{n: n for n in PLANNER_NAMES}, **PLANNER_ALIASES}
+    """The schema checks names against the planner's own constants, not a copy of them."""
+    for name in ("PLANNER_NAMES", "PLANNER_ALIASES", "OPTIMIZERS", "TIME_MODES", "RADIUS_METHODS"):
+        assert getattr(config, name) is getattr(planner_settings, name), name
+    assert PLANNER_ALIASES["fep"] == "fcp" and set(PLANNER_ALIASES.values()) <= set(PLANNER_NAMES)
+
+
+def test_the_settings_are_the_ones_the_components_take():
+    """The re-exports at the old homes are the classes of planner.settings, not copies."""
+    from planner import evaluate, forecast, planners, testbed
+
+    assert evaluate.EvaluatorSettings is EvaluatorSettings
+    assert forecast.ForecastSettings is ForecastSettings
+    assert planners.PlannerSettings is PlannerSettings
+    assert planners.PLANNER_NAMES is PLANNER_NAMES and planners.PLANNER_ALIASES is PLANNER_ALIASES
+    assert testbed.TestbedSettings is TestbedSettings
