@@ -30,10 +30,10 @@ _DONE = False
 def numba_kernels() -> dict:
     """Every numba dispatcher a mission calls, by qualified name (tests count signatures)."""
     from auvsim import hydro_kernels as hk
-    from planner import evaluate, lattice, spline
+    from planner import evaluate, evaluate_kernel, lattice, spline
 
     found = {}
-    for mod in (hk, evaluate, lattice, spline):
+    for mod in (hk, evaluate, evaluate_kernel, lattice, spline):
         for name, obj in vars(mod).items():
             if hasattr(obj, "signatures") and hasattr(obj, "py_func"):
                 found[f"{mod.__name__}.{name}"] = obj

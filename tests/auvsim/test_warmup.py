@@ -31,7 +31,7 @@ def test_every_mission_kernel_is_known():
         "auvsim.hydro_kernels.predict_interval",
         "auvsim.hydro_kernels.current_at",
         "auvsim.hydro_kernels.project_on_path",
-        "planner.evaluate._algorithm1_compiled",
+        "planner.evaluate_kernel._algorithm1_compiled",
         "planner.spline._curvature_and_resample",
     ):
         assert must in names
@@ -61,7 +61,7 @@ def test_missions_after_the_warm_up_compile_nothing():
     assert max(counts.values()) == 1, counts
     for top in ("predict_interval", "current_at", "cv_nodes", "project_on_path"):
         assert counts[f"auvsim.hydro_kernels.{top}"] == 1
-    assert counts["planner.evaluate._algorithm1_compiled"] == 1
+    assert counts["planner.evaluate_kernel._algorithm1_compiled"] == 1
     assert counts["planner.spline._curvature_and_resample"] == 1
     assert res["compile_s"] > 0.0 and res["second"] == 0.0
     assert res["metrics_compile_s"] == [0.0, 0.0]  # warmed up before: nothing left to do

@@ -16,10 +16,10 @@ from planner.currents import (
 from planner.environment import ForecastMaps
 from planner.evaluate import (
     EvaluatorSettings,
-    _vortex_table,
     path_travel_time_reference,
     path_travel_times,
 )
+from planner.evaluate_kernel import vortex_table
 from planner.gridded import GriddedDataError, check_coverage, load_netcdf_current
 
 xr = pytest.importorskip("xarray")
@@ -141,7 +141,7 @@ def test_forecast_background_fast_path_matches_the_reference():
             LinearCurrent((0.2, -0.1), rate_mps2=(1e-4, 5e-5), t_ref_s=0.0),
         )
     )
-    assert _vortex_table(field) is not None  # the compiled path takes it
+    assert vortex_table(field) is not None  # the compiled path takes it
     maps = ForecastMaps.without_obstacles(field, 0.0, 50.0, 30)
     rng = np.random.default_rng(4)
     paths = np.cumsum(rng.uniform(5, 40, size=(5, 15, 2)), axis=1)
