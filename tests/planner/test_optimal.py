@@ -129,7 +129,7 @@ def test_jnp_current_twins_match_numpy():
     jnp = pytest.importorskip("jax.numpy")
     import jax
 
-    from planner.optimal import _jnp_current
+    from planner.jax_currents import jnp_current
 
     rng = np.random.default_rng(3)
     times = np.array([0.0, 10.0, 25.0])
@@ -148,7 +148,7 @@ def test_jnp_current_twins_match_numpy():
     pts[0] = states[0, 0, :2]  # a vortex centre (the regularised 0/0)
     x_m = np.linspace(0, 500, 11)
     for f in fields:
-        vel = _jnp_current(jnp, f, x_m, x_m, times)
+        vel = jnp_current(jnp, f, x_m, x_m, times)
         for t in (-5.0, 0.0, 7.3, 25.0, 40.0):
             got = np.asarray(jax.vmap(lambda p, t=t, vel=vel: vel(p, jnp.float32(t)))(pts))
             np.testing.assert_allclose(got, f.velocity(pts, t), rtol=2e-4, atol=2e-6)
