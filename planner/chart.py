@@ -18,6 +18,11 @@ Builders: :meth:`Chart.empty`, :meth:`Chart.with_disks`, :meth:`Chart.with_polyg
 :func:`lonlat_to_local`), :meth:`Chart.from_png`, :meth:`Chart.from_npy`; writers
 :meth:`Chart.to_png`, :meth:`Chart.to_npy`.
 
+The class keeps the chart's API in one place and leans on three modules: the grid geometry
+(the closed-cell supercover of points and segments, rasterising disks and polygons) is
+:mod:`planner.chart_raster`, reading and writing the files is :mod:`planner.chart_io`, and
+the lon/lat conversion is :mod:`planner.lonlat` (re-exported here).
+
 Rasterisation rule: by default a cell is land when its *centre* lies inside a polygon or
 disk (``matplotlib.path.Path.contains_points``), which preserves area on average and is
 what the shipped Luxi metadata uses. ``touch=True`` instead marks every cell that the
@@ -28,15 +33,30 @@ come out with gaps).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from os import PathLike
-from pathlib import Path
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
+
+from planner.chart_io import (
+    PathArg,
+    read_geojson_polygons,
+    read_npy_water,
+    read_png_water,
+    write_npy_water,
+    write_png_water,
+)
+from planner.chart_raster import (
+    closed_range,
+    rasterise_disks,
+    rasterise_polygons,
+    ring_array,
+    segment_cells,
+)
+from planner.lonlat import WGS84_A_M, WGS84_F, local_to_lonlat, lonlat_to_local, radii_of_curvature
 
 __all__ = [
     "WGS84_A_M",
@@ -46,154 +66,6 @@ __all__ = [
     "local_to_lonlat",
     "radii_of_curvature",
 ]
-
-#: WGS84 semi-major axis [m] and flattening.
-WGS84_A_M = 6378137.0
-WGS84_F = 1.0 / 298.257223563
-
-PathArg = str | PathLike
-
-#: Rec. 601 luminance weights of R, G, B.
-_LUMA = np.array([0.299, 0.587, 0.114])
-
-
-# --------------------------------------------------------------------------------------
-# Geodesy: equirectangular conversion about the origin
-# --------------------------------------------------------------------------------------
-
-
-def radii_of_curvature(lat_deg: float) -> tuple[float, float]:
-    """WGS84 meridional (M) and prime-vertical (N) radii of curvature [m] at ``lat_deg``.
-
-    ``M = a(1-e²)/(1-e² sin²φ)^{3/2}``, ``N = a/(1-e² sin²φ)^{1/2}``.
-    """
-    e2 = WGS84_F * (2.0 - WGS84_F)
-    s2 = np.sin(np.radians(lat_deg)) ** 2
-    w = 1.0 - e2 * s2
-    return WGS84_A_M * (1.0 - e2) / w**1.5, WGS84_A_M / np.sqrt(w)
-
-
-def lonlat_to_local(lonlat: np.ndarray, origin_lonlat: tuple[float, float]) -> np.ndarray:
-    """WGS84 (lon, lat) in degrees (..., 2) -> local ENU (x, y) [m] (..., 2).
-
-    Equirectangular rule with the radii of curvature at the origin:
-    ``x = N cos(lat0) Δlon``, ``y = M Δlat`` (Δ in radians). Over a few kilometres this
-    agrees with an azimuthal-equidistant projection about the origin to well under a
-    metre (about 0.1 m at the corners of the 1.5 km × 1.2 km Luxi region).
-    """
-    ll = np.asarray(lonlat, dtype=float)
-    if ll.shape[-1:] != (2,):
-        raise ValueError(f"lon/lat points must have shape (..., 2); got {ll.shape}")
-    lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
-    m, n = radii_of_curvature(lat0)
-    x = n * np.cos(np.radians(lat0)) * np.radians(ll[..., 0] - lon0)
-    y = m * np.radians(ll[..., 1] - lat0)
-    return np.stack((x, y), axis=-1)
-
-
-def local_to_lonlat(xy: np.ndarray, origin_lonlat: tuple[float, float]) -> np.ndarray:
-    """Inverse of :func:`lonlat_to_local`: local (x, y) [m] (..., 2) -> (lon, lat) [deg]."""
-    p = np.asarray(xy, dtype=float)
-    if p.shape[-1:] != (2,):
-        raise ValueError(f"points must have shape (..., 2); got {p.shape}")
-    lon0, lat0 = float(origin_lonlat[0]), float(origin_lonlat[1])
-    m, n = radii_of_curvature(lat0)
-    lon = lon0 + np.degrees(p[..., 0] / (n * np.cos(np.radians(lat0))))
-    lat = lat0 + np.degrees(p[..., 1] / m)
-    return np.stack((lon, lat), axis=-1)
-
-
-# --------------------------------------------------------------------------------------
-# Grid geometry helpers (grid units: u = (x - x0)/res, v = (y - y0)/res)
-# --------------------------------------------------------------------------------------
-
-
-def _closed_range(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of the closed unit cells containing coordinate ``u``: [ceil(u)-1, floor(u)].
-
-    Both are the same cell for a non-integer ``u``; on a grid line they are the two
-    neighbours.
-    """
-    return np.ceil(u).astype(np.intp) - 1, np.floor(u).astype(np.intp)
-
-
-def _segment_cells(
-    u0: np.ndarray, v0: np.ndarray, u1: np.ndarray, v1: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every closed grid cell met by each closed segment (a vectorised supercover).
-
-    Args:
-        u0, v0, u1, v1: (S,) finite segment end points in grid units.
-
-    Returns:
-        ``(seg, i, j)``: flat arrays; cell (column ``i``, row ``j``) meets segment ``seg``.
-        Indices may lie outside the grid (the caller clips or filters); a cell can be
-        listed more than once.
-
-    Why this is exact: moving along a segment, one only ever passes from one cell to
-    another by crossing a vertical grid line ``u = k`` or a horizontal one ``v = l``
-    (through a vertex, both at once). So the cells met are exactly the closed cells that
-    contain an end point or a crossing point. At a crossing of ``u = k`` the coordinate
-    ``u`` is set to the integer ``k`` itself (not recomputed in floating point), so both
-    neighbours ``k-1`` and ``k`` are always listed; the other coordinate, if it lands on
-    an integer too (a vertex), lists both of its neighbours as well. This is a
-    supercover: clipping a corner of a cell by any positive length, or touching it, counts.
-    The crossings of all segments are generated at once as a ragged array
-    (``np.repeat`` of per-segment counts), so there is no Python loop over segments and no
-    padding to the longest segment.
-    """
-    seg_ids = np.arange(u0.shape[0])
-    parts_seg, parts_i, parts_j = [], [], []
-
-    def add_point_cells(seg: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
-        ilo, ihi = _closed_range(u)
-        jlo, jhi = _closed_range(v)
-        for i in (ilo, ihi):
-            for j in (jlo, jhi):
-                parts_seg.append(seg)
-                parts_i.append(i)
-                parts_j.append(j)
-
-    # End points.
-    add_point_cells(seg_ids, u0, v0)
-    add_point_cells(seg_ids, u1, v1)
-
-    # Crossings of vertical lines u = k (k strictly between the end points), then of
-    # horizontal lines v = l: the same code with the axes swapped.
-    for a0, a1, b0, b1, swap in ((u0, u1, v0, v1, False), (v0, v1, u0, u1, True)):
-        lo = np.minimum(a0, a1)
-        hi = np.maximum(a0, a1)
-        first = np.floor(lo).astype(np.intp) + 1  # smallest integer > lo
-        count = np.maximum(np.ceil(hi).astype(np.intp) - first, 0)  # integers in (lo, hi)
-        total = int(count.sum())
-        if total == 0:
-            continue
-        seg = np.repeat(seg_ids, count)
-        starts = np.cumsum(count) - count
-        k = np.repeat(first, count) + (np.arange(total) - np.repeat(starts, count))
-        t = (k - a0[seg]) / (a1[seg] - a0[seg])  # count > 0 implies a1 != a0
-        b = b0[seg] + t * (b1[seg] - b0[seg])
-        kf = k.astype(float)
-        if swap:
-            add_point_cells(seg, b, kf)
-        else:
-            add_point_cells(seg, kf, b)
-
-    return np.concatenate(parts_seg), np.concatenate(parts_i), np.concatenate(parts_j)
-
-
-def _ring_array(ring: np.ndarray, what: str) -> np.ndarray:
-    r = np.asarray(ring, dtype=float)
-    if r.ndim != 2 or r.shape[1] != 2 or r.shape[0] < 3:
-        raise ValueError(f"{what} must be an (n >= 3, 2) array of vertices; got shape {r.shape}")
-    if not np.all(np.isfinite(r)):
-        raise ValueError(f"{what} has non-finite vertices")
-    return r
-
-
-# --------------------------------------------------------------------------------------
-# The chart
-# --------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -315,8 +187,8 @@ class Chart:
         inside = self._inside(u, v)
         u = np.where(inside, u, 0.5)
         v = np.where(inside, v, 0.5)
-        ilo, ihi = _closed_range(u)
-        jlo, jhi = _closed_range(v)
+        ilo, ihi = closed_range(u)
+        jlo, jhi = closed_range(v)
         ok = inside
         for i in (ilo, ihi):
             for j in (jlo, jhi):
@@ -344,7 +216,7 @@ class Chart:
         ok = self._inside(ua, va) & self._inside(ub, vb)
         # Collapse rejected segments to a harmless point so they add no crossings.
         ua, va, ub, vb = (np.where(ok, c, 0.5) for c in (ua, va, ub, vb))
-        seg, i, j = _segment_cells(ua, va, ub, vb)
+        seg, i, j = segment_cells(ua, va, ub, vb)
         land_hits = np.bincount(seg, weights=~self._water_at(i, j), minlength=ok.size)
         return (ok & (land_hits == 0)).reshape(shape)
 
@@ -440,27 +312,7 @@ class Chart:
         r = np.broadcast_to(np.asarray(radii, dtype=float), c.shape[:1])
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r)) and np.all(r >= 0)):
             raise ValueError(f"disk centres must be finite and radii finite and >= 0; got {radii}")
-        ny, nx = self.water.shape
-        res = self.resolution_m
-        land = np.zeros_like(self.water)
-        x0, y0 = self.origin_xy
-        for (cx, cy), rk in zip(c, r, strict=True):
-            # Only the cells of the disk's bounding box can be affected.
-            i0 = max(int(np.floor((cx - rk - x0) / res)) - 1, 0)
-            i1 = min(int(np.floor((cx + rk - x0) / res)) + 2, nx)
-            j0 = max(int(np.floor((cy - rk - y0) / res)) - 1, 0)
-            j1 = min(int(np.floor((cy + rk - y0) / res)) + 2, ny)
-            if i0 >= i1 or j0 >= j1:
-                continue
-            xs = x0 + np.arange(i0, i1) * res  # west edges of the window's columns
-            ys = y0 + np.arange(j0, j1) * res
-            if touch:  # distance from the centre to the nearest point of each square
-                dx = np.clip(cx, xs, xs + res) - cx
-                dy = np.clip(cy, ys, ys + res) - cy
-            else:
-                dx = xs + 0.5 * res - cx
-                dy = ys + 0.5 * res - cy
-            land[j0:j1, i0:i1] |= dy[:, None] ** 2 + dx[None, :] ** 2 <= rk * rk
+        land = rasterise_disks(self.water.shape, self.origin_xy, self.resolution_m, c, r, touch)
         return self._with_land(land)
 
     def with_polygons(self, polygons_xy: Iterable[np.ndarray], touch: bool = False) -> Chart:
@@ -471,7 +323,7 @@ class Chart:
         a polygon meets (centre inside, or the outline passes through the cell).
         """
         shapes: list[tuple[np.ndarray, list[np.ndarray]]] = [
-            (_ring_array(p, "polygon"), []) for p in polygons_xy
+            (ring_array(p, "polygon"), []) for p in polygons_xy
         ]
         return self._with_land(self._rasterise(shapes, touch))
 
@@ -479,39 +331,9 @@ class Chart:
         self, shapes: Sequence[tuple[np.ndarray, Sequence[np.ndarray]]], touch: bool
     ) -> np.ndarray:
         """Land mask of polygons-with-holes [(exterior (n, 2), [hole (m, 2), ...]), ...]."""
-        # Imported here: matplotlib costs about 0.25 s to import and only polygon charts need it.
-        from matplotlib.path import Path as MplPath
-
-        ny, nx = self.water.shape
-        res = self.resolution_m
-        x0, y0 = self.origin_xy
-        land = np.zeros((ny, nx), dtype=bool)
-        for exterior, holes in shapes:
-            lo = exterior.min(axis=0)
-            hi = exterior.max(axis=0)
-            # Window of cells whose centres can be inside (bounding box).
-            i0 = max(int(np.floor((lo[0] - x0) / res)), 0)
-            i1 = min(int(np.ceil((hi[0] - x0) / res)) + 1, nx)
-            j0 = max(int(np.floor((lo[1] - y0) / res)), 0)
-            j1 = min(int(np.ceil((hi[1] - y0) / res)) + 1, ny)
-            if i0 < i1 and j0 < j1:
-                gx, gy = np.meshgrid(
-                    x0 + (np.arange(i0, i1) + 0.5) * res, y0 + (np.arange(j0, j1) + 0.5) * res
-                )
-                pts = np.column_stack((gx.ravel(), gy.ravel()))
-                inside = MplPath(exterior).contains_points(pts)
-                for h in holes:
-                    inside &= ~MplPath(h).contains_points(pts)
-                land[j0:j1, i0:i1] |= inside.reshape(gx.shape)
-            if touch:
-                for ring in (exterior, *holes):
-                    closed = np.vstack((ring, ring[:1]))
-                    u = (closed[:, 0] - x0) / res
-                    v = (closed[:, 1] - y0) / res
-                    _, i, j = _segment_cells(u[:-1], v[:-1], u[1:], v[1:])
-                    keep = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-                    land[j[keep], i[keep]] = True
-        return land
+        return rasterise_polygons(
+            self.water.shape, self.origin_xy, self.resolution_m, shapes, touch
+        )
 
     @classmethod
     def from_geojson(
@@ -541,7 +363,7 @@ class Chart:
         chart = cls.empty(width_m, height_m, resolution_m)
         shapes = []
         for p in paths:
-            for ext, holes in _read_geojson_polygons(Path(p)):
+            for ext, holes in read_geojson_polygons(p):
                 shapes.append(
                     (
                         lonlat_to_local(ext, origin_lonlat),
@@ -559,27 +381,7 @@ class Chart:
         The image is in picture order (top row = northern edge); one pixel is one cell.
         Colour images are reduced to luminance (Rec. 601 weights); alpha is ignored.
         """
-        from matplotlib.image import imread
-
-        p = _existing(path, "a PNG image (light pixels = water)")
-        try:
-            raw = np.asarray(imread(p))
-        except Exception as err:  # PIL raises a zoo of types for a bad file
-            raise ValueError(
-                f"cannot read chart file {p}: expected a PNG image (light pixels = water); "
-                f"{type(err).__name__}: {err}"
-            ) from None
-        # imread gives floats in [0, 1] for PNG but raw integers for other formats.
-        img = raw.astype(float)
-        if raw.dtype.kind in "ui":
-            img /= float(np.iinfo(raw.dtype).max)
-        if img.ndim == 3:
-            img = img[..., :3] @ _LUMA if img.shape[2] >= 3 else img[..., 0]
-        if img.ndim != 2:
-            raise ValueError(
-                f"cannot read chart file {p}: expected a 2-D image, got shape {img.shape}"
-            )
-        return cls(np.flipud(img >= 0.5), origin_xy, resolution_m)
+        return cls(read_png_water(path), origin_xy, resolution_m)
 
     @classmethod
     def from_npy(
@@ -595,41 +397,19 @@ class Chart:
         :attr:`water` and :meth:`to_npy`); ``north_up=True`` reads picture order (row 0 =
         northern edge, like the shipped ``luxi_grid_meta.json`` grid).
         """
-        p = _existing(path, "a .npy 2-D 0-1 array (1 = water)")
-        try:
-            arr = np.load(p, allow_pickle=False)
-        except Exception as err:
-            raise ValueError(
-                f"cannot read chart file {p}: expected a .npy 2-D 0-1 array (1 = water); "
-                f"{type(err).__name__}: {err}"
-            ) from None
-        if not isinstance(arr, np.ndarray) or arr.ndim != 2:
-            raise ValueError(
-                f"cannot read chart file {p}: expected a 2-D 0-1 array, got shape {np.shape(arr)}"
-            )
-        if arr.dtype != bool and (
-            not np.issubdtype(arr.dtype, np.number) or not np.all(np.isin(arr, (0, 1)))
-        ):
-            raise ValueError(
-                f"cannot read chart file {p}: expected a 0-1 array (1 = water), got dtype "
-                f"{arr.dtype} with values outside {{0, 1}}"
-            )
-        arr = arr.astype(bool)
-        return cls(np.flipud(arr) if north_up else arr, origin_xy, resolution_m)
+        return cls(read_npy_water(path, north_up), origin_xy, resolution_m)
 
     def to_png(self, path: PathArg) -> None:
         """Write the chart as a black (land) and white (water) PNG in picture order."""
-        from matplotlib.image import imsave
-
-        imsave(Path(path), np.flipud(self.water).astype(float), cmap="gray", vmin=0.0, vmax=1.0)
+        write_png_water(path, self.water)
 
     def to_npy(self, path: PathArg) -> None:
         """Write ``water`` as a bool ``.npy`` array in chart order (row 0 = south)."""
-        np.save(Path(path), np.asarray(self.water))
+        write_npy_water(path, self.water)
 
 
 # --------------------------------------------------------------------------------------
-# File helpers
+# Helpers
 # --------------------------------------------------------------------------------------
 
 
@@ -642,68 +422,3 @@ def _cells(length_m: float, resolution_m: float, what: str) -> int:
     if not np.isfinite(n) or k < 1 or abs(n - k) > 1e-9 * max(1.0, n):
         raise ValueError(f"{what} = {length_m} m must be a positive whole number of {res} m cells")
     return k
-
-
-def _existing(path: PathArg, expected: str) -> Path:
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"chart file not found: {p} (expected {expected})")
-    return p
-
-
-def _read_geojson_polygons(path: Path) -> list[tuple[np.ndarray, list[np.ndarray]]]:
-    """Polygons of a GeoJSON file as [(exterior (n, 2), [holes]), ...] in lon/lat degrees."""
-    expected = "GeoJSON with Polygon/MultiPolygon geometries in WGS84 lon/lat"
-    p = _existing(path, expected)
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ValueError(
-            f"cannot read chart file {p}: expected {expected}; {type(err).__name__}: {err}"
-        ) from None
-
-    geoms: list[dict] = []
-
-    def collect(obj: object) -> None:
-        if not isinstance(obj, dict):
-            raise ValueError(f"cannot read chart file {p}: expected {expected}; found {obj!r:.60}")
-        kind = obj.get("type")
-        if kind == "FeatureCollection":
-            for f in obj.get("features", []):
-                collect(f)
-        elif kind == "Feature":
-            if obj.get("geometry") is not None:
-                collect(obj["geometry"])
-        elif kind == "GeometryCollection":
-            for g in obj.get("geometries", []):
-                collect(g)
-        elif kind in ("Polygon", "MultiPolygon"):
-            geoms.append(obj)
-        elif kind not in ("Point", "MultiPoint", "LineString", "MultiLineString"):
-            raise ValueError(
-                f"cannot read chart file {p}: expected {expected}; unknown GeoJSON type {kind!r}"
-            )
-
-    collect(doc)
-    out = []
-    for g in geoms:
-        polys = [g["coordinates"]] if g["type"] == "Polygon" else g["coordinates"]
-        for rings in polys:
-            try:
-                arrs = [np.asarray(r, dtype=float)[:, :2] for r in rings]
-                arrs = [_ring_array(r, "ring") for r in arrs]
-            except (ValueError, IndexError, TypeError) as err:
-                raise ValueError(f"cannot read chart file {p}: bad polygon ring; {err}") from None
-            if not arrs:
-                continue
-            allc = np.vstack(arrs)
-            if np.any(np.abs(allc[:, 0]) > 180) or np.any(np.abs(allc[:, 1]) > 90):
-                raise ValueError(
-                    f"cannot read chart file {p}: coordinates are not WGS84 lon/lat degrees "
-                    f"(found x in [{allc[:, 0].min():.6g}, {allc[:, 0].max():.6g}], "
-                    f"y in [{allc[:, 1].min():.6g}, {allc[:, 1].max():.6g}])"
-                )
-            out.append((arrs[0], arrs[1:]))
-    if not out:
-        raise ValueError(f"cannot read chart file {p}: expected {expected}; found no polygon")
-    return out

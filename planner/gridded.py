@@ -9,7 +9,7 @@ line that names the file, the problem and what is accepted):
   ``meter second-1``, ``meters/second``) or centimetres per second (``cm s-1``, ``cm/s``,
   scaled by 0.01);
 * horizontal coordinates ``longitude``/``latitude`` (or ``lon``/``lat``) in degrees,
-  converted to the chart's local metres with :func:`planner.chart.lonlat_to_local` about the
+  converted to the chart's local metres with :func:`planner.lonlat.lonlat_to_local` about the
   chart's origin (needs ``origin_lonlat``), or ``x``/``y`` in metres (``units`` ``m``);
   either may be ascending or descending;
 * optionally a ``time`` axis (CF ``... since ...`` units, decoded by xarray); mission time
@@ -33,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.chart import lonlat_to_local
 from planner.currents import GriddedCurrent
+from planner.lonlat import lonlat_to_local
 
 __all__ = ["GriddedDataError", "check_coverage", "load_netcdf_current"]
 
