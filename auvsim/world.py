@@ -38,7 +38,7 @@ from planner.currents import (
     ZeroCurrent,
     max_speed_on_grid,
 )
-from planner.tracking import cv_process_noise, cv_transition
+from planner.motion_model import cv_process_noise, cv_transition
 
 __all__ = ["TRUTH_HORIZON_S", "RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
 

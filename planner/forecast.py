@@ -28,8 +28,9 @@ import numpy as np
 
 from planner.currents import CurrentField, MovingVortexField, SumCurrent, ZeroCurrent
 from planner.environment import ForecastMaps
+from planner.motion_model import cv_process_noise, cv_transition
 from planner.settings import ForecastSettings
-from planner.tracking import Track, cv_process_noise, cv_transition
+from planner.tracking import Track
 
 __all__ = [
     "ForecastSettings",

@@ -36,6 +36,11 @@ States: obstacles ``[x, y, vx, vy]`` (the paper's Eq. 6 orders them ``[x, vx, y,
 here position comes first everywhere, as in Eq. 25 and the truth world); vortices
 ``[x, y, vx, vy, Γ, δ]`` (Eq. 25) with Γ, δ random walks. Measurements are ``[x, y]``
 (sonar) and ``[x, y, Γ, δ]`` (H-ADCP), Eq. 17 with H selecting those states.
+
+This module is the track management: the settings, the tracks and the tracker's scan loop
+(filters, window bookkeeping, gating, M-of-N). The EM of step 2 is :mod:`planner.pmht`
+(arrays in, weights out) and the motion model of step 1 with the Kalman update of a coasted
+prediction is :mod:`planner.motion_model`; their public functions are re-exported here.
 """
 
 from __future__ import annotations
@@ -49,6 +54,9 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy.stats import chi2
 
+from planner.motion_model import cv_process_noise, cv_transition, kalman_update
+from planner.pmht import pmht_weights, synthetic_measurements
+
 __all__ = [
     "ObstacleTracker",
     "PMHTTracker",
@@ -60,89 +68,6 @@ __all__ = [
     "kalman_update",
     "synthetic_measurements",
 ]
-
-_LOG_2PI = float(np.log(2.0 * np.pi))
-
-
-# --------------------------------------------------------------------------------------
-# Motion model (Eq. 6-7, 25)
-# --------------------------------------------------------------------------------------
-
-
-def cv_transition(dt_s: float, n_extra: int = 0) -> np.ndarray:
-    """CV state transition Φ for ``[x, y, vx, vy, extra...]`` over ``dt_s`` (Eq. 7) -> (n, n).
-
-    ``n_extra`` random-walk states (Γ, δ of a vortex, Eq. 25) are carried unchanged.
-    """
-    F = np.eye(4 + n_extra)
-    F[0, 2] = F[1, 3] = dt_s
-    return F
-
-
-def cv_process_noise(
-    dt_s: float, q: float, extra_q: tuple[float, ...] | np.ndarray = ()
-) -> np.ndarray:
-    """Process noise Q of the CV model over ``dt_s`` (Eq. 7), position-first order -> (n, n).
-
-    ``q`` is the intensity of the white acceleration noise [m/s^1.5]: per axis
-    ``q² [[dt³/3, dt²/2], [dt²/2, dt]]``. This is the exact discretisation of continuous
-    white-noise acceleration, so one prediction over ``2 dt`` equals two over ``dt``
-    (what lets a track coast any time). ``extra_q`` are the random-walk intensities of
-    the extra states: variance ``extra_q² dt``.
-    """
-    extra = np.asarray(extra_q, dtype=float).reshape(-1)
-    n = 4 + extra.size
-    Q = np.zeros((n, n))
-    q2 = q * q
-    Q[0, 0] = Q[1, 1] = q2 * dt_s**3 / 3.0
-    Q[0, 2] = Q[2, 0] = Q[1, 3] = Q[3, 1] = q2 * dt_s**2 / 2.0
-    Q[2, 2] = Q[3, 3] = q2 * dt_s
-    if extra.size:
-        Q[4:, 4:] = np.diag(extra * extra * dt_s)
-    return Q
-
-
-def kalman_update(
-    x_pred: np.ndarray, P_pred: np.ndarray, z: np.ndarray, H: np.ndarray, R: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Kalman update of a (possibly long-coasted) prediction (Eq. 32-33).
-
-    ``x̂(k+N|k+N) = x̂(k+N|k) + K [z - H x̂(k+N|k)]``,
-    ``K = P(k+N|k) Hᵀ [H P(k+N|k) Hᵀ + R]⁻¹``; the covariance uses the Joseph form
-    ``(I - K H) P (I - K H)ᵀ + K R Kᵀ``, which stays symmetric positive definite even
-    when P(k+N|k) is many orders of magnitude larger than R (a long coast).
-
-    Shapes: x (n,), P (n, n), z (m,), H (m, n), R (m, m). Returns new arrays.
-    """
-    S = H @ P_pred @ H.T + R
-    K = np.linalg.solve(S, H @ P_pred).T
-    x = x_pred + K @ (z - H @ x_pred)
-    A = np.eye(x.size) - K @ H
-    P = A @ P_pred @ A.T + K @ R @ K.T
-    return x, 0.5 * (P + P.T)
-
-
-def synthetic_measurements(
-    w: np.ndarray, z: np.ndarray, R: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """PMHT M-step synthetic measurements of one scan, covariance capped at one return.
-
-    Args:
-        w: (M, m) posterior assignment weights of the m measurements to the M targets.
-        z: (m, d) measurements.
-        R: (d, d) measurement covariance.
-
-    Returns:
-        z_tilde (M, d) = Σ_r w z_r / Σ_r w (zeros where Σ w = 0), R_tilde (M, d, d)
-        = R / min(1, Σ_r w) (the textbook PMHT uses R / Σ w, which is over-confident
-        when Σ w > 1), and the weight sums (M,).
-    """
-    wsum = w.sum(axis=1)
-    safe = np.where(wsum > 0, wsum, 1.0)
-    zt = (w @ z) / safe[:, None]
-    eff = np.clip(wsum, 1e-12, 1.0)
-    Rt = R[None] / eff[:, None, None]
-    return zt, Rt, wsum
 
 
 # --------------------------------------------------------------------------------------
@@ -521,10 +446,13 @@ class PMHTTracker:
         return np.einsum("mrd,mrd->mr", nu, sol)
 
     def _associate(self, z_new: np.ndarray) -> np.ndarray:
-        """PMHT EM over the window, then Eq. 18 on the newest scan -> track index per row."""
+        """PMHT EM over the window (:mod:`planner.pmht`), then Eq. 18 on the newest scan.
+
+        Returns the index of the track each row of ``z_new`` is assigned to (-1: none).
+        """
         s = self.settings
         tracks = self._tracks
-        M, n, dz = len(tracks), self.n, self.dz
+        M, n = len(tracks), self.n
         scans = list(self._window)
         W = len(scans)
         times = np.array([t for _, t, _ in scans])
@@ -553,58 +481,11 @@ class PMHTTracker:
             for k in range(first, W):
                 ser = scans[k][0]
                 X[m, k], P[m, k] = tr.post[ser] if ser in tr.post else tr.prior[ser]
-        active = np.arange(W)[None, :] >= anchor[:, None]  # (M, W)
-
-        zall = np.concatenate([zz for _, _, zz in scans], axis=0)  # (L, dz)
-        scan_of = np.concatenate([np.full(zz.shape[0], k) for k, (_, _, zz) in enumerate(scans)])
-        L = zall.shape[0]
-        onehot = np.zeros((L, W))
-        onehot[np.arange(L), scan_of] = 1.0
-        log_c = np.log(s.clutter_density)
-        log_pd = np.log(s.p_detect)
-
-        idx = self._meas_idx
-        act_l = active[:, scan_of]
-
-        def e_step(X: np.ndarray, P: np.ndarray) -> np.ndarray:
-            if L == 0:
-                return np.zeros((M, 0))
-            # Innovation covariance per (track, scan), then gathered per measurement.
-            S = P[:, :, idx[:, None], idx] + self.R  # (M, W, dz, dz)
-            Sinv = np.linalg.inv(S)
-            _, logdet = np.linalg.slogdet(S)
-            nu = zall[None] - X[:, scan_of][..., idx]  # (M, L, dz)
-            maha = np.einsum("mld,mlde,mle->ml", nu, Sinv[:, scan_of], nu)
-            ll = log_pd - 0.5 * (maha + logdet[:, scan_of] + dz * _LOG_2PI)
-            ll = np.where(act_l, ll, -np.inf)
-            top = np.maximum(ll.max(axis=0), log_c)
-            num = np.exp(ll - top)
-            den = num.sum(axis=0) + np.exp(log_c - top)
-            return num / den  # (M, L); clutter weight = 1 - column sum
-
-        w_prev = None
-        for _ in range(s.pmht_iterations):
-            w = e_step(X, P)
-            # EM has converged when the assignments stop moving (usually 1-2 iterations).
-            if w_prev is not None and (w.size == 0 or np.max(np.abs(w - w_prev)) < 1e-3):
-                break
-            w_prev = w
-            # M-step: synthetic measurements per (track, scan), covariance capped.
-            wsum = w @ onehot  # (M, W)
-            zsum = np.einsum("ml,ld,lk->mkd", w, zall, onehot)
-            zt = zsum / np.where(wsum > 0, wsum, 1.0)[..., None]
-            eff = np.clip(wsum, 1e-12, 1.0)
-            use = active & (wsum > 1e-6)
-            X, P, x_pred, P_pred = self._batch_smoother(ax, aP, anchor, Fs, Qs, zt, eff, use)
-
-        # The newest scan is scored with the EM's forward prediction (past scans only),
-        # not with the smoothed state: a young track with a free velocity would otherwise
-        # bend its smoothed trajectory through a return and "fit" it perfectly (PMHT's
-        # self-fitting at initiation), stealing it from an established track.
-        X[:, -1], P[:, -1] = x_pred, P_pred
-        w = e_step(X, P)
-        new = scan_of == W - 1
-        w_new = w[:, new]  # (M, m_new)
+        # PMHT's EM over the window: the newest scan's weights (M, m_new), row = track.
+        w_new = pmht_weights(
+            [zz for _, _, zz in scans], anchor, ax, aP, X, P, Fs, Qs, self.R, self._meas_idx,
+            p_detect=s.p_detect, clutter_density=s.clutter_density, iterations=s.pmht_iterations,
+        )  # fmt: skip
         self.last_weights = np.vstack([1.0 - w_new.sum(axis=0, keepdims=True), w_new])
         # Eq. 18: each measurement to its most probable source (clutter included), within
         # the gate of that track's filter prediction; one measurement per track per scan.
@@ -617,45 +498,6 @@ class PMHTTracker:
             if rows.size:
                 assigned[rows[np.argmax(w_new[m, rows])]] = m
         return assigned
-
-    def _batch_smoother(self, ax, aP, anchor, Fs, Qs, zt, eff, use):
-        """Kalman filter + RTS smoother over the window, vectorised over tracks.
-
-        Returns the smoothed states (M, W, n), covariances (M, W, n, n) and the forward
-        prediction at the newest scan (M, n), (M, n, n).
-        """
-        M, W, n = zt.shape[0], len(Fs), self.n
-        R, idx = self.R, self._meas_idx
-        xf = np.zeros((M, W, n))
-        Pf = np.zeros((M, W, n, n))
-        xp = np.zeros((M, W, n))
-        Pp = np.zeros((M, W, n, n))
-        x, Pc = ax.copy(), aP.copy()
-        for k in range(W):
-            if k:
-                x = x @ Fs[k].T
-                Pc = Fs[k] @ Pc @ Fs[k].T + Qs[k]
-            start = (anchor == k)[:, None]
-            x = np.where(start, ax, x)
-            Pc = np.where(start[..., None], aP, Pc)
-            xp[:, k], Pp[:, k] = x, Pc
-            PHt = Pc[:, :, idx]  # P Hᵀ (M, n, dz): H only selects states
-            S = PHt[:, idx, :] + R / eff[:, k, None, None]
-            K = PHt @ np.linalg.inv(S)  # (M, n, dz)
-            K = K * use[:, k, None, None]
-            nu = zt[:, k] - x[:, idx]
-            x = x + (K @ nu[..., None])[..., 0]
-            Pc = Pc - K @ PHt.transpose(0, 2, 1)
-            xf[:, k], Pf[:, k] = x, Pc
-        xs, Ps = xf.copy(), Pf.copy()
-        for k in range(W - 2, -1, -1):
-            valid = (k >= anchor)[:, None]
-            C = np.linalg.solve(Pp[:, k + 1], Fs[k + 1] @ Pf[:, k]).transpose(0, 2, 1)
-            xk = xf[:, k] + (C @ (xs[:, k + 1] - xp[:, k + 1])[..., None])[..., 0]
-            Pk = Pf[:, k] + C @ (Ps[:, k + 1] - Pp[:, k + 1]) @ C.transpose(0, 2, 1)
-            xs[:, k] = np.where(valid, xk, xs[:, k])
-            Ps[:, k] = np.where(valid[..., None], Pk, Ps[:, k])
-        return xs, Ps, xp[:, -1], Pp[:, -1]
 
 
 class ObstacleTracker(PMHTTracker):
