@@ -189,6 +189,6 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_an_empty_directory(tmp_p
 
     before = cache_files()
     assert any(p.name.startswith("hydro_kernels.") for p in before), sorted(before)
-    assert any(p.name.startswith("evaluate.") for p in before), sorted(before)
+    assert any(p.name.startswith("evaluate_kernel.") for p in before), sorted(before)
     _run(runs["open_water"][:-1] + ["hydra.run.dir=ow2"], cwd=work, env=env)
     assert cache_files() == before
