@@ -34,7 +34,7 @@ def test_every_mission_kernel_is_known():
         "auvsim.hydro_kernels.guide_and_predict",
         "auvsim.hydro_kernels.finish_interval",
         "auvsim.guidance_kernels.follow_path",
-        "planner.evaluate._algorithm1_compiled",
+        "planner.evaluate_kernel._algorithm1_compiled",
         "planner.spline._curvature_and_resample",
     ):
         assert must in names
@@ -66,7 +66,7 @@ def test_missions_after_the_warm_up_compile_nothing():
     # states (predict_interval, current_at and follow_path are called inside the fused ones).
     for top in ("guide_and_predict", "finish_interval", "cv_nodes"):
         assert counts[f"auvsim.hydro_kernels.{top}"] == 1
-    assert counts["planner.evaluate._algorithm1_compiled"] == 1
+    assert counts["planner.evaluate_kernel._algorithm1_compiled"] == 1
     assert counts["planner.spline._curvature_and_resample"] == 1
     assert res["compile_s"] > 0.0 and res["second"] == 0.0
     assert res["metrics_compile_s"] == [0.0, 0.0]  # warmed up before: nothing left to do
