@@ -30,7 +30,7 @@ from omegaconf import MISSING, DictConfig
 # planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
 # from there too.
 from auvsim.sensors import HADCPSettings, SonarSettings
-from planner.de import DESettings
+from planner.de import STRATEGIES, DESettings
 from planner.jade import JADESettings
 from planner.polish import PolishSettings
 from planner.settings import (
@@ -258,7 +258,7 @@ class ScenarioConfig:
     chart_origin_lonlat: list[float] | None = None  # (lon, lat) of the SW corner, GeoJSON charts
     start: list[float] = field(default_factory=lambda: [50.0, 50.0])
     goal: list[float] = field(default_factory=lambda: [450.0, 400.0])
-    speed_mps: float = 1.0  # water-referenced cruise speed V_a
+    speed_mps: float = EvaluatorSettings.speed_mps  # water-referenced cruise speed V_a
     current: CurrentConfig = field(default_factory=CurrentConfig)
     obstacles: ObstaclesConfig = field(default_factory=ObstaclesConfig)
     static_zones: list[StaticZone] = field(default_factory=list)
@@ -513,8 +513,8 @@ def validate(cfg: DictConfig) -> None:
         f"planner.forecast {pl.forecast!r} unknown; accepted: auto, kalman, static, oracle",
     )
     _check(
-        pl.strategy in ("paper", "rand1"),
-        f"planner.strategy {pl.strategy!r} unknown; accepted: paper, rand1",
+        pl.strategy in STRATEGIES,
+        f"planner.strategy {pl.strategy!r} unknown; accepted: {', '.join(STRATEGIES)}",
     )
     _check(
         pl.optimizer in OPTIMIZERS,

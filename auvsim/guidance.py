@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvsim import guidance_kernels as gk
+from planner.settings import EvaluatorSettings, PlannerSettings
 
 __all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "wrap_angle"]
 
@@ -86,8 +87,8 @@ class GuidanceSettings:
     """
 
     lookahead_m: float = 15.0
-    r_min_m: float = 15.0
-    speed_mps: float = 1.0
+    r_min_m: float = PlannerSettings.r_min_m  # the hull's, that the planner's paths respect
+    speed_mps: float = EvaluatorSettings.speed_mps  # the cruise speed the planner assumes
     law: str = "clos"
     ilos_kappa: float = 0.5
     alos_gamma: float = 0.002

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "STRATEGIES",
     "DEResult",
     "DESettings",
     "crossover_and_bounce",
@@ -39,7 +40,8 @@ __all__ = [
     "warm_start_population",
 ]
 
-_STRATEGIES = ("paper", "rand1")
+#: The accepted ``DESettings.strategy`` values (the config checks names against this).
+STRATEGIES = ("paper", "rand1")
 
 
 @dataclass(frozen=True)
@@ -66,8 +68,8 @@ class DESettings:
 
     def __post_init__(self) -> None:
         need = 4 if self.strategy == "rand1" else 3
-        if self.strategy not in _STRATEGIES:
-            raise ValueError(f"strategy must be one of {_STRATEGIES}; got {self.strategy!r}")
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"strategy must be one of {STRATEGIES}; got {self.strategy!r}")
         if int(self.population) != self.population or self.population < need:
             raise ValueError(
                 f"population must be an integer >= {need} for strategy {self.strategy!r}; "
