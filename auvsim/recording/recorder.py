@@ -1,203 +1,52 @@
-"""Rerun recording of a mission (issue 6 item 3): what a person watches after a run.
+"""The recorder: :class:`MissionRecorder` writes one mission to a Rerun stream.
 
-:class:`MissionRecorder` writes one ``recording.rrd`` per mission on a ``sim_time``
-timeline (a *duration* timeline in seconds of simulated mission time, not wall time), with
-a default blueprint that puts the map (a 2-D view in world metres) beside the time series
-and the event log. It owns a dedicated :class:`rerun.RecordingStream` (never the global
-one), so several missions in one process (experiments, tests) never mix their data.
+It owns the stream (file sink, and a live viewer when one listens), the simulated-time
+cursor, and the order in which things are sent; entity paths
+(:mod:`~auvsim.recording.entities`), colours and the layout (:mod:`~auvsim.recording.style`),
+shapes (:mod:`~auvsim.recording.shapes`) and track names (:mod:`~auvsim.recording.names`)
+come from its neighbours.
 
-What is logged where (the keys of :data:`ENTITY_PATHS`):
-
-* static (``log_setup``): the chart as an RGB image placed in world metres by a
-  ``Transform3D`` (translation = chart origin, scale = cell size) plus the coastline as line
-  strips (the 0.5 contour of the water mask), the region outline, start and goal;
-* ``world/current/truth``: the true current as arrows on a grid (Eq. 10-11); arrow
-  length is speed times a display scale (seconds) fixed by the first field logged, and
-  the grid origins are logged only when they change (latest-at joins them to later rows);
-* ``plan/{i}/forecast/current`` and ``plan/{i}/forecast/no_fly``: forecast maps M_1..M_N
-  (Section 3.2-3.3) of plan ``i``, each at its own map time ``t_j = t_0 + j T_s``, so
-  scrubbing the timeline shows the map in force (Eq. 28); a newer plan's forecast clears
-  the older ones from its start time on;
-* ``world/vortices/*``: true vortex centres and the estimates with 2-sigma covariance
-  ellipses (the Kalman filter of Eq. 25);
-* ``world/obstacles/*``: true obstacle disks, tracks with 2-sigma ellipses, no-fly circles
-  (radius already including R_eta of Eq. 8);
-* ``plan/{i}/path``: every planned path, one entity per plan (they stay visible);
-* ``vehicle/trajectory`` (one 2-D point per 10 Hz row, shown from mission start to the
-  time cursor via a per-entity visible time range in the blueprint), ``vehicle/pose``
-  (an arrow along the heading at the last row);
-* ``metrics/*`` scalars and the ``events`` text log.
-
-Frames and the north-up map: data are stored in the ENU world frame (x east, y north,
-metres), so what :func:`read_trajectory` returns is what was logged. Rerun draws 2-D views
-with y pointing *down* (rerun-io/rerun#1387 is still open), so each spatial root
-(``world``, ``plan``, ``vehicle``) carries a static ``Transform3D(scale=(1, -1, 1))``
-that mirrors the display to north-up. If a viewer ignored that mirror the map would only
-appear upside down; the data stay correct.
-
-Reading back: :func:`read_trajectory` and :func:`entity_paths` read the file's chunks with
-``rerun.chunk.RrdReader`` (Arrow record batches); :func:`query_dataframe` uses Rerun's
-dataframe API (DataFusion, from the ``rerun-sdk[catalog]`` dependency).
+Rerun is imported only when a recorder is switched on, so a mission without recording
+(the experiments) never pays its import.
 """
 
 from __future__ import annotations
 
 import pathlib
 import sys
-from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = [
-    "ENTITY_PATHS",
-    "TIMELINE",
-    "MissionRecorder",
-    "TruthNames",
-    "covariance_ellipses",
-    "entity_paths",
-    "plan_indices",
-    "playback_speed",
-    "read_entity_rows",
-    "read_trajectory",
-]
-
-#: Name of the simulated-time timeline (a duration timeline; values in seconds).
-TIMELINE = "sim_time"
-
-#: Every entity the recorder writes; ``{i}`` is the plan index.
-ENTITY_PATHS: dict[str, str] = {
-    "chart_image": "world/chart/image",
-    "chart_coast": "world/chart/coast",
-    "region": "world/region",
-    "start": "world/start",
-    "goal": "world/goal",
-    "start_label": "world/labels/start",
-    "goal_label": "world/labels/goal",
-    "current_truth": "world/current/truth",
-    "vortices_truth": "world/vortices/truth",
-    "vortices_estimate": "world/vortices/estimate",
-    "vortices_estimate_cov": "world/vortices/estimate_cov",
-    "obstacles_truth": "world/obstacles/truth",
-    "obstacles_tracks": "world/obstacles/tracks",
-    "obstacles_track_cov": "world/obstacles/track_cov",
-    "obstacles_no_fly": "world/obstacles/no_fly",
-    "plan_path": "plan/{i}/path",
-    "forecast_current": "plan/{i}/forecast/current",
-    "forecast_no_fly": "plan/{i}/forecast/no_fly",
-    "forecast_vortices": "plan/{i}/forecast/vortices",
-    "forecast_vortex_cov": "plan/{i}/forecast/vortex_cov",
-    "forecast_obstacles": "plan/{i}/forecast/obstacles",
-    "forecast_obstacle_cov": "plan/{i}/forecast/obstacle_cov",
-    "forecast_note": "plan/{i}/forecast/note",
-    "trajectory": "vehicle/trajectory",
-    "pose": "vehicle/pose",
-    "speed": "metrics/speed_mps",
-    "cross_track": "metrics/cross_track_m",
-    "energy": "metrics/energy_j",
-    "planning_cpu": "metrics/planning_cpu_s",
-    "planning_cpu_bars": "metrics/planning_cpu_per_plan_s",
-    "plan_expected_time": "metrics/plan_expected_time_s",
-    "events": "events",
-}
-
-#: The entities of one plan's forecast (cleared together when a newer plan replaces it).
-_FORECAST_KEYS = (
-    "forecast_current",
-    "forecast_no_fly",
-    "forecast_vortices",
-    "forecast_vortex_cov",
-    "forecast_obstacles",
-    "forecast_obstacle_cov",
-    "forecast_note",
+from auvsim.recording.entities import FORECAST_KEYS, SPATIAL_ROOTS, TIMELINE, Bounds, path_for
+from auvsim.recording.names import TruthNames, vortex_estimate_names
+from auvsim.recording.shapes import (
+    coastline,
+    covariance_ellipses,
+    grid_points,
+    vortex_field_states,
+)
+from auvsim.recording.style import (
+    COAST_RGB,
+    ESTIMATE_RGB,
+    FORECAST_CURRENT_RGB,
+    FORECAST_RGB,
+    LAND_RGB,
+    NO_FLY_RGB,
+    PLAN_PALETTE,
+    TRUTH_CURRENT_RGB,
+    TRUTH_RGB,
+    VEHICLE_RGB,
+    WATER_RGB,
+    blueprint,
+    playback_speed,
 )
 
-#: Spatial roots that get the north-up mirror.
-_SPATIAL_ROOTS = ("world", "plan", "vehicle")
-
-#: Points on a drawn ellipse or circle outline (closed: first point repeated).
-_ELLIPSE_POINTS = 33
-
-#: 2-sigma covariance ellipses (Mahalanobis distance 2).
-_N_SIGMA = 2.0
-
-# Colours (RGB).
-_WATER_RGB = (205, 228, 245)
-_LAND_RGB = (196, 178, 128)
-_COAST_RGB = (110, 90, 50)
-_TRUTH_CURRENT_RGB = (70, 110, 200)
-_FORECAST_CURRENT_RGB = (235, 140, 40)
-_TRUTH_RGB = (200, 30, 30)
-_ESTIMATE_RGB = (30, 150, 60)
-_NO_FLY_RGB = (230, 60, 200)
-_VEHICLE_RGB = (20, 20, 20)
-_PLAN_PALETTE = (
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-    (188, 189, 34),
-    (23, 190, 207),
-)
+#: The levels Rerun's text log knows.
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
-_FORECAST_RGB = (235, 140, 40)  # the forecast's predicted positions and their 2-sigma circles
-
-#: chi-square 99 % quantile with 2 degrees of freedom: a track within this squared
-#: Mahalanobis distance of a true object is taken to follow it (display names only).
-_NAME_GATE = 9.2103
-#: The default playback speed makes a mission last about this long in the viewer [s].
-PLAYBACK_TARGET_S = 60.0
-
-Bounds = tuple[tuple[float, float], tuple[float, float]]
-
-
-def _path_for(key: str, i: int | None = None) -> str:
-    p = ENTITY_PATHS[key]
-    return p.format(i=i) if i is not None else p
-
-
-def covariance_ellipses(
-    means: np.ndarray, covs: np.ndarray, n_sigma: float = _N_SIGMA, n_points: int = _ELLIPSE_POINTS
-) -> np.ndarray:
-    """Outlines of the ``n_sigma`` covariance ellipses: (M, 2), (M, 2, 2) -> (M, n_points, 2).
-
-    A point ``p`` on the outline satisfies ``(p - m)^T P^{-1} (p - m) = n_sigma²``: with
-    ``P = V diag(λ) V^T``, ``p = m + n_sigma V diag(√λ) (cos θ, sin θ)``. Eigenvalues are
-    clipped at 0 so a singular (or slightly indefinite from round-off) P still draws.
-    The outline is closed (last point = first).
-    """
-    m = np.asarray(means, float).reshape(-1, 2)
-    p = np.asarray(covs, float).reshape(-1, 2, 2)
-    if p.shape[0] != m.shape[0]:
-        raise ValueError(
-            f"covariance ellipses need means (M, 2) and covs (M, 2, 2); got {np.shape(means)} "
-            f"and {np.shape(covs)}"
-        )
-    lam, vec = np.linalg.eigh(0.5 * (p + np.swapaxes(p, -1, -2)))
-    axes = vec * (n_sigma * np.sqrt(np.clip(lam, 0.0, None)))[:, None, :]  # (M, 2, 2) columns
-    theta = np.linspace(0.0, 2.0 * np.pi, n_points)
-    unit = np.stack((np.cos(theta), np.sin(theta)), axis=0)  # (2, n)
-    return m[:, None, :] + np.swapaxes(axes @ unit, -1, -2)
-
-
-def _grid_points(bounds: Bounds, grid_n: int) -> np.ndarray:
-    """Centres of a ``grid_n`` × ``grid_n`` subdivision of ``bounds`` -> (grid_n², 2) [m]."""
-    (x0, y0), (x1, y1) = ((float(a), float(b)) for a, b in bounds)
-    if not (x1 > x0 and y1 > y0):
-        raise ValueError(
-            f"bounds must be ((xmin, ymin), (xmax, ymax)) with max > min; got {bounds}"
-        )
-    if grid_n < 1:
-        raise ValueError(f"grid_n must be >= 1; got {grid_n}")
-    k = (np.arange(grid_n) + 0.5) / grid_n
-    gx, gy = np.meshgrid(x0 + k * (x1 - x0), y0 + k * (y1 - y0))
-    return np.column_stack((gx.ravel(), gy.ravel()))
 
 
 def _as_rows(a: np.ndarray, cols: int, what: str) -> np.ndarray:
+    """``a`` as an (n, cols) float array (empty input -> (0, cols)); else a ValueError."""
     arr = np.asarray(a, float)
     if arr.size == 0:
         return np.zeros((0, cols))
@@ -206,67 +55,8 @@ def _as_rows(a: np.ndarray, cols: int, what: str) -> np.ndarray:
     return arr
 
 
-def playback_speed(duration_s: float, target_s: float = PLAYBACK_TARGET_S) -> float:
-    """Default viewer playback speed: simulated seconds per wall second so that a mission of
-    ``duration_s`` plays in about ``target_s``; a whole number, at least 1."""
-    if not np.isfinite(duration_s) or duration_s <= 0:
-        return 1.0
-    return float(max(1, round(duration_s / target_s)))
-
-
-def _squared_mahalanobis(means: np.ndarray, covs: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(M, 2) means with (M, 2, 2) covariances against (K, 2) points -> (M, K) d²."""
-    d = points[None, :, :] - means[:, None, :]  # (M, K, 2)
-    cov = 0.5 * (covs + np.swapaxes(covs, -1, -2)) + 1e-9 * np.eye(2)
-    sol = np.linalg.solve(cov[:, None, :, :], d[..., None])[..., 0]
-    return np.einsum("mki,mki->mk", d, sol)
-
-
-class TruthNames:
-    """Display names of tracks: the number of the true object a track follows, as the
-    terminal prints it ("obstacle 2"), or "track <id>" while it follows none.
-
-    The recording is made by the simulator, which knows the truth; the tracker does not,
-    and nothing here reaches it. A track gets the number of the nearest true object (squared
-    Mahalanobis distance under its covariance) once that distance is within the 99 % gate,
-    and keeps it for the rest of the run, so a name never jumps between objects.
-    """
-
-    def __init__(self, noun: str) -> None:
-        self.noun = noun
-        self._truth_of: dict[int, int] = {}
-
-    def names(self, track_ids, means, covs, truth_xy) -> list[str]:
-        ids = [int(i) for i in np.asarray(track_ids).reshape(-1)]
-        m = np.asarray(means, float).reshape(-1, 2)
-        truth = np.asarray(truth_xy, float).reshape(-1, 2)
-        new = [k for k, i in enumerate(ids) if i not in self._truth_of]
-        if new and truth.shape[0]:
-            c = np.asarray(covs, float).reshape(-1, 2, 2)
-            d2 = _squared_mahalanobis(m[new], c[new], truth)
-            for row, k in enumerate(new):
-                best = int(np.argmin(d2[row]))
-                if d2[row, best] <= _NAME_GATE:
-                    self._truth_of[ids[k]] = best
-        return [
-            f"{self.noun} {self._truth_of[i]}" if i in self._truth_of else f"track {i}" for i in ids
-        ]
-
-
-def _vortex_field_states(field, t_s: float) -> np.ndarray:
-    """(V, 6) vortex states of every MovingVortexField inside ``field`` at ``t_s``."""
-    stack, rows = [field], []
-    while stack:
-        f = stack.pop(0)
-        if hasattr(f, "fields"):
-            stack[:0] = list(f.fields)
-        elif hasattr(f, "states_at"):
-            rows.append(np.asarray(f.states_at(float(t_s)), float).reshape(-1, 6))
-    return np.concatenate(rows) if rows else np.zeros((0, 6))
-
-
 class MissionRecorder:
-    """Rerun recording of one mission (see the module docstring for the entity layout).
+    """Rerun recording of one mission (the entity layout: :mod:`auvsim.recording.entities`).
 
     Args:
         path: the ``.rrd`` file to write, or ``None`` for no file.
@@ -358,7 +148,7 @@ class MissionRecorder:
             return
         rec.set_sinks(*sinks)
         rec.send_recording_name(recording_name)
-        for root in _SPATIAL_ROOTS:
+        for root in SPATIAL_ROOTS:
             rec.log(root, rr.Transform3D(scale=(1.0, -1.0, 1.0)), static=True)
         self._rec = rec
 
@@ -374,7 +164,7 @@ class MissionRecorder:
         self, field, bounds: Bounds, t_s: float, grid_n: int
     ) -> tuple[np.ndarray, np.ndarray]:
         """Grid origins and display vectors of a current field at ``t_s`` (land cells dropped)."""
-        pts = _grid_points(bounds, grid_n)
+        pts = grid_points(bounds, grid_n)
         if self._chart is not None:
             pts = pts[self._chart.is_free(pts)]
         vel = np.asarray(field.velocity(pts, float(t_s)), float).reshape(-1, 2)
@@ -450,7 +240,7 @@ class MissionRecorder:
                     arr = np.asarray(parts, dtype=np.uint8 if name == "colors" else float)
                     columns[name] = arr.reshape(-1) if width == 1 else arr.reshape(-1, width)
             self._rec.send_columns(
-                _path_for(key),
+                path_for(key),
                 indexes=[rr.TimeColumn(TIMELINE, duration=times)],
                 columns=archetype.columns(**columns).partition(lengths),
             )
@@ -478,25 +268,25 @@ class MissionRecorder:
         self._pose_len_m = 0.03 * float(np.hypot(x1 - x0, y1 - y0))
 
         img = np.where(
-            water[..., None], np.array(_WATER_RGB, np.uint8), np.array(_LAND_RGB, np.uint8)
+            water[..., None], np.array(WATER_RGB, np.uint8), np.array(LAND_RGB, np.uint8)
         )
         rec.log(
-            _path_for("chart_image"),
+            path_for("chart_image"),
             rr.Transform3D(translation=(x0, y0, 0.0), scale=(res, res, 1.0)),
             static=True,
         )
         rec.log(
-            _path_for("chart_image"),
+            path_for("chart_image"),
             rr.Image(img, color_model="RGB", draw_order=-10.0, magnification_filter="Nearest"),
             static=True,
         )
         rec.log(
-            _path_for("chart_coast"),
-            rr.LineStrips2D(self._coastline(chart), colors=_COAST_RGB),
+            path_for("chart_coast"),
+            rr.LineStrips2D(coastline(chart), colors=COAST_RGB),
             static=True,
         )
         rec.log(
-            _path_for("region"),
+            path_for("region"),
             rr.LineStrips2D([[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], colors=(0, 0, 0)),
             static=True,
         )
@@ -504,12 +294,12 @@ class MissionRecorder:
         g = np.asarray(goal_xy, float).reshape(2)
         marker = 0.01 * float(np.hypot(x1 - x0, y1 - y0))
         rec.log(
-            _path_for("start"),
+            path_for("start"),
             rr.Points2D([s], radii=marker, colors=(0, 160, 0)),
             static=True,
         )
         rec.log(
-            _path_for("goal"),
+            path_for("goal"),
             rr.Points2D([g], radii=marker, colors=(200, 0, 0)),
             static=True,
         )
@@ -520,7 +310,7 @@ class MissionRecorder:
             ("goal_label", g, "goal", (160, 0, 0)),
         ):
             rec.log(
-                _path_for(key),
+                path_for(key),
                 rr.Points2D(
                     [p + (0.0, 2.5 * marker)], radii=0.5, colors=colour, labels=[text],
                     show_labels=True,
@@ -531,67 +321,9 @@ class MissionRecorder:
         if self.live:  # a live viewer needs its layout now; a file gets it at close()
             rec.send_blueprint(self.blueprint(chart.bounds), make_active=True, make_default=True)
 
-    @staticmethod
-    def _coastline(chart) -> list[np.ndarray]:
-        """0.5 contour of the water mask sampled at cell centres -> list of (n, 2) strips [m]."""
-        water = np.asarray(chart.water, float)
-        if water.min() == water.max():
-            return []
-        import contourpy  # a dependency of matplotlib
-
-        ny, nx = water.shape
-        x0, y0 = chart.origin_xy
-        res = float(chart.resolution_m)
-        xs = x0 + (np.arange(nx) + 0.5) * res
-        ys = y0 + (np.arange(ny) + 0.5) * res
-        return [ln for ln in contourpy.contour_generator(xs, ys, water).lines(0.5) if len(ln) > 1]
-
     def blueprint(self, bounds: Bounds | None = None, speed: float = 1.0):
-        """The default layout: the map (2-D, world metres) beside metrics and events.
-
-        ``speed`` is the default playback speed (simulated seconds per second; see
-        :func:`playback_speed`). Planning CPU is a bar per plan, not a time series: a
-        mission has one to a few plans, and a one-point time series shows nothing.
-        """
-        import rerun.blueprint as rrb
-
-        rr = self._rr
-        trail = rrb.VisibleTimeRanges(
-            rr.VisibleTimeRange(
-                TIMELINE,
-                start=rrb.TimeRangeBoundary.infinite(),
-                end=rrb.TimeRangeBoundary.cursor_relative(),
-            )
-        )
-        map_kwargs = {}
-        if bounds is not None:
-            (x0, y0), (x1, y1) = bounds
-            # Display coordinates are mirrored in y (north-up), hence the negated range.
-            map_kwargs["visual_bounds"] = rrb.VisualBounds2D(x_range=[x0, x1], y_range=[-y1, -y0])
-        map_view = rrb.Spatial2DView(
-            origin="/",
-            contents=[f"/{r}/**" for r in _SPATIAL_ROOTS],
-            name="map (ENU, m, north up)",
-            overrides={"/" + ENTITY_PATHS["trajectory"]: trail},
-            **map_kwargs,
-        )
-        series = [
-            rrb.TimeSeriesView(origin="/" + ENTITY_PATHS[k], name=ENTITY_PATHS[k].split("/")[-1])
-            for k in ("speed", "cross_track", "energy")
-        ]
-        cpu = rrb.BarChartView(
-            origin="/" + ENTITY_PATHS["planning_cpu_bars"], name="planning CPU per plan (s)"
-        )
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                map_view,
-                rrb.Vertical(*series, cpu, rrb.TextLogView(origin="/events", name="events")),
-                column_shares=[3, 2],
-            ),
-            rrb.BlueprintPanel(state="collapsed"),
-            rrb.SelectionPanel(state="collapsed"),
-            rrb.TimePanel(state="collapsed", timeline=TIMELINE, playback_speed=float(speed)),
-        )
+        """The default layout (:func:`auvsim.recording.style.blueprint`)."""
+        return blueprint(bounds, speed)
 
     # ------------------------------------------------------------------ environment
     def log_current(
@@ -611,7 +343,7 @@ class MissionRecorder:
             return
         pts, vec = self._arrows(field, bounds, t_s, grid_n)
         self._at(t_s)
-        self._log_arrows(entity, pts, vec, _TRUTH_CURRENT_RGB)
+        self._log_arrows(entity, pts, vec, TRUTH_CURRENT_RGB)
 
     def log_forecast(
         self,
@@ -668,13 +400,13 @@ class MissionRecorder:
             for t in np.concatenate(([t0], old_times[old_times > t0])):
                 self._at(t)
                 # Flat clears on each forecast entity (recursive clears are deprecated).
-                for key in _FORECAST_KEYS:
-                    rec.log(_path_for(key, k), rr.Clear(recursive=False))
+                for key in FORECAST_KEYS:
+                    rec.log(path_for(key, k), rr.Clear(recursive=False))
             del self._forecast_times[k]
-            self._arrow_origins.pop(_path_for("forecast_current", k), None)
+            self._arrow_origins.pop(path_for("forecast_current", k), None)
         self._forecast_times[plan_index] = times
-        cur = _path_for("forecast_current", plan_index)
-        nf = _path_for("forecast_no_fly", plan_index)
+        cur = path_for("forecast_current", plan_index)
+        nf = path_for("forecast_no_fly", plan_index)
         kind = str(getattr(forecast, "kind", ""))
         grows = kind.startswith("kalman")
         frozen = kind.startswith("static")
@@ -684,46 +416,46 @@ class MissionRecorder:
         if ot and truth_obstacle_xy is not None:
             x_now, p_now = predict_tracks(ot, t0)
             self._obstacle_names.names(ids, x_now[:, :2], p_now[:, :2, :2], truth_obstacle_xy)
-        n_vortex = _vortex_field_states(forecast.current, t0).shape[0]
+        n_vortex = vortex_field_states(forecast.current, t0).shape[0]
         if n_vortex == 0:
             note = f"plan {plan_index}: the forecast knows no vortex, its current is zero"
             self._at(t0)
-            rec.log(_path_for("events"), rr.TextLog(note, level="INFO"))
+            rec.log(path_for("events"), rr.TextLog(note, level="INFO"))
             (x0, y0), (x1, y1) = bounds
             # Labels are centred on their point: top centre, a little inside the region.
             at = (0.5 * (x0 + x1), y1 - 0.03 * (y1 - y0))
             rec.log(
-                _path_for("forecast_note", plan_index),
-                rr.Points2D([at], radii=0.5, colors=_FORECAST_RGB, labels=[note]),
+                path_for("forecast_note", plan_index),
+                rr.Points2D([at], radii=0.5, colors=FORECAST_RGB, labels=[note]),
             )
         for j, t in enumerate(times):
             pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
             self._at(t)
-            self._log_arrows(cur, pts, vec, _FORECAST_CURRENT_RGB)
+            self._log_arrows(cur, pts, vec, FORECAST_CURRENT_RGB)
             r = forecast.no_fly_radius[j]
             rec.log(
                 nf,
                 rr.Ellipses2D(
                     centers=forecast.obstacle_xy[j],
                     half_sizes=np.column_stack((r, r)),
-                    colors=_NO_FLY_RGB,
+                    colors=NO_FLY_RGB,
                 ),
             )
             t_cov = t if grows else t0
-            centres = _vortex_field_states(forecast.current, t)[:, :2]
+            centres = vortex_field_states(forecast.current, t)[:, :2]
             rec.log(
-                _path_for("forecast_vortices", plan_index),
+                path_for("forecast_vortices", plan_index),
                 rr.Points2D(
-                    centres, colors=_FORECAST_RGB, radii=-3.0,
+                    centres, colors=FORECAST_RGB, radii=-3.0,
                     labels=[f"forecast vortex {v}" for v in range(len(centres))],
                 ),
             )  # fmt: skip
             if (grows or frozen) and len(vt) == len(centres) and len(vt):
                 _, P = predict_tracks(vt, t_cov)
                 rec.log(
-                    _path_for("forecast_vortex_cov", plan_index),
+                    path_for("forecast_vortex_cov", plan_index),
                     rr.LineStrips2D(
-                        covariance_ellipses(centres, P[:, :2, :2]), colors=_FORECAST_RGB
+                        covariance_ellipses(centres, P[:, :2, :2]), colors=FORECAST_RGB
                     ),
                 )
             oxy = np.asarray(forecast.obstacle_xy[j], float).reshape(-1, 2)
@@ -736,13 +468,13 @@ class MissionRecorder:
                 else [f"forecast obstacle {k}" for k in range(len(oxy))]
             )
             rec.log(
-                _path_for("forecast_obstacles", plan_index),
-                rr.Points2D(oxy, colors=_FORECAST_RGB, radii=-3.0, labels=names),
+                path_for("forecast_obstacles", plan_index),
+                rr.Points2D(oxy, colors=FORECAST_RGB, radii=-3.0, labels=names),
             )
             if cov is not None:
                 rec.log(
-                    _path_for("forecast_obstacle_cov", plan_index),
-                    rr.LineStrips2D(covariance_ellipses(oxy, cov), colors=_FORECAST_RGB),
+                    path_for("forecast_obstacle_cov", plan_index),
+                    rr.LineStrips2D(covariance_ellipses(oxy, cov), colors=FORECAST_RGB),
                 )
 
     def log_vortices(self, t_s: float, truth_states, est_means, est_covs) -> None:
@@ -765,24 +497,18 @@ class MissionRecorder:
             t_s,
             rr.Points2D,
             positions=truth[:, :2],
-            colors=_TRUTH_RGB,
+            colors=TRUTH_RGB,
             radii=-4.0,
             labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
         )
-        names = ["vortex estimate"] * len(means)
-        if len(means) and len(truth):
-            d2 = _squared_mahalanobis(means, covs, truth[:, :2])
-            names = [
-                f"vortex {int(np.argmin(r))} est." if r.min() <= _NAME_GATE else "vortex estimate"
-                for r in d2
-            ]
+        names = vortex_estimate_names(means, covs, truth[:, :2])
         self._queue(
-            "vortices_estimate", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            "vortices_estimate", t_s, rr.Points2D, positions=means, colors=ESTIMATE_RGB,
             radii=-4.0, labels=names,
         )  # fmt: skip
         self._queue(
             "vortices_estimate_cov", t_s, rr.LineStrips2D,
-            strips=list(covariance_ellipses(means, covs)), colors=_ESTIMATE_RGB,
+            strips=list(covariance_ellipses(means, covs)), colors=ESTIMATE_RGB,
         )  # fmt: skip
 
     def log_obstacles(
@@ -819,20 +545,20 @@ class MissionRecorder:
             )
         self._queue(
             "obstacles_truth", t_s, rr.Ellipses2D, centers=truth[:, :2],
-            half_sizes=np.column_stack((r, r)), colors=_TRUTH_RGB,
+            half_sizes=np.column_stack((r, r)), colors=TRUTH_RGB,
         )  # fmt: skip
         names = self._obstacle_names.names(ids, means, track_covs, truth[:, :2])
         self._queue(
-            "obstacles_tracks", t_s, rr.Points2D, positions=means, colors=_ESTIMATE_RGB,
+            "obstacles_tracks", t_s, rr.Points2D, positions=means, colors=ESTIMATE_RGB,
             radii=-3.0, labels=names,
         )  # fmt: skip
         self._queue(
             "obstacles_track_cov", t_s, rr.LineStrips2D,
-            strips=list(covariance_ellipses(means, track_covs)), colors=_ESTIMATE_RGB,
+            strips=list(covariance_ellipses(means, track_covs)), colors=ESTIMATE_RGB,
         )  # fmt: skip
         self._queue(
             "obstacles_no_fly", t_s, rr.Ellipses2D, centers=nfc,
-            half_sizes=np.column_stack((nfr, nfr)), colors=_NO_FLY_RGB,
+            half_sizes=np.column_stack((nfr, nfr)), colors=NO_FLY_RGB,
         )  # fmt: skip
 
     # ------------------------------------------------------------------ plans and vehicle
@@ -847,15 +573,15 @@ class MissionRecorder:
         # An infeasible plan may come without a path: log an empty strip (the event says so).
         p = np.zeros((0, 2)) if path is None else _as_rows(path, 2, "path")
         self._expected_arrival[int(plan_index)] = float(t_s) + float(expected_time_s)
-        colour = _PLAN_PALETTE[int(plan_index) % len(_PLAN_PALETTE)]
+        colour = PLAN_PALETTE[int(plan_index) % len(PLAN_PALETTE)]
         self._at(t_s)
         self._rec.log(
-            _path_for("plan_path", plan_index),
+            path_for("plan_path", plan_index),
             rr.LineStrips2D([p], colors=colour, labels=[f"plan {plan_index} ({trigger})"]),
         )
-        self._rec.log(_path_for("plan_expected_time"), rr.Scalars(float(expected_time_s)))
+        self._rec.log(path_for("plan_expected_time"), rr.Scalars(float(expected_time_s)))
         self._rec.log(
-            _path_for("events"),
+            path_for("events"),
             rr.TextLog(
                 f"plan {plan_index}: trigger {trigger}, expected time "
                 f"{expected_time_s:.1f} s, {len(p)} points",
@@ -910,15 +636,15 @@ class MissionRecorder:
         self._vehicle_last = max(self._vehicle_last, float(t[-1]))
         index = [rr.TimeColumn(TIMELINE, duration=t)]
         rec.send_columns(
-            _path_for("trajectory"), indexes=index, columns=rr.Points2D.columns(positions=p)
+            path_for("trajectory"), indexes=index, columns=rr.Points2D.columns(positions=p)
         )
         for key, c in (("speed", speed), ("cross_track", xte), ("energy", energy)):
-            rec.send_columns(_path_for(key), indexes=index, columns=rr.Scalars.columns(scalars=c))
+            rec.send_columns(path_for(key), indexes=index, columns=rr.Scalars.columns(scalars=c))
         rec.send_columns(
-            _path_for("pose"),
+            path_for("pose"),
             indexes=[rr.TimeColumn(TIMELINE, duration=pose_t)],
             columns=rr.Arrows2D.columns(
-                origins=pose_xy, vectors=pose_v, colors=np.tile(_VEHICLE_RGB, (len(pose_t), 1))
+                origins=pose_xy, vectors=pose_v, colors=np.tile(VEHICLE_RGB, (len(pose_t), 1))
             ),
         )
 
@@ -929,15 +655,15 @@ class MissionRecorder:
             return
         rr = self._rr
         self._at(t_s)
-        self._rec.log(_path_for("planning_cpu"), rr.Scalars(float(cpu_s)))
+        self._rec.log(path_for("planning_cpu"), rr.Scalars(float(cpu_s)))
         # The readable form: one bar per plan so far (plan index on the x axis), and a line.
         self._cpu_per_plan.append(float(cpu_s))
         self._rec.log(
-            _path_for("planning_cpu_bars"),
-            rr.BarChart(np.array(self._cpu_per_plan), color=_PLAN_PALETTE[0]),
+            path_for("planning_cpu_bars"),
+            rr.BarChart(np.array(self._cpu_per_plan), color=PLAN_PALETTE[0]),
         )
         self._rec.log(
-            _path_for("events"),
+            path_for("events"),
             rr.TextLog(
                 f"plan {len(self._cpu_per_plan) - 1}: planning CPU {cpu_s:.3f} s", level="INFO"
             ),
@@ -951,7 +677,7 @@ class MissionRecorder:
         if lvl not in _LEVELS:
             raise ValueError(f"log_event level must be one of {sorted(_LEVELS)}; got {level!r}")
         self._at(t_s)
-        self._rec.log(_path_for("events"), self._rr.TextLog(str(text), level=lvl))
+        self._rec.log(path_for("events"), self._rr.TextLog(str(text), level=lvl))
 
     def close(self) -> None:
         """Flush and finalise the file (footer written); idempotent; later calls are no-ops."""
@@ -988,98 +714,3 @@ class MissionRecorder:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-
-# ---------------------------------------------------------------------------------- reading
-
-
-def read_entity_rows(path, entity: str, component: str) -> tuple[np.ndarray, list]:
-    """Rows of one component of one entity in a saved recording, sorted by ``sim_time``.
-
-    Returns ``(t_s (n,), values)`` where ``values[k]`` is the Python value of row k (e.g. a
-    list of [x, y] for ``Points2D:positions``). Static rows have time NaN. Rows where the
-    component is null (e.g. cleared) are skipped.
-    """
-    from rerun.chunk import RrdReader
-
-    want = "/" + entity.lstrip("/")
-    times: list[np.ndarray] = []
-    values: list = []
-    for chunk in RrdReader(str(path)).stream().filter(content=want):
-        if chunk.entity_path != want:
-            continue
-        batch = chunk.to_record_batch()
-        if component not in batch.schema.names:
-            continue
-        col = batch.column(component)
-        if TIMELINE in batch.schema.names:
-            t = batch.column(TIMELINE).cast("int64").to_numpy(zero_copy_only=False) * 1e-9
-        else:
-            t = np.full(batch.num_rows, np.nan)
-        keep = ~np.asarray(col.is_null().to_numpy(zero_copy_only=False), bool)
-        times.append(np.asarray(t, float)[keep])
-        values.extend(v for v, k in zip(col.to_pylist(), keep, strict=True) if k)
-    if not times:
-        return np.zeros(0), []
-    t = np.concatenate(times)
-    order = np.argsort(t, kind="stable")
-    return t[order], [values[k] for k in order]
-
-
-def read_trajectory(path) -> np.ndarray:
-    """The executed trajectory of a saved recording -> (n, 3) [t_s, x, y] sorted by time.
-
-    Positions are float32 in the file (Rerun's Vec2D), times exact to the nanosecond.
-    """
-    t, rows = read_entity_rows(path, ENTITY_PATHS["trajectory"], "Points2D:positions")
-    if not rows:
-        return np.zeros((0, 3))
-    xy = np.array([r[-1] for r in rows], dtype=float)  # one point per row
-    return np.column_stack((t, xy))
-
-
-def query_dataframe(path, entity: str, index: str = "sim_time"):
-    """Rerun's dataframe API on a saved recording: one entity's rows on a timeline.
-
-    Serves the ``.rrd`` from a local in-process Rerun server (``rerun.server.Server``, no
-    network beyond loopback) and reads it through the catalog dataset reader; needs
-    ``rerun-sdk[catalog]`` (DataFusion). Returns a ``pyarrow.Table`` with the index column
-    and one column per component, e.g. ``/vehicle/trajectory:Points2D:positions``.
-    """
-    import rerun as rr
-
-    entity = "/" + entity.strip("/")
-    with rr.server.Server(datasets={"recording": [str(path)]}) as server:
-        dataset = server.client().get_dataset("recording")
-        return dataset.filter_contents([entity]).reader(index=index).to_arrow_table()
-
-
-def read_trajectory_dataframe(path) -> np.ndarray:
-    """:func:`read_trajectory` through Rerun's dataframe API (:func:`query_dataframe`)."""
-    entity = ENTITY_PATHS["trajectory"]
-    table = query_dataframe(path, entity)
-    col = f"/{entity.strip('/')}:Points2D:positions"
-    t = table.column("sim_time").cast("int64").to_numpy() * 1e-9
-    pts = table.column(col).to_pylist()
-    keep = [i for i, p in enumerate(pts) if p]
-    xy = np.array([pts[i][-1] for i in keep], dtype=float).reshape(-1, 2)
-    out = np.column_stack((t[keep], xy))
-    return out[np.argsort(out[:, 0], kind="stable")]
-
-
-def entity_paths(path) -> set[str]:
-    """Entity paths (without the leading ``/``, recording properties excluded) in a recording."""
-    from rerun.chunk import RrdReader
-
-    names = RrdReader(str(path)).store().schema().entity_paths()
-    return {p.lstrip("/") for p in names if not p.startswith("/__")}
-
-
-def plan_indices(paths: Sequence[str] | set[str]) -> list[int]:
-    """Plan indices ``i`` of the ``plan/{i}/path`` entities among ``paths``, sorted."""
-    out = []
-    for p in paths:
-        parts = p.strip("/").split("/")
-        if len(parts) == 3 and parts[0] == "plan" and parts[2] == "path" and parts[1].isdigit():
-            out.append(int(parts[1]))
-    return sorted(out)
