@@ -13,6 +13,10 @@ recording never pays for it (``tests/test_import_cost.py``).
 - :mod:`~auvsim.recording.entities`: the timeline and every entity path, with the layout
   of what is logged where and the north-up mirror;
 - :mod:`~auvsim.recording.recorder`: :class:`MissionRecorder`, the one writer;
+- :mod:`~auvsim.recording.stream`: opening its stream (file sink, live viewer);
+- :mod:`~auvsim.recording.scene`: the static scene (chart image, coastline, start, goal);
+- :mod:`~auvsim.recording.arrows`: current fields as arrows (one scale, origins once);
+- :mod:`~auvsim.recording.columns`: rows batched and sent as columns;
 - :mod:`~auvsim.recording.shapes`: covariance ellipses, grids, coastlines (NumPy only);
 - :mod:`~auvsim.recording.names`: track names after the true objects they follow;
 - :mod:`~auvsim.recording.style`: colours, the default blueprint, the playback speed;

@@ -1,10 +1,13 @@
 """The recorder: :class:`MissionRecorder` writes one mission to a Rerun stream.
 
 It owns the stream (file sink, and a live viewer when one listens), the simulated-time
-cursor, and the order in which things are sent; entity paths
+cursor, and the order in which things are sent; how each thing is drawn comes from its
+neighbours: the stream's sinks (:mod:`~auvsim.recording.stream`), entity paths
 (:mod:`~auvsim.recording.entities`), colours and the layout (:mod:`~auvsim.recording.style`),
-shapes (:mod:`~auvsim.recording.shapes`) and track names (:mod:`~auvsim.recording.names`)
-come from its neighbours.
+the static scene (:mod:`~auvsim.recording.scene`), shapes (:mod:`~auvsim.recording.shapes`),
+current arrows (:mod:`~auvsim.recording.arrows`), track names
+(:mod:`~auvsim.recording.names`) and the batches sent as columns
+(:mod:`~auvsim.recording.columns`).
 
 Rerun is imported only when a recorder is switched on, so a mission without recording
 (the experiments) never pays its import.
@@ -17,26 +20,21 @@ import sys
 
 import numpy as np
 
-from auvsim.recording.entities import FORECAST_KEYS, SPATIAL_ROOTS, TIMELINE, Bounds, path_for
+from auvsim.recording.arrows import CurrentArrows
+from auvsim.recording.columns import VehicleRows, WorldRows
+from auvsim.recording.entities import FORECAST_KEYS, TIMELINE, Bounds, path_for
 from auvsim.recording.names import TruthNames, vortex_estimate_names
-from auvsim.recording.shapes import (
-    coastline,
-    covariance_ellipses,
-    grid_points,
-    vortex_field_states,
-)
+from auvsim.recording.scene import log_scene
+from auvsim.recording.shapes import covariance_ellipses, vortex_field_states
+from auvsim.recording.stream import open_stream
 from auvsim.recording.style import (
-    COAST_RGB,
     ESTIMATE_RGB,
     FORECAST_CURRENT_RGB,
     FORECAST_RGB,
-    LAND_RGB,
     NO_FLY_RGB,
     PLAN_PALETTE,
     TRUTH_CURRENT_RGB,
     TRUTH_RGB,
-    VEHICLE_RGB,
-    WATER_RGB,
     blueprint,
     playback_speed,
 )
@@ -88,8 +86,7 @@ class MissionRecorder:
         self.viewer_message = ""
         self._rec = None
         self._closed = False
-        self._chart = None
-        self._arrow_scale_s: float | None = None  # display seconds per (m/s), fixed at first use
+        self._arrows = CurrentArrows()  # one display scale for every current of the mission
         self._pose_len_m = 10.0
         self._forecast_times: dict[int, np.ndarray] = {}
         self._obstacle_names = TruthNames("obstacle")
@@ -98,228 +95,73 @@ class MissionRecorder:
         self._bounds: Bounds | None = None
         self._t_first, self._t_last = np.inf, -np.inf  # logged sim-time span [s]
         self._vehicle_first, self._vehicle_last = np.inf, -np.inf  # the vehicle's rows [s]
-        self._arrow_origins: dict[str, np.ndarray] = {}  # last origins logged per entity
-        # Vehicle rows wait here and go out as one chunk per entity (see log_vehicle).
+        # Vehicle and world rows wait here and go out as one chunk per entity (see columns).
         if vehicle_flush_rows is None:
             vehicle_flush_rows = 50 if spawn_viewer else 1000
         if vehicle_flush_rows < 1:
             raise ValueError(f"vehicle_flush_rows must be >= 1; got {vehicle_flush_rows}")
         self._flush_rows = int(vehicle_flush_rows)
-        self._vehicle_buf: list[tuple[np.ndarray, ...]] = []
-        self._row_buf: dict[str, tuple[type, list]] = {}  # world rows waiting (see _queue)
-        self._queued = 0
-        self._vehicle_rows = 0
+        self._vehicle_rows = VehicleRows()
+        self._world_rows = WorldRows()
         if not self.enabled:
             return
-        import uuid
-
         import rerun as rr
 
         self._rr = rr
-        # Every chunk costs about 1 kB of Arrow schema in the file, so when nobody watches
-        # live the batcher may hold rows for longer and merge more of them per chunk.
-        batcher = (
-            rr.ChunkBatcherConfig.DEFAULT()
-            if spawn_viewer
-            else rr.ChunkBatcherConfig(flush_tick=10.0, flush_num_bytes=8 << 20)
+        self._rec, self.live, self.viewer_message = open_stream(
+            rr, self.path, recording_name, spawn_viewer
         )
-        rec = rr.RecordingStream("auvsim", recording_id=uuid.uuid4(), batcher_config=batcher)
-        # Only the simulated clock matters; wall-clock timelines would just add bytes.
-        rec.set_log_time_enabled(False)
-        rec.set_log_tick_enabled(False)
-        # The file first: it is the product. The live stream is added only when a viewer
-        # listens (auvsim.viewer); otherwise one line says why and the file is all there is.
-        sinks = []
-        if self.path is not None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            sinks.append(rr.FileSink(str(self.path)))
-        if spawn_viewer:
-            from auvsim.viewer import open_live_viewer
-
-            url, self.viewer_message = open_live_viewer()
-            if url is None:
-                where = f"; the recording still goes to {self.path}" if self.path else ""
-                print(f"{self.viewer_message}{where}", file=sys.stderr, flush=True)
-            else:
-                sinks.append(rr.GrpcSink(url))
-                self.live = True
-        if not sinks:  # viewer wanted, none available, and no file: recording is off
+        if self._rec is None:
             self.enabled = False
-            return
-        rec.set_sinks(*sinks)
-        rec.send_recording_name(recording_name)
-        for root in SPATIAL_ROOTS:
-            rec.log(root, rr.Transform3D(scale=(1.0, -1.0, 1.0)), static=True)
-        self._rec = rec
 
     # ------------------------------------------------------------------ helpers
-    def _at(self, t_s: float) -> None:
+    def _span(self, t_s: float) -> float:
+        """``t_s`` as a float, checked finite, and counted in the logged sim-time span."""
         t = float(t_s)
         if not np.isfinite(t):
             raise ValueError(f"recording time t_s must be finite; got {t_s}")
         self._t_first, self._t_last = min(self._t_first, t), max(self._t_last, t)
-        self._rec.set_time(TIMELINE, duration=t)
+        return t
 
-    def _arrows(
-        self, field, bounds: Bounds, t_s: float, grid_n: int
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Grid origins and display vectors of a current field at ``t_s`` (land cells dropped)."""
-        pts = grid_points(bounds, grid_n)
-        if self._chart is not None:
-            pts = pts[self._chart.is_free(pts)]
-        vel = np.asarray(field.velocity(pts, float(t_s)), float).reshape(-1, 2)
-        if self._arrow_scale_s is None:
-            vmax = float(np.max(np.hypot(vel[:, 0], vel[:, 1]), initial=0.0))
-            if vmax > 0.0:
-                (x0, y0), (x1, y1) = bounds
-                spacing = min(x1 - x0, y1 - y0) / grid_n
-                # The fastest arrow of the first field logged spans 80 % of a grid cell;
-                # the scale is then kept, so arrow lengths compare across time and maps.
-                self._arrow_scale_s = 0.8 * spacing / vmax
-        scale = 1.0 if self._arrow_scale_s is None else self._arrow_scale_s
-        return pts, vel * scale
-
-    def _log_arrows(self, entity: str, pts: np.ndarray, vec: np.ndarray, colour) -> None:
-        """Arrows at the current time; origins (and colour) only when the grid changed.
-
-        The grid is the same at every time, and Rerun joins components latest-at, so the
-        origins logged once serve every later row of vectors: that halves the bytes of the
-        largest entities of a recording.
-        """
-        rr = self._rr
-        last = self._arrow_origins.get(entity)
-        if last is not None and last.shape == pts.shape and np.array_equal(last, pts):
-            self._rec.log(entity, rr.Arrows2D.from_fields(vectors=vec))
-        else:
-            self._rec.log(entity, rr.Arrows2D(origins=pts, vectors=vec, colors=colour))
-            self._arrow_origins[entity] = pts
+    def _at(self, t_s: float) -> None:
+        """Move the stream's time cursor to ``t_s``: the next ``log`` calls are at that time."""
+        self._rec.set_time(TIMELINE, duration=self._span(t_s))
 
     def _queue(self, key: str, t_s: float, archetype, **components) -> None:
-        """One row of ``archetype`` for entity ``key`` at ``t_s``, sent later in a column.
+        """One row of ``archetype`` for entity ``key`` at ``t_s``, sent later in a column
+        (:class:`~auvsim.recording.columns.WorldRows` says why and how)."""
+        self._world_rows.add(key, self._span(t_s), archetype, **components)
 
-        Why: every ``log`` call builds Arrow arrays and a chunk in Python (about 0.1-0.3 ms);
-        the world's truth and estimates are logged every 5 s on seven entities, so they
-        wait here like the vehicle rows and go out through ``send_columns``, one call per
-        entity per flush. ``components`` are per-item sequences (n items in this row);
-        a single colour or radius (a tuple or a float) applies to every item of the row.
-        """
-        t = float(t_s)
-        if not np.isfinite(t):
-            raise ValueError(f"recording time t_s must be finite; got {t_s}")
-        self._t_first, self._t_last = min(self._t_first, t), max(self._t_last, t)
-        n = None
-        for name in ("positions", "centers", "strips"):
-            if name in components:
-                n = len(components[name])
-        rows = self._row_buf.setdefault(key, (archetype, []))[1]
-        rows.append((t, n, components))
-        self._queued += 1
-
-    def _flush_world_rows(self) -> None:
-        """Send every queued row: one ``send_columns`` per entity (rows partitioned by item)."""
+    def _queue_estimates(self, key, cov_key, t_s, means, covs, radius, names) -> None:
+        """Estimated centres as points of ``radius`` (negative: UI points) labelled ``names``
+        at ``key``, and their 2-sigma ellipses at ``cov_key``, in the estimate colour; shared
+        by the vortex estimates and the obstacle tracks."""
         rr = self._rr
-        for key, (archetype, rows) in self._row_buf.items():
-            if not rows:
-                continue
-            times = np.array([t for t, _, _ in rows])
-            lengths = np.array([n for _, n, _ in rows], dtype=np.int64)
-            columns = {}
-            for name in rows[0][2]:
-                parts = []
-                for _, n, comp in rows:
-                    v = comp[name]
-                    if isinstance(v, (tuple, float, int)):  # one value for the whole row
-                        v = [v] * n
-                    parts.extend(list(v))
-                if name == "labels":
-                    columns[name] = [str(x) for x in parts]
-                elif name == "strips":
-                    columns[name] = parts
-                else:
-                    width = 3 if name == "colors" else (1 if name == "radii" else 2)
-                    arr = np.asarray(parts, dtype=np.uint8 if name == "colors" else float)
-                    columns[name] = arr.reshape(-1) if width == 1 else arr.reshape(-1, width)
-            self._rec.send_columns(
-                path_for(key),
-                indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                columns=archetype.columns(**columns).partition(lengths),
-            )
-            rows.clear()
-        self._queued = 0
+        self._queue(
+            key, t_s, rr.Points2D, positions=means, colors=ESTIMATE_RGB, radii=radius,
+            labels=names,
+        )  # fmt: skip
+        self._queue(
+            cov_key, t_s, rr.LineStrips2D, strips=list(covariance_ellipses(means, covs)),
+            colors=ESTIMATE_RGB,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ static scene
     def log_setup(self, chart, start_xy, goal_xy) -> None:
-        """Chart (image + coastline), region outline, start/goal; sends the default blueprint.
-
-        The chart image is ``chart.water`` in chart order (row 0 = south) as RGB
-        (water light blue, land tan) at ``world/chart/image``, placed in world metres by a
-        static ``Transform3D(translation=(x0, y0, 0), scale=(res, res, 1))``: image pixel
-        (column i, row j) then covers exactly the cell [x0 + i res, x0 + (i+1) res] ×
-        [y0 + j res, y0 + (j+1) res] of :class:`planner.chart.Chart`.
-        """
+        """Chart (image + coastline), region outline, start and goal (see
+        :mod:`auvsim.recording.scene`); a live viewer gets the default blueprint now."""
         if self._rec is None:
             return
-        rr = self._rr
-        rec = self._rec
-        self._chart = chart
-        water = np.asarray(chart.water, bool)
+        self._arrows.chart = chart  # no current arrows on land
         (x0, y0), (x1, y1) = chart.bounds
-        res = float(chart.resolution_m)
+        # The pose arrow is 3 % of the region's diagonal: visible at any zoom that shows it all.
         self._pose_len_m = 0.03 * float(np.hypot(x1 - x0, y1 - y0))
-
-        img = np.where(
-            water[..., None], np.array(WATER_RGB, np.uint8), np.array(LAND_RGB, np.uint8)
-        )
-        rec.log(
-            path_for("chart_image"),
-            rr.Transform3D(translation=(x0, y0, 0.0), scale=(res, res, 1.0)),
-            static=True,
-        )
-        rec.log(
-            path_for("chart_image"),
-            rr.Image(img, color_model="RGB", draw_order=-10.0, magnification_filter="Nearest"),
-            static=True,
-        )
-        rec.log(
-            path_for("chart_coast"),
-            rr.LineStrips2D(coastline(chart), colors=COAST_RGB),
-            static=True,
-        )
-        rec.log(
-            path_for("region"),
-            rr.LineStrips2D([[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], colors=(0, 0, 0)),
-            static=True,
-        )
-        s = np.asarray(start_xy, float).reshape(2)
-        g = np.asarray(goal_xy, float).reshape(2)
-        marker = 0.01 * float(np.hypot(x1 - x0, y1 - y0))
-        rec.log(
-            path_for("start"),
-            rr.Points2D([s], radii=marker, colors=(0, 160, 0)),
-            static=True,
-        )
-        rec.log(
-            path_for("goal"),
-            rr.Points2D([g], radii=marker, colors=(200, 0, 0)),
-            static=True,
-        )
-        # The viewer writes a point's label over the point itself, where a large marker
-        # hides it: the labels sit on tiny points 2.5 marker radii north of the markers.
-        for key, p, text, colour in (
-            ("start_label", s, "start", (0, 110, 0)),
-            ("goal_label", g, "goal", (160, 0, 0)),
-        ):
-            rec.log(
-                path_for(key),
-                rr.Points2D(
-                    [p + (0.0, 2.5 * marker)], radii=0.5, colors=colour, labels=[text],
-                    show_labels=True,
-                ),
-                static=True,
-            )  # fmt: skip
+        log_scene(self._rec, self._rr, chart, start_xy, goal_xy)
         self._bounds = chart.bounds
         if self.live:  # a live viewer needs its layout now; a file gets it at close()
-            rec.send_blueprint(self.blueprint(chart.bounds), make_active=True, make_default=True)
+            self._rec.send_blueprint(
+                self.blueprint(chart.bounds), make_active=True, make_default=True
+            )
 
     def blueprint(self, bounds: Bounds | None = None, speed: float = 1.0):
         """The default layout (:func:`auvsim.recording.style.blueprint`)."""
@@ -341,9 +183,9 @@ class MissionRecorder:
         """
         if self._rec is None:
             return
-        pts, vec = self._arrows(field, bounds, t_s, grid_n)
+        pts, vec = self._arrows.sample(field, bounds, t_s, grid_n)
         self._at(t_s)
-        self._log_arrows(entity, pts, vec, TRUTH_CURRENT_RGB)
+        self._arrows.log(self._rec, self._rr, entity, pts, vec, TRUTH_CURRENT_RGB)
 
     def log_forecast(
         self,
@@ -403,7 +245,7 @@ class MissionRecorder:
                 for key in FORECAST_KEYS:
                     rec.log(path_for(key, k), rr.Clear(recursive=False))
             del self._forecast_times[k]
-            self._arrow_origins.pop(path_for("forecast_current", k), None)
+            self._arrows.forget(path_for("forecast_current", k))
         self._forecast_times[plan_index] = times
         cur = path_for("forecast_current", plan_index)
         nf = path_for("forecast_no_fly", plan_index)
@@ -429,9 +271,9 @@ class MissionRecorder:
                 rr.Points2D([at], radii=0.5, colors=FORECAST_RGB, labels=[note]),
             )
         for j, t in enumerate(times):
-            pts, vec = self._arrows(forecast.current, bounds, t, grid_n)
+            pts, vec = self._arrows.sample(forecast.current, bounds, t, grid_n)
             self._at(t)
-            self._log_arrows(cur, pts, vec, FORECAST_CURRENT_RGB)
+            self._arrows.log(rec, rr, cur, pts, vec, FORECAST_CURRENT_RGB)
             r = forecast.no_fly_radius[j]
             rec.log(
                 nf,
@@ -502,14 +344,9 @@ class MissionRecorder:
             labels=[f"vortex {i} Γ={g:.3g}" for i, g in enumerate(truth[:, 4])],
         )
         names = vortex_estimate_names(means, covs, truth[:, :2])
-        self._queue(
-            "vortices_estimate", t_s, rr.Points2D, positions=means, colors=ESTIMATE_RGB,
-            radii=-4.0, labels=names,
-        )  # fmt: skip
-        self._queue(
-            "vortices_estimate_cov", t_s, rr.LineStrips2D,
-            strips=list(covariance_ellipses(means, covs)), colors=ESTIMATE_RGB,
-        )  # fmt: skip
+        self._queue_estimates(
+            "vortices_estimate", "vortices_estimate_cov", t_s, means, covs, -4.0, names
+        )
 
     def log_obstacles(
         self,
@@ -548,14 +385,9 @@ class MissionRecorder:
             half_sizes=np.column_stack((r, r)), colors=TRUTH_RGB,
         )  # fmt: skip
         names = self._obstacle_names.names(ids, means, track_covs, truth[:, :2])
-        self._queue(
-            "obstacles_tracks", t_s, rr.Points2D, positions=means, colors=ESTIMATE_RGB,
-            radii=-3.0, labels=names,
-        )  # fmt: skip
-        self._queue(
-            "obstacles_track_cov", t_s, rr.LineStrips2D,
-            strips=list(covariance_ellipses(means, track_covs)), colors=ESTIMATE_RGB,
-        )  # fmt: skip
+        self._queue_estimates(
+            "obstacles_tracks", "obstacles_track_cov", t_s, means, track_covs, -3.0, names
+        )
         self._queue(
             "obstacles_no_fly", t_s, rr.Ellipses2D, centers=nfc,
             half_sizes=np.column_stack((nfr, nfr)), colors=NO_FLY_RGB,
@@ -615,38 +447,18 @@ class MissionRecorder:
         if not np.all(np.isfinite(t)):
             raise ValueError("log_vehicle: t_s must be finite")
         heading = self._pose_len_m * np.array([np.cos(yaw[-1]), np.sin(yaw[-1])])
-        self._vehicle_buf.append((t, p, *cols, t[-1:], p[-1:], heading[None]))
-        self._vehicle_rows += n
-        if self._vehicle_rows >= self._flush_rows:
-            self._flush_vehicle()
+        self._vehicle_rows.add(t, p, *cols, heading)
+        if self._vehicle_rows.count >= self._flush_rows:
+            self._send_waiting_rows()
 
-    def _flush_vehicle(self) -> None:
-        if self._queued:
-            self._flush_world_rows()
-        if not self._vehicle_buf:
-            return
-        rr = self._rr
-        rec = self._rec
-        t, p, speed, xte, energy, pose_t, pose_xy, pose_v = (
-            np.concatenate(c) for c in zip(*self._vehicle_buf, strict=True)
-        )
-        self._vehicle_buf.clear()
-        self._vehicle_rows = 0
-        self._vehicle_first = min(self._vehicle_first, float(t[0]))
-        self._vehicle_last = max(self._vehicle_last, float(t[-1]))
-        index = [rr.TimeColumn(TIMELINE, duration=t)]
-        rec.send_columns(
-            path_for("trajectory"), indexes=index, columns=rr.Points2D.columns(positions=p)
-        )
-        for key, c in (("speed", speed), ("cross_track", xte), ("energy", energy)):
-            rec.send_columns(path_for(key), indexes=index, columns=rr.Scalars.columns(scalars=c))
-        rec.send_columns(
-            path_for("pose"),
-            indexes=[rr.TimeColumn(TIMELINE, duration=pose_t)],
-            columns=rr.Arrows2D.columns(
-                origins=pose_xy, vectors=pose_v, colors=np.tile(VEHICLE_RGB, (len(pose_t), 1))
-            ),
-        )
+    def _send_waiting_rows(self) -> None:
+        """Send the waiting world rows, then the waiting vehicle rows."""
+        if self._world_rows.count:
+            self._world_rows.send(self._rec, self._rr)
+        sent = self._vehicle_rows.send(self._rec, self._rr)
+        if sent is not None:
+            self._vehicle_first = min(self._vehicle_first, sent[0])
+            self._vehicle_last = max(self._vehicle_last, sent[1])
 
     def log_planning_time(self, t_s: float, cpu_s: float) -> None:
         """CPU time of one (re-)plan [s]: the scalar ``metrics/planning_cpu_s`` at ``t_s``, the
@@ -684,7 +496,7 @@ class MissionRecorder:
         if self._rec is None or self._closed:
             return
         self._closed = True
-        self._flush_vehicle()
+        self._send_waiting_rows()
         if not self.live:  # now the span is known: a playback speed for about a minute
             # The mission is the vehicle's rows; forecast maps reach past the arrival.
             span = self._vehicle_last - self._vehicle_first
