@@ -504,17 +504,18 @@ def run_mission(
     try:  # from here on, whatever stops the run, its files are written
         from auvsim.warmup import warm_up
 
-        compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
         if run_dir is not None:
             run_dir.mkdir(parents=True, exist_ok=True)
             if cfg.mission.record or cfg.get("viewer", False):
-                from auvsim.recording import MissionRecorder
+                from auvsim.recording.process import open_recorder
 
-                recorder = MissionRecorder(
+                # Before the warm-up: a recorder in a child process starts up meanwhile.
+                recorder = open_recorder(
                     run_dir / "recording.rrd" if cfg.mission.record else None,
                     recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
                     spawn_viewer=bool(cfg.get("viewer", False)),
                 )
+        compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
         mission.recorder = recorder
         mission.run()
     except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown

@@ -13,6 +13,8 @@ recording never pays for it (``tests/test_import_cost.py``).
 - :mod:`~auvsim.recording.entities`: the timeline and every entity path, with the layout
   of what is logged where and the north-up mirror;
 - :mod:`~auvsim.recording.recorder`: :class:`MissionRecorder`, the one writer;
+- :mod:`~auvsim.recording.process`: :class:`RecorderProcess`, the same writer in a child
+  process (what a mission uses on a machine with a second core: :func:`open_recorder`);
 - :mod:`~auvsim.recording.stream`: opening its stream (file sink, live viewer);
 - :mod:`~auvsim.recording.scene`: the static scene (chart image, coastline, start, goal);
 - :mod:`~auvsim.recording.arrows`: current fields as arrows (one scale, origins once);
@@ -27,6 +29,7 @@ The names below are the package's interface: import them from ``auvsim.recording
 
 from auvsim.recording.entities import ENTITY_PATHS, TIMELINE, Bounds, plan_indices
 from auvsim.recording.names import TruthNames
+from auvsim.recording.process import RecorderProcess, open_recorder
 from auvsim.recording.reading import (
     entity_paths,
     query_dataframe,
@@ -44,9 +47,11 @@ __all__ = [
     "TIMELINE",
     "Bounds",
     "MissionRecorder",
+    "RecorderProcess",
     "TruthNames",
     "covariance_ellipses",
     "entity_paths",
+    "open_recorder",
     "plan_indices",
     "playback_speed",
     "query_dataframe",
