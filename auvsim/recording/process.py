@@ -261,11 +261,16 @@ def serve() -> None:
                 getattr(rec, name)(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001 - the first error stops the logging
             error = f"recorder {name}: {type(exc).__name__}: {exc}"
+    if rec is None and error is None:  # never used (a prestarted child left over): no file
+        return
     live, message = (rec.live, rec.viewer_message) if rec is not None else (False, "")
     if rec is not None:
         try:
             rec.close()
         except Exception as exc:  # noqa: BLE001
             error = error or f"recorder close: {type(exc).__name__}: {exc}"
-    status.write(pickle.dumps({"error": error, "live": live, "viewer_message": message}))
-    status.close()
+    try:  # the parent may be gone (it then has nothing to hear)
+        status.write(pickle.dumps({"error": error, "live": live, "viewer_message": message}))
+        status.close()
+    except OSError:
+        pass
