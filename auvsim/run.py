@@ -202,10 +202,6 @@ def run_one(overrides: list[str]) -> int:
         run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
         check_planner_target(cfg)
-        if cfg.mission.record or cfg.get("viewer", False):
-            from auvsim.recording.process import prestart
-
-            prestart()  # the recorder's process starts up while the world and mission build
         if not cfg.quiet and _many_movers(cfg) > SLOW_WORLD_MOVERS:
             from auvsim.world import TRUTH_HORIZON_S
 

@@ -36,7 +36,7 @@ import sys
 import threading
 from pathlib import Path
 
-__all__ = ["CLOSE_TIMEOUT_S", "RecorderProcess", "open_recorder", "prestart"]
+__all__ = ["CLOSE_TIMEOUT_S", "RecorderProcess", "open_recorder"]
 
 #: Seconds the child gets after the mission to write out what is queued and close the file.
 CLOSE_TIMEOUT_S = 120.0
@@ -49,28 +49,6 @@ def _spawn() -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-c", _CHILD], stdin=subprocess.PIPE, stdout=subprocess.PIPE
     )
-
-
-_waiting: subprocess.Popen | None = None
-
-
-def prestart() -> None:
-    """Start the next recorder's child now, so that its start-up (about 1 s of imports)
-    overlaps the caller's own set-up (``auvsim.run`` calls it once the config is valid). It
-    writes nothing until a :class:`RecorderProcess` takes it with its first message; left
-    unused, it ends with this process (its input closes). No-op on a single core."""
-    global _waiting
-    if (os.cpu_count() or 1) >= 2 and (_waiting is None or _waiting.poll() is not None):
-        _waiting = _spawn()
-
-
-def _child() -> subprocess.Popen:
-    """The child started by :func:`prestart` if it is still alive, else a new one."""
-    global _waiting
-    child, _waiting = _waiting, None
-    if child is not None and child.poll() is None:
-        return child
-    return _spawn()
 
 
 def open_recorder(path: Path | None, *, recording_name: str = "auvsim", spawn_viewer: bool = False):
@@ -103,7 +81,7 @@ class RecorderProcess:
         self.live = False
         self.viewer_message = ""
         self._closed = False
-        self._proc = _child()
+        self._proc = _spawn()
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._submit("__init__", (self.path,), {"recording_name": recording_name,
                                                 "spawn_viewer": spawn_viewer})  # fmt: skip
@@ -209,8 +187,8 @@ class RecorderProcess:
 
 #: What the child imports before its first message: Rerun (with pyarrow and pandas, which
 #: pyarrow loads at its first conversion) and the modules of the objects it is sent (charts,
-#: current fields, forecast maps, tracks), about 1 s. Done while the mission builds and
-#: warms up, instead of inside the first calls (the mission would then wait for it at close).
+#: current fields, forecast maps, tracks), about 1 s. Done while the mission warms up and
+#: starts, instead of inside the first calls, where the backlog would grow.
 _AHEAD = ("rerun", "planner.chart", "planner.currents", "planner.environment", "planner.tracking")
 
 
@@ -261,7 +239,7 @@ def serve() -> None:
                 getattr(rec, name)(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001 - the first error stops the logging
             error = f"recorder {name}: {type(exc).__name__}: {exc}"
-    if rec is None and error is None:  # never used (a prestarted child left over): no file
+    if rec is None and error is None:  # never used (the parent ended first): no file
         return
     live, message = (rec.live, rec.viewer_message) if rec is not None else (False, "")
     if rec is not None:
