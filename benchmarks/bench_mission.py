@@ -5,20 +5,28 @@ Prints one JSON object (seconds unless named otherwise):
 * ``first_run_wall_s``: ``python -m auvsim.run scenario=luxi quiet=true`` in a fresh process
   with an empty numba cache (``NUMBA_CACHE_DIR`` = a new directory): what the first run after
   an install costs, compilation included; ``first_run_compile_s`` is its ``compile_s``;
-* ``luxi_wall_s``: the same command again (kernels now load from that cache), the warm main
-  job as a user meets it (imports, config, world, warm-up, mission, files);
+* ``luxi_wall_s``: the same command again (kernels now load from that cache; the mean of the
+  recorded runs of the ABBA below), the warm main job as a user meets it (imports, config, world, warm-up, mission, files);
   ``luxi_compile_s`` its ``compile_s`` (loading the cached kernels);
+  ``luxi_wall_no_recording_s``: the same with ``mission.record=false``, run in ABBA order
+  with a second recorded run (``--rounds`` CLI pairs), and ``cli_recording_cost_ratio`` the
+  ratio of their means: what recording costs the main job;
 * ``import_s``: ``import auvsim.mission`` in a fresh process, less an empty interpreter;
 * in this process, after :func:`auvsim.warmup.warm_up` and ``import rerun`` (timed as
   ``rerun_import_s``), the mission with and without recording in ABBA order over
   ``--rounds`` (recorded, bare, bare, recorded, ...: warm caches and a drifting machine load
   weigh on both arms alike), mean wall times: ``mission_wall_s`` /
   ``mission_wall_no_recording_s`` (``run_mission``: the loop plus building the mission, the
-  recorder and writing the files) and their ratio ``recording_cost_ratio``;
+  recorder and writing the files) and their ratio ``recording_cost_ratio``. With a second
+  core the recorder runs in a child process (``auvsim.recording.process``), which imports
+  Rerun and the planner classes itself (about a second) for every mission: in this process
+  that start-up is paid in full by each recorded mission, where the CLI also pays importing
+  Rerun in-process without it;
 * ``split_s`` of the last recorded mission: the loop's timed parts (physics + guidance, sensing +
-  tracking, planning, recording), ``loop_other`` (the rest of the loop: clearance, threat
-  and goal checks, bookkeeping) and ``outside_loop`` (building the mission and the recorder,
-  closing the recording, writing the files); ``split_share`` the same over
+  tracking, planning, recording: the mission's own share, pickling each call for the child),
+  ``loop_other`` (the rest of the loop: clearance, threat and goal checks, bookkeeping) and
+  ``outside_loop`` (building the mission and the recorder, waiting for the recorder to
+  finish the file, writing the files); ``split_share`` the same over
   ``mission_wall_s``; ``rtf`` simulated seconds per wall second of the recorded mission.
 
 Usage: ``python benchmarks/bench_mission.py [--seed 0] [--rounds 2]``.
@@ -36,9 +44,9 @@ import time
 from pathlib import Path
 
 
-def _cli(seed: int, run_dir: Path, env: dict) -> tuple[float, dict]:
+def _cli(seed: int, run_dir: Path, env: dict, record: bool = True) -> tuple[float, dict]:
     cmd = [sys.executable, "-m", "auvsim.run", "scenario=luxi", f"seed={seed}", "quiet=true",
-           f"hydra.run.dir={run_dir}"]  # fmt: skip
+           f"hydra.run.dir={run_dir}", f"mission.record={str(record).lower()}"]  # fmt: skip
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env)
     wall = time.perf_counter() - t0
@@ -72,6 +80,10 @@ def main() -> None:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / "numba-cache")}
         first_wall, first = _cli(args.seed, tmp / "first", env)
         warm_wall, warm = _cli(args.seed, tmp / "warm", env)
+        cli_walls: dict[bool, list[float]] = {True: [warm_wall], False: []}
+        for k in range(2 * args.rounds - 1):  # warm (recorded) first: A B B A A B ...
+            record = (k % 4) in (2, 3)
+            cli_walls[record].append(_cli(args.seed, tmp / f"cli{k}", env, record)[0])
         import_s = _python_wall("import auvsim.mission") - _python_wall("pass")
 
         from auvsim.warmup import warm_up
@@ -99,8 +111,14 @@ def main() -> None:
     out = {
         "first_run_wall_s": round(first_wall, 2),
         "first_run_compile_s": round(first["compile_s"], 2),
-        "luxi_wall_s": round(warm_wall, 2),
+        "luxi_wall_s": round(sum(cli_walls[True]) / len(cli_walls[True]), 2),
         "luxi_compile_s": round(warm["compile_s"], 2),
+        "luxi_wall_no_recording_s": round(sum(cli_walls[False]) / len(cli_walls[False]), 2),
+        "cli_recording_cost_ratio": round(
+            (sum(cli_walls[True]) / len(cli_walls[True]))
+            / (sum(cli_walls[False]) / len(cli_walls[False])),
+            3,
+        ),
         "import_s": round(import_s, 2),
         "rerun_import_s": round(rerun_import_s, 2),
         "mission_wall_s": round(rec_wall, 3),
