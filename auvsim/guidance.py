@@ -206,13 +206,10 @@ class PathFollower:
             raise ValueError("path_xy has fewer than two distinct points")
         self.settings = settings or GuidanceSettings()
         self.path = path
-        self.seg = np.diff(path, axis=0)
-        self.seg_len = np.hypot(self.seg[:, 0], self.seg[:, 1])
-        self.seg_angle = np.arctan2(self.seg[:, 1], self.seg[:, 0])
-        self.s_cum = np.concatenate(([0.0], np.cumsum(self.seg_len)))
-        self.length_m = float(self.s_cum[-1])
+        self.table = gk.path_table(path)
+        self.length_m = float(self.table[-1, gk.T_S])
         self.settings_vector = self.settings.kernel_vector()
-        self.state = gk.new_state(float(self.seg_angle[0]))
+        self.state = gk.new_state(float(self.table[0, gk.T_ANGLE]))
         self._cmd = np.zeros(2)
 
     @property
@@ -255,7 +252,6 @@ class PathFollower:
         """
         cmd = self._cmd
         gk.follow_path(
-            self.state, self.settings_vector, self.path, self.seg, self.seg_len, self.seg_angle,
-            self.s_cum, x, y, psi, r, u_r, vg_x, vg_y, dt, cmd,
-        )  # fmt: skip
+            self.state, self.settings_vector, self.table, x, y, psi, r, u_r, vg_x, vg_y, dt, cmd
+        )
         return float(cmd[0]), float(cmd[1])

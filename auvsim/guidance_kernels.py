@@ -17,6 +17,12 @@ ALOS estimate [rad], ``G_CRAB`` filtered crab angle [rad], ``G_R_INT`` yaw-rate 
 [rad], ``G_RATE_CMD`` yaw-rate command [rad/s], ``G_U_INT`` speed integral [m].
 
 Settings vector ``st`` (``N_SETTINGS``,), from :meth:`GuidanceSettings.kernel_vector`.
+
+Path table (n, ``N_TABLE``), from :func:`path_table`: per point k the point (``T_X``,
+``T_Y``), the segment to the next point (``T_DX``, ``T_DY``), its length ``T_LEN`` and angle
+``T_ANGLE``, and the arc length ``T_S`` at the point (the last row: no segment, the total
+length). One array instead of five: every array argument of a compiled call costs its
+dispatch about 60 ns, and the hull loop makes the call every control period.
 """
 
 from __future__ import annotations
@@ -76,6 +82,25 @@ N_SETTINGS = 20
 
 LAW_LOS, LAW_ILOS, LAW_ALOS, LAW_CLOS = 0, 1, 2, 3
 
+# -- path table columns
+T_X, T_Y, T_DX, T_DY, T_LEN, T_ANGLE, T_S = 0, 1, 2, 3, 4, 5, 6
+N_TABLE = 7
+
+
+def path_table(path_xy: np.ndarray) -> np.ndarray:
+    """The path table (module docstring) of a polyline (n, 2) [m] with distinct points."""
+    path = np.asarray(path_xy, dtype=float)
+    seg = np.diff(path, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    table = np.zeros((path.shape[0], N_TABLE))
+    table[:, T_X : T_Y + 1] = path
+    table[:-1, T_DX : T_DY + 1] = seg
+    table[:-1, T_LEN] = length
+    table[:-1, T_ANGLE] = np.arctan2(seg[:, 1], seg[:, 0])
+    table[-1, T_ANGLE] = table[-2, T_ANGLE]
+    table[1:, T_S] = np.cumsum(length)
+    return table
+
 
 def new_state(path_angle: float) -> np.ndarray:
     """A fresh follower state: first segment, no heading reference yet, integrators zero."""
@@ -96,8 +121,8 @@ def _clip(v, lo, hi):
 
 
 @njit(cache=True)
-def nearest_on_segments(path, seg, seg_len, lo, hi, x, y):
-    """Nearest point of (x, y) on path segments lo..hi-1 -> (index, t in [0, 1], y_e [m]).
+def nearest_on_segments(table, lo, hi, x, y):
+    """Nearest point of (x, y) on the path's segments lo..hi-1 -> (index, t in [0, 1], y_e [m]).
 
     Of (near-)equal distances the latest segment wins: past a corner the end of one segment
     and the start of the next are equally near, and only the next one steers.
@@ -108,11 +133,11 @@ def nearest_on_segments(path, seg, seg_len, lo, hi, x, y):
     bt = 0.0
     bye = 0.0
     for i in range(lo, hi):
-        px = x - path[i, 0]
-        py = y - path[i, 1]
-        dx = seg[i, 0]
-        dy = seg[i, 1]
-        ln = seg_len[i]
+        px = x - table[i, T_X]
+        py = y - table[i, T_Y]
+        dx = table[i, T_DX]
+        dy = table[i, T_DY]
+        ln = table[i, T_LEN]
         t = _clip((px * dx + py * dy) / (ln * ln), 0.0, 1.0)
         ex = px - t * dx
         ey = py - t * dy
@@ -127,52 +152,47 @@ def nearest_on_segments(path, seg, seg_len, lo, hi, x, y):
 
 
 @njit(cache=True)
-def project_on_path(path, seg, seg_len, lo, hi, x, y, out):
-    """:func:`nearest_on_segments` written to ``out`` = (index, t, y_e) (callers in Python)."""
-    bi, bt, bye = nearest_on_segments(path, seg, seg_len, lo, hi, x, y)
-    out[0] = bi
-    out[1] = bt
-    out[2] = bye
+def project_on_path(g, st, table, x, y):
+    """Project (x, y) onto the path in a window ahead of the last segment -> ``g`` updated.
 
-
-@njit(cache=True)
-def _project(g, st, path, seg, seg_len, angle, s_cum, x, y):
-    """Project onto the path in a window ahead of the last segment (keeps progress
-    monotone and stops a lawnmower's neighbouring lane from capturing the projection)."""
+    The window keeps progress monotone and stops a lawnmower's neighbouring lane from
+    capturing the projection: from the segment before the last one to the first point
+    ``S_WINDOW`` of arc length ahead. Writes ``G_SEG``, ``G_ANGLE``, ``G_YE``,
+    ``G_PROGRESS`` and ``G_DONE`` (within ``S_END_TOLERANCE`` of the end).
+    """
     i_now = int(g[G_SEG])
-    n_seg = seg.shape[0]
-    # First index with s_cum >= the window's end (np.searchsorted, side "left"), by
+    n_seg = table.shape[0] - 1
+    # First index with T_S >= the window's end (np.searchsorted, side "left"), by
     # bisection: the numpy call costs numba a second of typing on the first run.
-    s_end = s_cum[i_now] + st[S_WINDOW]
-    lo_b, hi = 0, s_cum.shape[0]
+    s_end = table[i_now, T_S] + st[S_WINDOW]
+    lo_b, hi = 0, table.shape[0]
     while lo_b < hi:
         mid = (lo_b + hi) // 2
-        if s_cum[mid] < s_end:
+        if table[mid, T_S] < s_end:
             lo_b = mid + 1
         else:
             hi = mid
     lo = i_now - 1 if i_now > 0 else 0
     hi = hi if hi > i_now + 2 else i_now + 2
     hi = hi if hi < n_seg else n_seg
-    bi, bt, bye = nearest_on_segments(path, seg, seg_len, lo, hi, x, y)
+    bi, bt, bye = nearest_on_segments(table, lo, hi, x, y)
     g[G_SEG] = bi
-    g[G_ANGLE] = angle[bi]
+    g[G_ANGLE] = table[bi, T_ANGLE]
     g[G_YE] = bye
-    g[G_PROGRESS] = s_cum[bi] + bt * seg_len[bi]
-    if g[G_PROGRESS] >= s_cum[n_seg] - st[S_END_TOLERANCE]:
+    g[G_PROGRESS] = table[bi, T_S] + bt * table[bi, T_LEN]
+    if g[G_PROGRESS] >= table[n_seg, T_S] - st[S_END_TOLERANCE]:
         g[G_DONE] = 1.0
 
 
 @njit(cache=True)
-def follow_path(g, st, path, seg, seg_len, angle, s_cum, x, y, psi, r, u_r, vg_x, vg_y, dt, cmd):
+def follow_path(g, st, table, x, y, psi, r, u_r, vg_x, vg_y, dt, cmd):
     """One control period -> ``cmd`` = (rudder [rad], propeller [rpm]); updates ``g``.
 
     Args: position x, y [m]; heading psi [rad]; yaw rate r [rad/s]; water-relative surge
-    u_r [m/s]; velocity over ground vg_x, vg_y [m/s]; period dt [s]. The path arrays: points
-    (n, 2), segments (n-1, 2), their lengths, angles and cumulative arc length (n,).
-    The laws and loops are those of the :mod:`auvsim.guidance` docstring.
+    u_r [m/s]; velocity over ground vg_x, vg_y [m/s]; period dt [s]; ``table`` the path
+    table. The laws and loops are those of the :mod:`auvsim.guidance` docstring.
     """
-    _project(g, st, path, seg, seg_len, angle, s_cum, x, y)
+    project_on_path(g, st, table, x, y)
     ye = g[G_YE]
     delta_l = st[S_LOOKAHEAD]
     pi_p = g[G_ANGLE]

@@ -399,21 +399,21 @@ STATUS_DIVERGED = 1
 
 @njit(cache=True)
 def guide_and_predict(
-    g, gs, path, seg, seg_len, angle, s_cum, qpos, qvel, act, ctrl, cmd, nsub, dt, kind, nodes,
-    uniform, taylor, p, hold, acc, aux, mdiag, qfrc,
+    g, gs, table, qpos, qvel, act, ctrl, cmd, nsub, dt, kind, nodes, uniform, taylor, p, hold,
+    acc, aux, mdiag, qfrc,
 ):  # fmt: skip
     """Guidance commands for the interval, then its held force -> False on a bad command.
 
     :func:`auvsim.guidance_kernels.follow_path` on the navigation state (``g``, ``gs`` the
-    follower's state and settings, the path arrays), its commands into ``cmd`` (2,) and
+    follower's state and settings, its path table), its commands into ``cmd`` (2,) and
     ``ctrl``, then
     :func:`predict_interval` and the compensated effort ``qfrc = diag(M) q̈`` for
     ``mj_step(m, d, nsub)``. One compiled call instead of a Python guidance step and two
     kernel calls (the loop's cost was a Python round trip per piece). Returns False, with
     ``ctrl`` untouched, when a command is not finite (MuJoCo would silently reset).
     """
-    follow_path(g, gs, path, seg, seg_len, angle, s_cum, qpos[0], qpos[1], qpos[2], qvel[2],
-                aux[A_UR], qvel[0], qvel[1], nsub * dt, cmd)  # fmt: skip
+    follow_path(g, gs, table, qpos[0], qpos[1], qpos[2], qvel[2], aux[A_UR], qvel[0], qvel[1],
+                nsub * dt, cmd)  # fmt: skip
     if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
         return False
     ctrl[0] = cmd[0]

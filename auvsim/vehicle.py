@@ -337,14 +337,7 @@ class VehicleSimulator:
         fol = self.follower
         fast = commands == self._guidance_commands and not per_step and not generic
         if fast:
-            g, gs, cmd = fol.state, fol.settings_vector, np.zeros(2)
-            path, seg, seg_len, angle, s_cum = (
-                fol.path,
-                fol.seg,
-                fol.seg_len,
-                fol.seg_angle,
-                fol.s_cum,
-            )
+            g, gs, cmd, table = fol.state, fol.settings_vector, np.zeros(2), fol.table
         g_row = fol.state if fol is not None else gk.new_state(0.0)  # zeros in the row
         wc = self._warning_counts
         w0, w1, w2, w3 = self._bad_warning_ids
@@ -367,8 +360,8 @@ class VehicleSimulator:
                 cur.prepare(t_start, offsets)
             if fast:
                 ok = hk.guide_and_predict(
-                    g, gs, path, seg, seg_len, angle, s_cum, qpos, qvel, act, ctrl, cmd, nsub, dt,
-                    kind, nodes, uniform, taylor, p, hold, acc, aux, mdiag, qfrc,
+                    g, gs, table, qpos, qvel, act, ctrl, cmd, nsub, dt, kind, nodes, uniform,
+                    taylor, p, hold, acc, aux, mdiag, qfrc,
                 )  # fmt: skip
                 if not ok:
                     self._raise_bad_command(cmd[0], cmd[1])

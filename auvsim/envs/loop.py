@@ -44,8 +44,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from auvsim import guidance_kernels as gk
 from auvsim.guidance import PathFollower
-from auvsim.hydro_kernels import project_on_path
 from auvsim.metrics import METRIC_KEYS
 from auvsim.mission import TICK_S, Mission, PlanLog
 from auvsim.replanning import LEAD_IN_M, PathRest, plan_from_here
@@ -73,9 +73,9 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
 class PlanCursor:
     """Progress of the hull along a planned polyline (n, 2) [m].
 
-    The projection is the guidance's (:func:`auvsim.hydro_kernels.project_on_path` in a
-    window ahead of the last segment), so progress is monotone and equals what the path
-    follower would report when flying this path.
+    The projection is the guidance's own (:func:`auvsim.guidance_kernels.project_on_path`,
+    in a window ahead of the last segment), so progress is monotone and equals what the path
+    follower reports when flying this path.
     """
 
     def __init__(self, path_xy: np.ndarray, lookahead_m: float, end_tolerance_m: float) -> None:
@@ -83,33 +83,26 @@ class PlanCursor:
         seg_len = np.hypot(*np.diff(path, axis=0).T)
         path = path[np.concatenate(([True], seg_len > 1e-9))]
         self.path = path
-        self._seg = np.diff(path, axis=0)
-        self._len = np.hypot(self._seg[:, 0], self._seg[:, 1])
-        self._s = np.concatenate(([0.0], np.cumsum(self._len)))
+        self._table = gk.path_table(path) if len(path) >= 2 else None
+        self._s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))))
         self.length_m = float(self._s[-1])
         self._rest = PathRest(path)
-        self._window_m = 3.0 * lookahead_m + 5.0
-        self._end_tol = end_tolerance_m
-        self._i = 0
-        self._out = np.zeros(3)
+        self._settings = np.zeros(gk.N_SETTINGS)
+        self._settings[gk.S_WINDOW] = 3.0 * lookahead_m + 5.0
+        self._settings[gk.S_END_TOLERANCE] = end_tolerance_m
+        self._state = gk.new_state(0.0)
         self.progress_m = 0.0
         self.done = False
 
     def update(self, xy: np.ndarray) -> float:
         """Project the position (2,) [m]; returns the arc-length progress [m]."""
-        if len(self._seg) == 0:
+        if self._table is None:
             self.done = True
             return 0.0
-        hi = int(np.searchsorted(self._s, self._s[self._i] + self._window_m))
-        lo = max(self._i - 1, 0)
-        hi = min(max(hi, self._i + 2), self._seg.shape[0])
-        project_on_path(
-            self.path, self._seg, self._len, lo, hi, float(xy[0]), float(xy[1]), self._out
-        )
-        self._i = int(self._out[0])
-        self.progress_m = float(self._s[self._i] + self._out[1] * self._len[self._i])
-        if self.progress_m >= self.length_m - self._end_tol:
-            self.done = True
+        g = self._state
+        gk.project_on_path(g, self._settings, self._table, float(xy[0]), float(xy[1]))
+        self.progress_m = float(g[gk.G_PROGRESS])
+        self.done = self.done or bool(g[gk.G_DONE])
         return self.progress_m
 
     def point_at(self, s_m: float) -> np.ndarray:
