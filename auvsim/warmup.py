@@ -17,13 +17,11 @@ install compiles and later runs load (``compile_s`` of a few tenths of a second)
 
 The first run compiles in two processes: when the hull kernels are not in the cache yet
 (:func:`hull_kernels_cached`) and the machine has a second core, a child interpreter
-compiles them and the B-spline kernel (and writes the cache) while this process compiles
-the rest of the planner's; this process then loads the child's kernels from the cache. The
-two halves take about the same time, so the first run's compilation takes about half as
-long (``benchmarks/bench_mission.py``, ``first_run_compile_s``). If the child fails or
-overruns :data:`CHILD_TIMEOUT_S`, this process compiles those kernels itself: slower, never
-wrong. (Starting the child earlier, while the CLI builds the world, was measured: no gain,
-this process's half is the longer one.)
+compiles them (and writes the cache) while this process compiles the planner's; this
+process then loads the hull kernels from the cache. The two halves take about the same
+time, so the first run's compilation takes about half as long (``benchmarks/
+bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
+:data:`CHILD_TIMEOUT_S`, this process compiles them itself: slower, never wrong.
 """
 
 from __future__ import annotations
@@ -39,7 +37,7 @@ __all__ = ["hull_kernels_cached", "numba_kernels", "warm_up"]
 
 #: The child compiling the hull kernels is given this long [s] (a few seconds is typical).
 CHILD_TIMEOUT_S = 300.0
-_CHILD_CODE = "from auvsim.warmup import _warm_child_half; _warm_child_half()"
+_CHILD_CODE = "from auvsim.warmup import _warm_vehicle; _warm_vehicle()"
 
 _DONE = False
 
@@ -96,19 +94,6 @@ def _warm_planner() -> None:
         np.array([[[5.0, 5.0], [50.0, 5.0], [95.0, 95.0]]]), 0.0, forecast, chart,
         settings.evaluator,
     )  # fmt: skip
-
-
-def _warm_spline() -> None:
-    from planner.spline import sample_paths
-
-    sample_paths((0.0, 0.0), (90.0, 40.0), np.array([[[30.0, 20.0], [60.0, 30.0]]]))
-
-
-def _warm_child_half() -> None:
-    """What the compiling child does: the B-spline kernel (the planner needs it only after
-    its lattice stage has compiled) and the hull's."""
-    _warm_spline()
-    _warm_vehicle()
 
 
 def _warm_vehicle() -> None:
