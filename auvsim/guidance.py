@@ -51,9 +51,33 @@ import numpy as np
 from auvsim import guidance_kernels as gk
 from planner.settings import EvaluatorSettings, PlannerSettings
 
-__all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "wrap_angle"]
+__all__ = ["GUIDANCE_LAWS", "GuidanceSettings", "PathFollower", "lawnmower_path", "wrap_angle"]
 
 GUIDANCE_LAWS = ("los", "ilos", "alos", "clos")
+
+
+def lawnmower_path(
+    length_m: float = 200.0, spacing_m: float = 50.0, lanes: int = 4, ds_m: float = 1.0
+) -> np.ndarray:
+    """A survey lawnmower (n, 2) [m]: ``lanes`` lanes along +x/-x, ``spacing_m`` apart, joined
+    by semicircles of radius ``spacing_m / 2``, sampled every ``ds_m``; starts at the origin.
+
+    The standard test of a path follower: straight runs, 180° turns at a fixed radius (25 m
+    by default, above R_min) and neighbouring lanes that must not capture the projection.
+    """
+    rad = spacing_m / 2
+    pts = []
+    for k in range(lanes):
+        y = k * spacing_m
+        xs = np.arange(0.0, length_m, ds_m)
+        xs = xs if k % 2 == 0 else length_m - xs
+        pts.append(np.stack((xs, np.full_like(xs, y)), -1))
+        if k < lanes - 1:
+            th = np.arange(0.0, math.pi, ds_m / rad)
+            sx = 1.0 if k % 2 == 0 else -1.0
+            cx = length_m if k % 2 == 0 else 0.0
+            pts.append(np.stack((cx + sx * rad * np.sin(th), y + rad - rad * np.cos(th)), -1))
+    return np.concatenate(pts)
 
 
 def wrap_angle(a: float) -> float:

@@ -23,7 +23,6 @@ Run: ``python benchmarks/bench_vehicle.py`` (about a minute).
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
 
@@ -33,7 +32,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auvsim import hydro_kernels as hk  # noqa: E402
-from auvsim.guidance import GUIDANCE_LAWS, GuidanceSettings  # noqa: E402
+from auvsim.guidance import GUIDANCE_LAWS, GuidanceSettings, lawnmower_path  # noqa: E402
 from auvsim.vehicle import VehicleSimulator, fly_path, load_physics  # noqa: E402
 from planner.currents import MovingVortexField, UniformCurrent  # noqa: E402
 
@@ -41,19 +40,7 @@ SIM_S = 600.0
 
 
 def lawnmower(length=300.0, spacing=50.0, lanes=8, ds=1.0):
-    rad = spacing / 2
-    pts = []
-    for k in range(lanes):
-        y = k * spacing
-        xs = np.arange(0.0, length, ds)
-        xs = xs if k % 2 == 0 else length - xs
-        pts.append(np.stack((xs, np.full_like(xs, y)), -1))
-        if k < lanes - 1:
-            th = np.arange(0.0, math.pi, ds / rad)
-            sx = 1.0 if k % 2 == 0 else -1.0
-            cx = length if k % 2 == 0 else 0.0
-            pts.append(np.stack((cx + sx * rad * np.sin(th), y + rad - rad * np.cos(th)), -1))
-    return np.concatenate(pts)
+    return lawnmower_path(length, spacing, lanes, ds)
 
 
 def four_vortices():

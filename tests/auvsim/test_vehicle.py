@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auvsim import hydro_kernels as hk
-from auvsim.guidance import GuidanceSettings
+from auvsim.guidance import GuidanceSettings, lawnmower_path
 from auvsim.vehicle import (
     HullParams,
     SimulationDiverged,
@@ -27,19 +27,7 @@ def straight(length=400.0, angle=0.0, n=401):
 
 def lawnmower(length=200.0, spacing=50.0, lanes=4, ds=1.0):
     """Lanes along x joined by semicircles of radius spacing/2 (25 m)."""
-    rad = spacing / 2
-    pts = []
-    for k in range(lanes):
-        y = k * spacing
-        xs = np.arange(0.0, length, ds)
-        xs = xs if k % 2 == 0 else length - xs
-        pts.append(np.stack((xs, np.full_like(xs, y)), -1))
-        if k < lanes - 1:
-            th = np.arange(0.0, math.pi, ds / rad)
-            sx = 1.0 if k % 2 == 0 else -1.0
-            cx = length if k % 2 == 0 else 0.0
-            pts.append(np.stack((cx + sx * rad * np.sin(th), y + rad - rad * np.cos(th)), -1))
-    return np.concatenate(pts)
+    return lawnmower_path(length, spacing, lanes, ds)
 
 
 def four_vortices():
