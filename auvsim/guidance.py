@@ -39,6 +39,9 @@ at or above R_min: a PID on heading alone overshoots the rate cap by about 20 % 
 corner (measured 12.6 m radius). Speed: propeller
 rpm = k_ff U_d + K_p,u (U_d - u_r) + K_i,u ∫(U_d - u_r), holding the water-relative surge
 speed u_r.
+
+The arithmetic of one control period is compiled (:mod:`auvsim.guidance_kernels`), so the
+hull's loop calls it without leaving compiled code; :class:`PathFollower` is its Python face.
 """
 
 from __future__ import annotations

@@ -5,6 +5,13 @@ planar state, written once, compiled with ``numba.njit(cache=True)``. Everything
 pure (outputs go to caller-provided arrays); the physics is documented in
 :mod:`auvsim.vehicle` and ``models/th_b050r/README.md``.
 
+The hull loop makes two compiled calls per control period around ``mj_step(m, d, nsub)``:
+:func:`guide_and_predict` (the path follower's commands, :func:`predict_interval` and the
+held effort) and :func:`finish_interval` (the current at the hull, the sanity bounds, the
+trajectory row). Fusing them cut the loop from 2900x to about 4700x real time
+(``benchmarks/bench_vehicle.py``): each Python-level call of a kernel costs a dispatch of
+0.2-1.5 µs, as much as the arithmetic it runs.
+
 Current representation (``kind``):
 
 * ``CURRENT_UNIFORM`` (0): ``uniform`` (2,) everywhere, steady.
