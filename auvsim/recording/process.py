@@ -90,8 +90,10 @@ class RecorderProcess:
         self._sender.start()
 
     def __getattr__(self, name: str):
-        if not name.startswith("log_"):
-            raise AttributeError(name)
+        from auvsim.recording.recorder import MissionRecorder  # no Rerun at import
+
+        if not name.startswith("log_") or not hasattr(MissionRecorder, name):
+            raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
         def call(*args, **kwargs) -> None:
             self._submit(name, args, kwargs)

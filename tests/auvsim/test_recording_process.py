@@ -89,3 +89,13 @@ def test_a_script_without_a_main_guard_can_record(tmp_path):
                          timeout=120, check=True)  # fmt: skip
     assert out.stdout.strip() == "error None"
     assert (tmp_path / "r.rrd").stat().st_size > 0
+
+
+def test_a_misspelt_call_fails_here_not_in_the_child(tmp_path):
+    import pytest
+
+    proc = RecorderProcess(tmp_path / "r.rrd")
+    with pytest.raises(AttributeError, match="log_vehicles"):
+        proc.log_vehicles(0.0)
+    proc.close()
+    assert proc.error is None
