@@ -1,4 +1,4 @@
-"""Helpers shared by the experiment-runner tests (not a test module)."""
+"""Helpers shared by the experiment-runner and CLI tests (not a test module)."""
 
 from __future__ import annotations
 
@@ -16,6 +16,22 @@ if str(HERE) not in sys.path:
 
 SYN_FN = "run_fn=synthetic_mission:synthetic_run"
 TIMING = ("wall_s", "planning_cpu_s", "plans_cpu_s", "harness_wall_s")
+
+
+def assert_cli_rejects(overrides: list[str], expected: str, out: Path) -> None:
+    """``python -m auvsim.run`` with ``overrides`` into ``out``: exit 2, one stderr line that
+    contains ``expected``, no traceback, and nothing written."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.run", *overrides, f"hydra.run.dir={out}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not out.exists()
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:

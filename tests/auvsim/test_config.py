@@ -1,10 +1,13 @@
 """Scenarios load and validate; every bad input is one line and exit status 2 (issue 2)."""
 
-import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweep_helpers import assert_cli_rejects  # noqa: E402
 
 from auvsim.config import ConfigError, compose, known_scenarios
 from auvsim.run import prepare
@@ -90,15 +93,4 @@ def test_bad_input_raises_one_line_config_error(overrides, expected):
 
 @pytest.mark.parametrize(("overrides", "expected"), [BAD[0], BAD[2], BAD[6], BAD[7]])
 def test_cli_bad_input_exit_2_one_line_nothing_written(overrides, expected, tmp_path):
-    out = tmp_path / "run"
-    proc = subprocess.run(
-        [sys.executable, "-m", "auvsim.run", *overrides, f"hydra.run.dir={out}"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and expected in lines[0], proc.stderr
-    assert "Traceback" not in proc.stderr
-    assert not out.exists()
+    assert_cli_rejects(overrides, expected, tmp_path / "run")

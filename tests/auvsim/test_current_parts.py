@@ -3,9 +3,13 @@
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweep_helpers import assert_cli_rejects  # noqa: E402
 
 from auvsim.config import ConfigError, compose
 from auvsim.resense import CoverageMap, ResenseTrigger, unexplored_share
@@ -131,17 +135,7 @@ def test_bad_current_input_is_one_line(case, tmp_path):
 def test_cli_bad_current_input_exit_2_nothing_written(case, tmp_path):
     _novar(tmp_path)
     overrides, expected = _bad(tmp_path)[case]
-    out = tmp_path / "run"
-    proc = subprocess.run(
-        [sys.executable, "-m", "auvsim.run", *overrides, f"hydra.run.dir={out}"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and expected in lines[0], proc.stderr
-    assert not out.exists()
+    assert_cli_rejects(overrides, expected, tmp_path / "run")
 
 
 # ----------------------------------------------------------------------------- re-sensing
