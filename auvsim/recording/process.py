@@ -99,6 +99,7 @@ class RecorderProcess:
             self._submit(name, args, kwargs)
 
         call.__name__ = name
+        setattr(self, name, call)  # found directly from now on: a mission makes ~1000 calls
         return call
 
     def _submit(self, name: str, args: tuple, kwargs: dict) -> None:
