@@ -3,8 +3,8 @@
 :class:`HullParams` holds the parameters of the Fossen-style planar model (mass and added
 mass of a prolate spheroid, drag, rudder and propeller; sources in
 ``models/th_b050r/README.md``), and :func:`load_physics` loads ``models/th_b050r/scene.xml``
-with dm_control's ``mjcf``, writing the inertial and actuator settings from the parameters so
-the MJCF and the Python model cannot disagree. The dynamics that use them are in
+with MuJoCo's own model-editing API (``mujoco.MjSpec``), writing the inertial and actuator
+settings from the parameters so the MJCF and the Python model cannot disagree. The dynamics that use them are in
 :mod:`auvsim.hydro_kernels` and the simulator in :mod:`auvsim.vehicle`.
 """
 
@@ -13,13 +13,16 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, fields
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from auvsim import hydro_kernels as hk
 from auvsim.resources import models_dir
 
-__all__ = ["MODEL_DIR", "NAMED_ELEMENTS", "HullParams", "lamb_added_mass", "load_physics"]
+__all__ = [
+    "MODEL_DIR", "NAMED_ELEMENTS", "HullParams", "HullPhysics", "lamb_added_mass", "load_physics",
+]  # fmt: skip
 
 #: The hull's MJCF folder (package data in a wheel, ``models/`` in a checkout).
 MODEL_DIR = models_dir() / "th_b050r"
@@ -181,30 +184,42 @@ class HullParams:
         return p
 
 
-def load_physics(params: HullParams | None = None, physics_dt_s: float = 0.01):
-    """Load ``scene.xml`` with dm_control's ``mjcf`` and return a ``mjcf.Physics``.
+class HullPhysics(NamedTuple):
+    """The compiled hull scene: MuJoCo's model and its data (``mujoco.MjModel``, ``MjData``)."""
+
+    model: Any
+    data: Any
+
+
+def load_physics(params: HullParams | None = None, physics_dt_s: float = 0.01) -> HullPhysics:
+    """Load ``scene.xml``, write the parameters into it, compile -> :class:`HullPhysics`.
 
     The MJCF inertial and actuator settings are overwritten from ``params`` (so the XML and
-    the Python model cannot disagree) and the timestep set to ``physics_dt_s``.
+    the Python model cannot disagree) and the timestep set to ``physics_dt_s``. The edits go
+    through ``mujoco.MjSpec`` (MuJoCo >= 3.2) rather than dm_control's ``mjcf``: the same
+    edits, but loading takes about 3 ms instead of about 0.1 s, and dm_control's import
+    (about 0.2 s, with a GL-backend probe) leaves the main job's start-up.
     """
-    os.environ.setdefault("MUJOCO_GL", "egl")  # dm_control's import probes a GL backend
-    from dm_control import mjcf
+    import mujoco
 
     params = params or HullParams.remus100()
-    root = mjcf.from_path(str(MODEL_DIR / "scene.xml"))
-    root.option.timestep = physics_dt_s
-    hull = root.find("body", "hull")
+    spec = mujoco.MjSpec.from_file(os.fspath(MODEL_DIR / "scene.xml"))
+    spec.option.timestep = physics_dt_s
     a = 0.5 * params.length_m
     b = 0.5 * params.diameter_m
     ixx = 0.4 * params.mass_kg * b * b
-    hull.inertial.mass = params.mass_kg
-    hull.inertial.diaginertia = [ixx, params.iz_kgm2, params.iz_kgm2]
-    shell = root.find("geom", "hull_shell")
-    shell.size = [a, b, b]
-    rud = root.find("actuator", "rudder")
-    rud.dynprm = [params.rudder_tau_s]
-    rud.ctrlrange = rud.actrange = [-params.rudder_max_rad, params.rudder_max_rad]
-    prop = root.find("actuator", "propeller")
-    prop.dynprm = [params.rpm_tau_s]
-    prop.ctrlrange = prop.actrange = [-params.rpm_max, params.rpm_max]
-    return mjcf.Physics.from_mjcf_model(root)
+    hull = spec.body("hull")
+    hull.mass = params.mass_kg
+    hull.inertia = [ixx, params.iz_kgm2, params.iz_kgm2]
+    spec.geom("hull_shell").size = [a, b, b]
+    for name, tau, limit in (
+        ("rudder", params.rudder_tau_s, params.rudder_max_rad),
+        ("propeller", params.rpm_tau_s, params.rpm_max),
+    ):
+        act = spec.actuator(name)
+        dynprm = np.array(act.dynprm)
+        dynprm[0] = tau  # filterexact: the first dynamics parameter is the time constant
+        act.dynprm = dynprm
+        act.ctrlrange = act.actrange = [-limit, limit]
+    model = spec.compile()
+    return HullPhysics(model, mujoco.MjData(model))

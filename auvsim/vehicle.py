@@ -138,10 +138,8 @@ class VehicleSimulator:
         self._mj = mujoco
         self.params = params or HullParams.remus100()
         self.guidance = guidance or GuidanceSettings()
-        self.physics = load_physics(self.params, physics_dt_s)
-        _capture_mujoco_warnings(mujoco)  # after dm_control, which installs its own handler
-        self.model = self.physics.model.ptr
-        self.data = self.physics.data.ptr
+        self.model, self.data = load_physics(self.params, physics_dt_s)
+        _capture_mujoco_warnings(mujoco)
         self.physics_dt_s = float(physics_dt_s)
         self.control_dt_s = float(control_dt_s)
         self.nsub = int(nsub)
@@ -154,7 +152,6 @@ class VehicleSimulator:
         self._offsets = self.physics_dt_s * np.arange(self.nsub + 1)
         self._cur.bind(self._offsets.shape[0])
 
-        named = self.physics.named
         mujoco.mj_forward(self.model, self.data)
         full = np.zeros((self.model.nv, self.model.nv))
         mujoco.mj_fullM(self.model, self.data, full)
@@ -162,7 +159,7 @@ class VehicleSimulator:
             raise ValueError(f"hull mass matrix must be diagonal (CoM on the yaw axis); got {full}")
         self._mdiag = np.ascontiguousarray(np.diag(full))
         # Index of each joint/actuator, looked up by name once.
-        self._iq = [int(named.model.jnt_qposadr[j]) for j in ("surge_x", "sway_y", "yaw")]
+        self._iq = [int(self.model.joint(j).qposadr[0]) for j in ("surge_x", "sway_y", "yaw")]
         if self._iq != [0, 1, 2]:
             raise ValueError(f"unexpected joint layout {self._iq}")
         self._ia_rud = self.model.actuator("rudder").id

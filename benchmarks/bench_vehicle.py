@@ -23,18 +23,15 @@ Run: ``python benchmarks/bench_vehicle.py`` (about a minute).
 from __future__ import annotations
 
 import json
-import os
 import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from auvsim import hydro_kernels as hk  # noqa: E402
-from auvsim.guidance import GUIDANCE_LAWS, GuidanceSettings, lawnmower_path  # noqa: E402
-from auvsim.vehicle import VehicleSimulator, fly_path, load_physics  # noqa: E402
-from planner.currents import MovingVortexField, UniformCurrent  # noqa: E402
+from auvsim import hydro_kernels as hk
+from auvsim.guidance import GUIDANCE_LAWS, GuidanceSettings, lawnmower_path
+from auvsim.vehicle import VehicleSimulator, fly_path, load_physics
+from planner.currents import MovingVortexField, UniformCurrent
 
 SIM_S = 600.0
 
@@ -67,8 +64,7 @@ def full_loop(force_hold: str, sim_s: float = SIM_S):
 
 
 def bare(nstep: int, sim_s: float = SIM_S):
-    phys = load_physics()
-    m, d = phys.model.ptr, phys.data.ptr
+    m, d = load_physics()
     d.qvel[0] = 1.0
     n = int(round(sim_s / m.opt.timestep / nstep))
     t = time.perf_counter()

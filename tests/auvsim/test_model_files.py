@@ -33,8 +33,7 @@ def test_scene_compiles_and_steps_60s_without_warnings():
 
 
 def test_every_named_element_used_exists():
-    phys = load_physics()
-    m = phys.model.ptr
+    m = load_physics().model
     kinds = {
         "body": mujoco.mjtObj.mjOBJ_BODY,
         "joint": mujoco.mjtObj.mjOBJ_JOINT,
@@ -45,13 +44,32 @@ def test_every_named_element_used_exists():
     for kind, names in NAMED_ELEMENTS.items():
         for name in names:
             assert mujoco.mj_name2id(m, kinds[kind], name) >= 0, (kind, name)
-    assert list(phys.named.data.qpos.axes.row.names) == ["surge_x", "sway_y", "yaw"]
+    assert [m.joint(j).qposadr[0] for j in ("surge_x", "sway_y", "yaw")] == [0, 1, 2]
+
+
+def test_parameters_are_written_into_the_compiled_model():
+    """load_physics overwrites the XML's inertial and actuator values from HullParams."""
+    p = dataclasses.replace(
+        HullParams.remus100(), mass_kg=35.0, iz_kgm2=5.0, length_m=1.8, diameter_m=0.2,
+        rudder_tau_s=0.2, rpm_tau_s=0.7, rudder_max_rad=0.4, rpm_max=1400.0,
+    )  # fmt: skip
+    m = load_physics(p).model
+    hull = m.body("hull")
+    assert hull.mass[0] == 35.0
+    # Solid prolate spheroid about its long axis: I_xx = 2/5 m b^2, b = 0.1 m.
+    np.testing.assert_allclose(hull.inertia, (0.4 * 35.0 * 0.01, 5.0, 5.0), rtol=1e-12)
+    np.testing.assert_allclose(m.geom("hull_shell").size, (0.9, 0.1, 0.1), rtol=1e-12)
+    rudder, prop = m.actuator("rudder"), m.actuator("propeller")
+    assert rudder.dynprm[0] == 0.2 and prop.dynprm[0] == 0.7
+    assert np.all(rudder.dynprm[1:] == 0.0) and np.all(prop.dynprm[1:] == 0.0)
+    np.testing.assert_allclose(rudder.ctrlrange, (-0.4, 0.4))
+    np.testing.assert_allclose(prop.ctrlrange, (-1400.0, 1400.0))
+    np.testing.assert_allclose(prop.actrange, (-1400.0, 1400.0))
 
 
 def test_mass_matrix_and_bias_of_the_planar_hull():
     p = HullParams.remus100()
-    phys = load_physics(p)
-    m, d = phys.model.ptr, phys.data.ptr
+    m, d = load_physics(p)
     d.qpos[:] = (3.0, -2.0, 0.7)
     d.qvel[:] = (1.0, -0.4, 0.3)
     mujoco.mj_forward(m, d)
