@@ -8,14 +8,15 @@ logic based (M-of-N confirmation, deletion after missed scans).
 
 One scan of :meth:`PMHTTracker.step` does:
 
-1. predict every track's Kalman filter (filterpy) to the scan time with the exact
+1. predict every track's Kalman filter to the scan time with the exact
    constant-velocity model of Eq. 6-7 for the elapsed time (any gap: a long "coast" with
    the sensors off is one prediction, and the next update is Eq. 32-33);
 2. PMHT over a sliding batch of the last ``pmht_window`` scans: EM with synthetic
    measurements, a vectorised Kalman filter + RTS smoother per iteration;
 3. hard assignment of the newest scan's measurements (Eq. 18) with a chi-square gate;
 4. a standard Kalman update of each track's filter with its single assigned measurement
-   and the full measurement covariance R (``update(None)`` on a miss);
+   and the full measurement covariance R (:func:`planner.motion_model.kalman_update`, the
+   Joseph form; nothing on a miss);
 5. M-of-N confirmation, deletion, and new tentative tracks from unassigned measurements.
 
 **Keeping the covariance honest.** PMHT's synthetic measurement of target m at scan t
@@ -41,6 +42,14 @@ This module is the track management: the settings, the tracks and the tracker's 
 (filters, window bookkeeping, gating, M-of-N). The EM of step 2 is :mod:`planner.pmht`
 (arrays in, weights out) and the motion model of step 1 with the Kalman update of a coasted
 prediction is :mod:`planner.motion_model`; their public functions are re-exported here.
+
+**Why not filterpy's ``KalmanFilter``.** Each track's filter is two arrays (x, P) and the
+two textbook steps: ``x = Φ x, P = Φ P Φᵀ + Q`` and the update of Eq. 32-33. filterpy's
+``KalmanFilter`` computes the same (``tests/planner/test_tracking.py`` holds the two equal),
+but importing it imports all of ``scipy.stats`` (about 0.3 s, a tenth of the main job's
+warm wall time, paid again by the recorder's child process, which unpickles tracks), so the
+tracker keeps the arrays itself and filterpy is the tests' reference. The chi-square gates
+use ``scipy.special.chdtri`` (the same values as ``scipy.stats.chi2.ppf``).
 """
 
 from __future__ import annotations
@@ -51,8 +60,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from planner.motion_model import cv_process_noise, cv_transition, kalman_update
 from planner.pmht import pmht_weights, synthetic_measurements
@@ -184,11 +192,11 @@ class TrackerSettings:
 
     @property
     def gate(self) -> float:
-        return float(chi2.ppf(self.gate_prob, len(self.measurement_std)))
+        return float(chdtri(len(self.measurement_std), 1.0 - self.gate_prob))  # chi2.ppf
 
     @property
     def tentative_gate(self) -> float:
-        return float(chi2.ppf(self.tentative_gate_prob, len(self.measurement_std)))
+        return float(chdtri(len(self.measurement_std), 1.0 - self.tentative_gate_prob))
 
 
 @dataclass
@@ -233,7 +241,8 @@ class Track:
 @dataclass
 class _TrackState:
     id: int
-    kf: KalmanFilter
+    x: np.ndarray  # (n,) the filter's state estimate
+    P: np.ndarray  # (n, n) its covariance
     t_s: float
     hits: list[bool]
     misses: int = 0
@@ -249,7 +258,7 @@ class _TrackState:
 
 
 class PMHTTracker:
-    """PMHT association + M-of-N logic + a filterpy Kalman filter per track (Section 3.2).
+    """PMHT association + M-of-N logic + a Kalman filter per track (Section 3.2).
 
     Use :class:`ObstacleTracker` or :class:`VortexTracker`; this class holds the shared
     machinery for a CV centre plus optional random-walk states.
@@ -332,11 +341,12 @@ class PMHTTracker:
         # 1. Predict every filter to the scan time (exact for any gap).
         for tr in self._tracks:
             dt = t_s - tr.t_s
-            tr.kf.F = cv_transition(dt, self.n_extra)
-            tr.kf.Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
-            tr.kf.predict()
+            F = cv_transition(dt, self.n_extra)
+            Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
+            tr.x = F @ tr.x
+            tr.P = F @ tr.P @ F.T + Q
             tr.t_s = float(t_s)
-            tr.prior[serial] = (tr.kf.x.copy(), tr.kf.P.copy())
+            tr.prior[serial] = (tr.x.copy(), tr.P.copy())
             for d in (tr.prior, tr.post):
                 for old in [k for k in d if k not in keep]:
                     del d[old]
@@ -346,7 +356,7 @@ class PMHTTracker:
 
         # 4. Kalman update with the single assigned measurement (full R), or a miss.
         if in_view is not None and self._tracks:
-            pred = np.array([tr.kf.x for tr in self._tracks])
+            pred = np.array([tr.x for tr in self._tracks])
             visible = np.asarray(in_view(pred), dtype=bool).reshape(-1)
         else:
             visible = np.ones(len(self._tracks), dtype=bool)
@@ -356,18 +366,17 @@ class PMHTTracker:
             rows = np.flatnonzero(assigned == j)
             if rows.size:
                 R = self.R if measurement_covs is None else measurement_covs[rows[0]]
-                tr.kf.update(z[rows[0]], R=R)
+                tr.x, tr.P = kalman_update(tr.x, tr.P, z[rows[0]], self.H, R)
                 tr.hits.append(True)
                 tr.misses = 0
-            else:
-                tr.kf.update(None)
+            else:  # a miss: the prediction stands
                 if visible[j]:
                     tr.hits.append(False)
                     tr.misses += 1
-            tr.post[serial] = (tr.kf.x.copy(), tr.kf.P.copy())
+            tr.post[serial] = (tr.x.copy(), tr.P.copy())
             # 5. Logic: M-of-N confirmation, deletion.
             n_scans = len(tr.hits)
-            pos_var = float(np.trace(tr.kf.P[:2, :2]))
+            pos_var = float(np.trace(tr.P[:2, :2]))
             if not tr.confirmed:
                 if sum(tr.hits[: s.confirm_n]) >= s.confirm_m:
                     tr.confirmed = True
@@ -405,8 +414,8 @@ class PMHTTracker:
         return Track(
             id=tr.id,
             t_s=tr.t_s,
-            x=tr.kf.x.copy(),
-            P=tr.kf.P.copy(),
+            x=tr.x.copy(),
+            P=tr.P.copy(),
             confirmed=tr.confirmed,
             hits=int(sum(tr.hits)),
             misses=tr.misses,
@@ -419,21 +428,16 @@ class PMHTTracker:
         self, t_s: float, serial: int, z: np.ndarray, R: np.ndarray | None = None
     ) -> _TrackState:
         s = self.settings
-        kf = KalmanFilter(dim_x=self.n, dim_z=self.dz)
         x0 = np.zeros(self.n)
         x0[[0, 1] + list(range(4, self.n))] = z
         # Diffuse on the measured states (the measurement sets them), the speed prior on
         # the velocity: after the update the track holds z with covariance ≈ R.
         P0 = np.diag(np.full(self.n, s.init_diffuse_std**2))
         P0[2, 2] = P0[3, 3] = s.init_speed_std_mps**2
-        kf.x = x0
-        kf.P = P0
-        kf.H = self.H
-        kf.R = self.R
-        tr = _TrackState(id=next(self._ids), kf=kf, t_s=t_s, hits=[True])
+        x, P = kalman_update(x0, P0, z, self.H, self.R if R is None else R)
+        tr = _TrackState(id=next(self._ids), x=x, P=P, t_s=t_s, hits=[True])
         tr.prior[serial] = (x0.copy(), P0.copy())
-        kf.update(z, R=R)
-        tr.post[serial] = (kf.x.copy(), kf.P.copy())
+        tr.post[serial] = (x.copy(), P.copy())
         return tr
 
     def _gate_d2(self, tracks: list[_TrackState], z: np.ndarray) -> np.ndarray:

@@ -393,3 +393,41 @@ def test_vortex_tracker_state_and_errors():
         trk.step(100.0, np.zeros((0, 4)))
     with pytest.raises(ValueError, match="random_walk_q"):
         VortexTracker(TrackerSettings())
+
+
+def test_each_track_filter_equals_filterpy_kalman_filter():
+    """The tracker keeps each track's (x, P) itself (no filterpy import at run time); fed the
+    same scans it must match filterpy's KalmanFilter: births, hits, misses and a 60 s coast,
+    on the 6-state vortex model (random-walk Γ, δ measured directly)."""
+    s = TrackerSettings.vortices()
+    tracker = VortexTracker(s)
+    rng = np.random.default_rng(11)
+    truth = np.array([100.0, 50.0, 0.2, -0.1, 8.0, 12.0])
+    times = [0.0, 5.0, 10.0, 15.0, 20.0, 80.0, 85.0, 90.0]
+    seen = [True, True, True, False, True, True, False, True]  # misses at 15 s and 85 s
+    kf = None
+    for t, hit in zip(times, seen, strict=True):
+        x_true = cv_transition(t, 2) @ truth
+        z = x_true[[0, 1, 4, 5]] + rng.normal(size=4) * np.sqrt([1.0, 1.0, 0.5, 0.5])
+        tracker.step(t, z[None] if hit else np.zeros((0, 4)))
+        if kf is None:  # the birth: diffuse prior on the measured states, speed prior
+            kf = KalmanFilter(dim_x=6, dim_z=4)
+            kf.x = np.zeros(6)
+            kf.x[[0, 1, 4, 5]] = z
+            kf.P = np.diag(np.full(6, s.init_diffuse_std**2))
+            kf.P[2, 2] = kf.P[3, 3] = s.init_speed_std_mps**2
+            kf.H, kf.R = tracker.H, tracker.R
+            t_prev = t
+        else:
+            kf.F = cv_transition(t - t_prev, 2)
+            kf.Q = cv_process_noise(t - t_prev, s.q, s.random_walk_q)
+            kf.predict()
+            t_prev = t
+        kf.update(z if hit else None)
+        (track,) = tracker.all_tracks
+        np.testing.assert_allclose(track.x, kf.x, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(track.P, kf.P, rtol=1e-7, atol=1e-9)
+    assert track.confirmed and track.hits == 6 and track.n_scans == 8
+    # The gates are chi-square quantiles (scipy.special.chdtri = scipy.stats.chi2.ppf).
+    assert s.gate == pytest.approx(chi2.ppf(s.gate_prob, 4), rel=1e-12)
+    assert s.tentative_gate == pytest.approx(chi2.ppf(s.tentative_gate_prob, 4), rel=1e-12)
