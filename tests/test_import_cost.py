@@ -8,10 +8,11 @@ import pytest
 HEAVY = ("jax", "ray", "matplotlib", "rerun", "hj_reachability", "pandas")
 
 
-def _loaded_after(module: str) -> set[str]:
+def _loaded_after(module: str, depth: int = 1) -> set[str]:
+    """Names of the modules loaded by importing ``module``, cut to ``depth`` dotted parts."""
     code = (
         f"import sys; import {module}\n"
-        "print(','.join(sorted({k.split('.')[0] for k in sys.modules})))"
+        f"print(','.join(sorted({{'.'.join(k.split('.')[:{depth}]) for k in sys.modules}})))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return set(out.stdout.strip().split(","))
@@ -20,6 +21,13 @@ def _loaded_after(module: str) -> set[str]:
 @pytest.mark.parametrize("module", ["auvsim.mission", "auvsim.world", "planner.planners"])
 def test_the_mission_loads_no_plotting_jax_ray_or_rerun(module):
     assert _loaded_after(module).isdisjoint(HEAVY), _loaded_after(module) & set(HEAVY)
+
+
+def test_the_mission_loads_neither_scipy_stats_nor_dm_control():
+    """The main job's start-up: the tracker keeps its own Kalman arrays (filterpy imports all
+    of scipy.stats, ~0.3 s) and the hull is edited with mujoco.MjSpec (no dm_control)."""
+    loaded = _loaded_after("auvsim.mission", depth=2)
+    assert loaded.isdisjoint({"scipy.stats", "filterpy", "dm_control"}), loaded
 
 
 def test_the_cli_module_loads_no_simulator_before_the_config_is_checked():
