@@ -407,5 +407,20 @@ def main(argv: list[str] | None = None) -> int:
             return 1
 
 
+def cli() -> None:
+    """The console entry point (``auvsim`` and ``python -m auvsim.run``): :func:`main`, then exit.
+
+    ``gc.freeze()`` before exiting: the interpreter's last cyclic collections would otherwise
+    walk every object the imports, numba and LLVM made (about 0.2 s of a 3 s main job) only to
+    free memory the operating system frees anyway. Every output file is closed by then and
+    ``atexit`` handlers still run; only unreachable cycles are left to the OS.
+    """
+    status = main()
+    import gc
+
+    gc.freeze()
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    cli()
