@@ -39,7 +39,6 @@ from functools import cached_property
 from os import PathLike
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
 from planner.chart_io import (
     PathArg,
@@ -237,6 +236,8 @@ class Chart:
     def _edt_m(self) -> np.ndarray:
         if self.water.all():
             return np.full(self.water.shape, np.inf)
+        from scipy.ndimage import distance_transform_edt  # here: unpickling a chart needs no scipy
+
         return distance_transform_edt(self.water) * self.resolution_m
 
     def clearance(self, xy: np.ndarray) -> np.ndarray:
@@ -288,6 +289,8 @@ class Chart:
         """
         if not margin_m > 0 or self.water.all():
             return self
+        from scipy.ndimage import distance_transform_edt  # here: unpickling a chart needs no scipy
+
         _, (near_j, near_i) = distance_transform_edt(self.water, return_indices=True)
         jj, ii = np.indices(self.water.shape)
         di = np.maximum(np.abs(ii - near_i) - 1, 0)

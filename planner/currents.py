@@ -20,10 +20,9 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from scipy.interpolate import RegularGridInterpolator
 
 __all__ = [
     "VORTEX_STATE",
@@ -252,9 +251,13 @@ class ScalarGrid:
     x_m: np.ndarray
     y_m: np.ndarray
     values: np.ndarray
-    _interp: RegularGridInterpolator = field(init=False, repr=False, compare=False)
+    _interp: Any = field(init=False, repr=False, compare=False)  # a RegularGridInterpolator
 
     def __post_init__(self) -> None:
+        # scipy.interpolate is imported here, not with the module: the recorder's child
+        # process unpickles current fields and would otherwise pay its import (~0.1 s).
+        from scipy.interpolate import RegularGridInterpolator
+
         x = np.asarray(self.x_m, float)
         y = np.asarray(self.y_m, float)
         v = np.asarray(self.values, float).reshape(y.size, x.size)

@@ -60,7 +60,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import chdtri
 
 from planner.motion_model import cv_process_noise, cv_transition, kalman_update
 from planner.pmht import pmht_weights, synthetic_measurements
@@ -192,10 +191,15 @@ class TrackerSettings:
 
     @property
     def gate(self) -> float:
-        return float(chdtri(len(self.measurement_std), 1.0 - self.gate_prob))  # chi2.ppf
+        # Imported here: the recorder's child unpickles tracks and needs no scipy (~0.1 s).
+        from scipy.special import chdtri  # chdtri(k, 1 - p) is chi2.ppf(p, k)
+
+        return float(chdtri(len(self.measurement_std), 1.0 - self.gate_prob))
 
     @property
     def tentative_gate(self) -> float:
+        from scipy.special import chdtri
+
         return float(chdtri(len(self.measurement_std), 1.0 - self.tentative_gate_prob))
 
 

@@ -34,3 +34,19 @@ def test_the_cli_module_loads_no_simulator_before_the_config_is_checked():
     """`python -m auvsim.run` with a bad override must answer without MuJoCo or numba."""
     loaded = _loaded_after("auvsim.run")
     assert loaded.isdisjoint({*HEAVY, "mujoco", "numba", "dm_control", "scipy"}), loaded
+
+
+def test_the_recorder_child_imports_no_scipy_or_numba():
+    """The child recorder unpickles charts, currents, forecasts and tracks: their modules
+    import scipy only where it is used, so the child's start-up is Rerun's alone."""
+    code = (
+        "import sys\n"
+        "from auvsim.recording.process import _import_ahead\n"
+        "_import_ahead()\n"
+        "from auvsim.recording import MissionRecorder\n"
+        "print(','.join(sorted({k.split('.')[0] for k in sys.modules})))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded = set(out.stdout.strip().split(","))
+    assert "rerun" in loaded
+    assert loaded.isdisjoint({"scipy", "numba", "mujoco", "filterpy"}), loaded
