@@ -255,3 +255,11 @@ def serve() -> None:
         status.close()
     except OSError:
         pass
+    if not live:
+        # The file is closed (footer written) and the status sent: nothing is left to do,
+        # yet the interpreter's normal exit (module teardown, Rerun's exit hooks, with Rerun,
+        # pyarrow and pandas loaded) took 0.16 s, which the mission waits for in close().
+        # A live stream keeps the normal exit: Rerun's hooks may still be sending to the
+        # viewer.
+        sys.stderr.flush()
+        os._exit(0)
