@@ -141,7 +141,7 @@ class ReplanRule:
         if self.mode == "interval":
             return t_s - last_plan_t_s >= rp.interval_s
         resense = self.resense
-        if resense.enabled and resense.due(t_s, last_plan_t_s, rest(), coverage):
+        if resense.enabled and resense.due(t_s, last_plan_t_s, rest, coverage):
             return True
         pairs = ((obstacle_tracks, self.sonar_range_m), (vortex_tracks, self.hadcp_range_m))
         return trace_trigger(t_s, xy, pairs, float(rp.trigger_trace_m2))

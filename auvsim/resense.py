@@ -145,16 +145,23 @@ class ResenseTrigger:
             min_gap_s=3.0 * float(rp.sensing_s),
         )
 
-    def due(
-        self, t_s: float, last_plan_t_s: float, remaining_path: np.ndarray | None, coverage
-    ) -> bool:
-        """True when the path ahead leaves the sensed water, or the plan is too old."""
+    def due(self, t_s: float, last_plan_t_s: float, remaining_path, coverage) -> bool:
+        """True when the path ahead leaves the sensed water, or the plan is too old.
+
+        ``remaining_path``: the path ahead (n, 2) or None, or a callable giving it, called
+        only once the minimum gap after the last plan has passed (the mission asks every
+        tick, and in the gap the answer is no anyway).
+        """
         if not self.enabled:
             return False
         if t_s - last_plan_t_s >= self.max_interval_s:
             self.last_reason = "max_interval"
             return True
-        if remaining_path is not None and t_s - last_plan_t_s >= self.min_gap_s:
+        if t_s - last_plan_t_s < self.min_gap_s:
+            return False
+        if callable(remaining_path):
+            remaining_path = remaining_path()
+        if remaining_path is not None:
             share = unexplored_share(remaining_path, coverage, self.lookahead_m)
             if share > self.share:
                 self.last_reason = f"unexplored {share:.2f}"

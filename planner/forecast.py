@@ -353,8 +353,23 @@ def position_trace(tracks: Sequence[Track], t_s: float) -> np.ndarray:
     """
     if not tracks:
         return np.zeros(0)
-    _, P = predict_tracks(tracks, t_s)
-    return np.trace(P[:, :2, :2], axis1=1, axis2=2)
+    # The position block of Φ P Φᵀ + Q in closed form (Eq. 7 with T = dt, position first):
+    # P_pp + dt (P_pv + P_vp) + dt² P_vv + q² dt³/3 I, so its trace needs six entries of P,
+    # not the full prediction (the mission asks this for every track at every tick).
+    out = np.empty(len(tracks))
+    for k, tr in enumerate(tracks):
+        dt = float(t_s) - tr.t_s
+        if dt < -1e-9:
+            raise ValueError(f"cannot predict track {tr.id} at t={tr.t_s} back to {t_s}")
+        dt = max(dt, 0.0)
+        P = tr.P
+        out[k] = (
+            P[0, 0] + P[1, 1]
+            + 2.0 * dt * (P[0, 2] + P[1, 3])
+            + dt * dt * (P[2, 2] + P[3, 3])
+            + 2.0 * tr.q * tr.q * dt**3 / 3.0
+        )  # fmt: skip
+    return out
 
 
 def replan_trigger(tracks: Sequence[Track], t_s: float, S_m2: float) -> bool:

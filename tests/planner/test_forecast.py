@@ -13,6 +13,7 @@ from planner.forecast import (
     oracle_forecast,
     position_trace,
     predict_n_steps,
+    predict_tracks,
     replan_trigger,
     static_snapshot,
     trigger_time,
@@ -165,6 +166,26 @@ def test_replan_trigger_eq35_position_trace_closed_form():
     assert not replan_trigger([], 10.0, S)
     with pytest.raises(ValueError, match="threshold"):
         replan_trigger([tr], 1.0, 0.0)
+
+
+def test_position_trace_equals_the_trace_of_the_full_prediction():
+    """position_trace's six-entry closed form = trace of the position block of Φ P Φᵀ + Q
+    (predict_tracks), for obstacle and vortex tracks with correlated covariances."""
+    rng = np.random.default_rng(5)
+    tracks = []
+    for k, (n, rw) in enumerate([(4, ()), (6, (0.05, 0.01)), (4, ()), (6, (0.05, 0.01))]):
+        A = rng.normal(size=(n, n))
+        tracks.append(_track(k, rng.normal(size=n), A @ A.T, t_s=10.0 * k, q=0.002 * (k + 1),
+                             rw=rw))  # fmt: skip
+    for t in (30.0, 95.5, 1000.0):
+        for tr in tracks:
+            _, P = predict_tracks([tr], t)
+            assert position_trace([tr], t)[0] == pytest.approx(np.trace(P[0, :2, :2]), rel=1e-12)
+    assert position_trace(tracks[:1], tracks[0].t_s)[0] == pytest.approx(
+        np.trace(tracks[0].P[:2, :2])
+    )
+    with pytest.raises(ValueError, match="back to"):
+        position_trace(tracks[3:], 5.0)
 
 
 def test_a_lost_track_leaves_the_maps_instead_of_covering_the_region():
