@@ -129,8 +129,15 @@ class ThreatMonitor:
         if not clear.size:
             return None
         safety = self.safety_distance_m
-        self.min_obstacle_clearance_m = min(self.min_obstacle_clearance_m, float(clear.min()))
         worst = clear.min(axis=0)
+        nearest = float(worst.min())
+        self.min_obstacle_clearance_m = min(self.min_obstacle_clearance_m, nearest)
+        if nearest > max(safety, 0.0) + REARM_MARGIN_M:
+            # Every obstacle is past the re-arm distance (most ticks): nothing touches,
+            # nothing threatens, every cooldown ends; the same as the sets below, cheaper.
+            self._in_contact = set()
+            self._cooldown.clear()
+            return None
         touching = set(np.flatnonzero(worst < 0.0).tolist())
         for k in sorted(touching - self._in_contact):
             self.collisions += 1
