@@ -76,6 +76,8 @@ class CoverageMap:
         ij = np.floor((xy - self.origin) / self.cell_m).astype(int)
         ix, iy = ij[..., 0], ij[..., 1]
         inside = (ix >= 0) & (iy >= 0) & (ix < self.shape[1]) & (iy < self.shape[0])
+        if inside.all():  # the usual case: no masking needed
+            return self.covered[iy, ix]
         out = np.zeros(xy.shape[:-1], dtype=bool)
         out[inside] = self.covered[iy[inside], ix[inside]]
         return out

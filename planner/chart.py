@@ -253,6 +253,11 @@ class Chart:
         u, v = self._grid_uv(xy)
         ny, nx = self.water.shape
         inside = self._inside(u, v)
+        if inside.all():  # the usual case (every tick of a mission): no masking needed
+            # u, v >= 0 here, so truncation is the floor; the far edge maps to the last cell.
+            i = np.minimum(u.astype(np.intp), nx - 1)
+            j = np.minimum(v.astype(np.intp), ny - 1)
+            return self._edt_m[j, i]
         i = np.clip(np.floor(np.where(inside, u, 0.0)).astype(np.intp), 0, nx - 1)
         j = np.clip(np.floor(np.where(inside, v, 0.0)).astype(np.intp), 0, ny - 1)
         return np.where(inside, self._edt_m[j, i], 0.0)

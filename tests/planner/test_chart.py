@@ -195,6 +195,18 @@ def test_clearance_equals_hand_computed_distances():
     np.testing.assert_allclose(c.clearance(pts), [0.0, 10.0, 10.0, 4.0, 2 * np.sqrt(50), 0.0])
     assert np.all(np.isinf(Chart.empty(10, 10, 1.0).clearance(np.array([[3.0, 3.0]]))))
     assert c.clearance(np.zeros((2, 3, 2)) + 1.0).shape == (2, 3)
+    # All points inside (the fast path) gives the same values as one point at a time (the
+    # masked path, here forced by an outside point): cell edges, the far edge, the corners.
+    ny, nx = c.water.shape
+    edges = np.array([[0.0, 0.0], [2.0 * nx, 2.0 * ny], [2.0 * nx, 7.0], [6.0, 2.0 * ny],
+                      [4.0, 6.0], [3.999999, 6.0]])  # fmt: skip
+    rng = np.random.default_rng(1)
+    pts = np.concatenate((edges, rng.uniform(0.0, 2.0 * nx, (200, 2))))
+    fast = c.clearance(pts)
+    outside = np.array([[-5.0, -5.0]])
+    masked = np.array([c.clearance(np.concatenate((p[None], outside)))[0] for p in pts])
+    np.testing.assert_array_equal(fast, masked)
+    assert float(c.clearance(np.array([2.0 * nx, 2.0 * ny]))) == float(masked[1])
 
 
 # --------------------------------------------------------------------------------------
