@@ -70,8 +70,12 @@ class PathRest:
         s0 = min(progress_m, self.length_m)
         if self.length_m - s0 < MIN_REMAINING_PATH_M:
             return None
-        out = self._at(np.concatenate(([s0], self.s[self.s > s0])))
+        # The vertices beyond s0 as they are (interpolating at the knots gives them exactly),
+        # after the vehicle's position: the mission asks for this every tick.
+        k0 = int(np.searchsorted(self.s, s0, side="right"))
+        out = np.empty((self.path.shape[0] - k0 + 1, 2))
         out[0] = from_xy
+        out[1:] = self.path[k0:]
         return out
 
     def control_points(self, progress_m: float, skip_m: float, r: int) -> np.ndarray:

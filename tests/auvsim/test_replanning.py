@@ -20,6 +20,9 @@ def test_the_rest_of_a_path_and_its_control_points():
     ahead = rest.rest(40.0, np.array([40.0, 2.0]))
     np.testing.assert_allclose(ahead, [[40.0, 2.0], [100.0, 0.0], [100.0, 50.0]])
     assert rest.rest(149.5, np.zeros(2)) is None  # under a metre left: finished
+    # Exactly at a vertex, the vertex is passed; before the start, every vertex is ahead.
+    np.testing.assert_array_equal(rest.rest(100.0, np.ones(2)), [[1.0, 1.0], [100.0, 50.0]])
+    np.testing.assert_array_equal(rest.rest(-3.0, np.ones(2))[1:], rest.path)
     pts = rest.control_points(30.0, 20.0, 3)  # evenly over arc 50..150: 75, 100, 125
     np.testing.assert_allclose(pts, [[[75.0, 0.0], [100.0, 0.0], [100.0, 25.0]]])
 
