@@ -22,12 +22,13 @@ Prints one JSON object (seconds unless named otherwise):
   Rerun and the planner classes itself (about a second) for every mission: in this process
   that start-up is paid in full by each recorded mission, where the CLI also pays importing
   Rerun in-process without it;
-* ``split_s`` of the last recorded mission: the loop's timed parts (physics + guidance, sensing +
-  tracking, planning, recording: the mission's own share, pickling each call for the child),
-  ``loop_other`` (the rest of the loop: clearance, threat and goal checks, bookkeeping) and
-  ``outside_loop`` (building the mission and the recorder, waiting for the recorder to
-  finish the file, writing the files); ``split_share`` the same over
-  ``mission_wall_s``; ``rtf`` simulated seconds per wall second of the recorded mission.
+* ``split_s``, the mean over the recorded missions: the loop's timed parts (physics +
+  guidance, sensing + tracking, planning, recording: the mission's own share, pickling each
+  call for the child), ``loop_other`` (the rest of the loop: clearance, threat and goal
+  checks, bookkeeping) and ``outside_loop`` (building the mission and the recorder, waiting
+  for the recorder to finish the file, writing the files); ``split_share`` the same over
+  ``mission_wall_s`` (their mean wall time); ``rtf`` simulated seconds per wall second of
+  the recorded mission.
 
 Usage: ``python benchmarks/bench_mission.py [--seed 0] [--rounds 2]``.
 """
@@ -95,18 +96,24 @@ def main() -> None:
         rerun_import_s = time.perf_counter() - t0
         walls: dict[bool, list[float]] = {True: [], False: []}
         runs = {}
+        splits: list[dict[str, float]] = []  # of each recorded mission
         for k in range(args.rounds):
             for record in (True, False) if k % 2 == 0 else (False, True):  # ABBA
                 run_dir = tmp / f"rec{k}" if record else None
                 runs[record] = _mission(args.seed, run_dir, record=record)
                 walls[record].append(runs[record][1])
-    (rec, rec_last_wall), (bare, _) = runs[True], runs[False]
+                if record:
+                    m, wall = runs[record]
+                    one = dict(m.timing)
+                    one["loop_other"] = m.metrics["wall_s"] - sum(m.timing.values())
+                    one["outside_loop"] = wall - m.metrics["wall_s"]
+                    splits.append(one)
+    rec, bare = runs[True][0], runs[False][0]
     rec_wall = sum(walls[True]) / len(walls[True])
     bare_wall = sum(walls[False]) / len(walls[False])
-    loop_wall = rec.metrics["wall_s"]
-    split = {k: round(v, 3) for k, v in rec.timing.items()}
-    split["loop_other"] = round(loop_wall - sum(rec.timing.values()), 3)
-    split["outside_loop"] = round(rec_last_wall - loop_wall, 3)
+    # The split of the recorded missions, averaged over the rounds (one mission alone moves
+    # by a few per cent with the machine's load), and its share of their mean wall time.
+    split = {k: round(sum(s[k] for s in splits) / len(splits), 3) for k in splits[0]}
     sim = rec.metrics["sim_time_s"]
     out = {
         "first_run_wall_s": round(first_wall, 2),
@@ -131,7 +138,7 @@ def main() -> None:
         "replans": rec.metrics["replans"],
         "planning_cpu_s": round(rec.metrics["planning_cpu_s"], 3),
         "split_s": split,
-        "split_share": {k: round(v / rec_last_wall, 3) for k, v in split.items()},
+        "split_share": {k: round(v / rec_wall, 3) for k, v in split.items()},
         "load_average_1min": round(os.getloadavg()[0], 2),
     }
     print(json.dumps(out))
