@@ -73,12 +73,16 @@ class CoverageMap:
     def is_covered(self, xy: np.ndarray) -> np.ndarray:
         """Covered flag of points ``xy`` (..., 2); points off the grid count as uncovered."""
         xy = np.asarray(xy, dtype=float)
-        ij = np.floor((xy - self.origin) / self.cell_m).astype(int)
-        ix, iy = ij[..., 0], ij[..., 1]
+        return self.is_covered_xy(xy[..., 0], xy[..., 1])
+
+    def is_covered_xy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:meth:`is_covered` of points given as coordinate arrays ``x``, ``y`` (same shape)."""
+        ix = np.floor((x - self.origin[0]) / self.cell_m).astype(int)
+        iy = np.floor((y - self.origin[1]) / self.cell_m).astype(int)
         inside = (ix >= 0) & (iy >= 0) & (ix < self.shape[1]) & (iy < self.shape[0])
         if inside.all():  # the usual case: no masking needed
             return self.covered[iy, ix]
-        out = np.zeros(xy.shape[:-1], dtype=bool)
+        out = np.zeros(np.shape(x), dtype=bool)
         out[inside] = self.covered[iy[inside], ix[inside]]
         return out
 
@@ -102,8 +106,8 @@ def unexplored_share(
     if end < step_m:
         return 0.0
     q = np.arange(0.5 * step_m, end, step_m)
-    pts = np.stack((np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1])), axis=-1)
-    return float(np.mean(~coverage.is_covered(pts)))
+    covered = coverage.is_covered_xy(np.interp(q, s, path[:, 0]), np.interp(q, s, path[:, 1]))
+    return (q.size - int(np.count_nonzero(covered))) / q.size  # the mean of "not covered"
 
 
 class ResenseTrigger:
