@@ -161,7 +161,8 @@ def _search(
     vals = np.empty(cap, np.int64)
     s = start_j * nx + start_i
     arrival[s] = t_start
-    size = _heap_push(keys, vals, 0, t_start, s)
+    size = np.int64(0)  # not the literal 0: then one compiled _heap_push serves both calls
+    size = _heap_push(keys, vals, size, t_start, s)
     best_goal, best_node = np.inf, -1
     settled = 0
     while size > 0:

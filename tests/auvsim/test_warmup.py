@@ -1,6 +1,7 @@
 """First run: numba compiles before the mission, never inside it (issue 15 item 3)."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -46,14 +47,17 @@ def test_warm_up_is_idempotent_in_a_process():
 
 
 @pytest.mark.slow
-def test_missions_after_the_warm_up_compile_nothing():
+def test_missions_after_the_warm_up_compile_nothing(tmp_path):
     """Luxi (chart, FEP re-planning) and the replanning scenario (obstacles, SEP-free FCP):
     after warm_up() neither adds a compiled specialisation to any kernel, so neither the
-    first plan's planning_cpu_s nor the physics contain compilation."""
+    first plan's planning_cpu_s nor the physics contain compilation. An empty numba cache
+    (a first run): this process compiles the planner's kernels, so their helpers show every
+    specialisation they were compiled for."""
     out = subprocess.run(
         [sys.executable, "-c", _PROBE, "scenario=luxi mission.record=false",
          "scenario=replanning planner=scp mission.record=false"],
         capture_output=True, text=True, check=True, timeout=900,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")},
     )  # fmt: skip
     res = json.loads(out.stdout.strip().splitlines()[-1])
     assert res["added"] == {}, res["added"]
