@@ -62,7 +62,9 @@ def _warm_planner() -> None:
     from planner.de import DESettings
     from planner.evaluate import EvaluatorSettings, path_travel_times
     from planner.forecast import ForecastSettings, oracle_forecast
+    from planner.jade import JADESettings
     from planner.planners import PlannerSettings, plan_path
+    from planner.settings import TestbedSettings
 
     water = np.ones((20, 20), bool)
     water[8:12, 8:12] = False  # land in the middle: the grid branch of the evaluator runs
@@ -77,9 +79,12 @@ def _warm_planner() -> None:
     # One problem is enough: a kernel's compiled signature depends on argument types and
     # layouts, not on values (piecewise or continuous maps, obstacles or none, are flags and
     # sizes), and every caller passes C-contiguous float64 arrays and a read-only water grid.
+    # Small populations and few generations for both optimisers: the shapes change, the
+    # argument types do not (the testbed's defaults, 30 x 60, cost 0.1 s of every run here).
     settings = PlannerSettings(
         de=DESettings(population=6, iterations=2, control_points=3),
         evaluator=EvaluatorSettings(speed_mps=1.0),
+        testbed=TestbedSettings(de=JADESettings(population=6, iterations=2)),
     )
     forecast = oracle_forecast(current, obstacles, np.array([3.0]), 0.0, ForecastSettings(n_maps=4))
     rng = np.random.default_rng(0)  # its own stream: the mission's streams are untouched
