@@ -30,6 +30,9 @@ Prints one JSON object (seconds unless named otherwise):
   ``mission_wall_s`` (their mean wall time); ``rtf`` simulated seconds per wall second of
   the recorded mission.
 
+``cpu_probe_s``: a fixed pure-Python loop timed before and after the benchmark (about 0.5 s
+on this machine when it is quiet), to tell a slow run from a loaded machine.
+
 Usage: ``python benchmarks/bench_mission.py [--seed 0] [--rounds 2]``.
 """
 
@@ -54,6 +57,14 @@ def _cli(seed: int, run_dir: Path, env: dict, record: bool = True) -> tuple[floa
     return wall, json.loads((run_dir / "metrics.json").read_text())
 
 
+def _cpu_probe() -> float:
+    """Wall seconds of a fixed pure-Python loop: how fast one core is right now (about 0.5 s
+    on this project's machine when it is quiet; more when other work shares it)."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return time.perf_counter() - t0
+
+
 def _python_wall(code: str) -> float:
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -76,6 +87,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--rounds", type=int, default=2)  # 2 = one ABBA block
     args = ap.parse_args()
+    probe_before = _cpu_probe()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / "numba-cache")}
@@ -140,6 +152,7 @@ def main() -> None:
         "split_s": split,
         "split_share": {k: round(v / rec_wall, 3) for k, v in split.items()},
         "load_average_1min": round(os.getloadavg()[0], 2),
+        "cpu_probe_s": [round(probe_before, 3), round(_cpu_probe(), 3)],
     }
     print(json.dumps(out))
 
