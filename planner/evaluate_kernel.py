@@ -186,7 +186,16 @@ def _algorithm1_loop(
                 if n_t == 1:
                     k0, w, dt = 0, 0.0, t_eval - v_times[0]
                 else:
-                    k0 = np.searchsorted(v_times, t_eval, side="right") - 1
+                    # np.searchsorted(v_times, t_eval, side="right") - 1, by bisection:
+                    # numpy's searchsorted costs 0.35 s of compilation on the first run.
+                    lo, hi = 0, n_t
+                    while lo < hi:
+                        mid = (lo + hi) // 2
+                        if v_times[mid] <= t_eval:
+                            lo = mid + 1
+                        else:
+                            hi = mid
+                    k0 = lo - 1
                     k0 = 0 if k0 < 0 else (n_t - 2 if k0 > n_t - 2 else k0)
                     w = (t_eval - v_times[k0]) / (v_times[k0 + 1] - v_times[k0])
                     w = 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)

@@ -137,7 +137,7 @@ def _hits_disk(ux, uy, vx, vy, centres, radii):
     for k in range(radii.shape[0]):
         rx, ry = centres[k, 0] - ux, centres[k, 1] - uy
         s = (rx * ex + ry * ey) / ee if ee > 0 else 0.0
-        s = min(1.0, max(0.0, s))
+        s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)  # not min/max: fewer compiles
         dx, dy = s * ex - rx, s * ey - ry
         if dx * dx + dy * dy < radii[k] * radii[k]:
             return True
@@ -148,17 +148,16 @@ def _hits_disk(ux, uy, vx, vy, centres, radii):
 def _search(
     x0, y0, h, nx, ny, start_i, start_j, goal_x, goal_y,
     stencil, edge_open, goal_open, current, disk_xy, disk_r,
-    t_start, t_map0, interval, va,
+    t_start, t_map0, interval, va, arrival, pred, done, keys, vals,
 ):  # fmt: skip
-    """Time-dependent Dijkstra -> (arrival (ny*nx,), predecessor, last node, goal time, settled)."""
-    n_nodes = nx * ny
+    """Time-dependent Dijkstra -> (last node, goal time, settled); fills ``arrival``, ``pred``.
+
+    The work arrays come from the caller, initialised: ``arrival`` (ny*nx,) inf, ``pred``
+    (ny*nx,) -1, ``done`` (ny*nx,) False, the heap's ``keys`` and ``vals`` (ny*nx*17 + 1,).
+    Allocating them here would compile numpy's ``full``/``zeros``/``empty`` for each dtype
+    (0.3 s of the first run) for no speed at run time.
+    """
     n_maps = current.shape[0]
-    arrival = np.full(n_nodes, np.inf)
-    pred = np.full(n_nodes, -1, np.int64)
-    done = np.zeros(n_nodes, np.bool_)
-    cap = n_nodes * (stencil.shape[0] + 1) + 1
-    keys = np.empty(cap)
-    vals = np.empty(cap, np.int64)
     s = start_j * nx + start_i
     arrival[s] = t_start
     size = np.int64(0)  # not the literal 0: then one compiled _heap_push serves both calls
@@ -175,8 +174,8 @@ def _search(
         settled += 1
         ui, uj = u % nx, u // nx
         ux, uy = x0 + ui * h, y0 + uj * h
-        m = int(np.floor((t - t_map0) / interval))
-        m = min(max(m, 0), n_maps - 1)
+        fm = np.floor((t - t_map0) / interval)
+        m = 0 if fm < 0 else (n_maps - 1 if fm > n_maps - 1 else int(fm))
         if goal_open[uj, ui]:
             # The goal is off the lattice: the current of the last node stands for the edge.
             cx, cy = current[m, uj, ui, 0], current[m, uj, ui, 1]
@@ -206,7 +205,7 @@ def _search(
                 arrival[v] = t + dt
                 pred[v] = u
                 size = _heap_push(keys, vals, size, t + dt, v)
-    return arrival, pred, best_node, best_goal, settled
+    return best_node, best_goal, settled
 
 
 def _lattice(start, bounds, spacing_m):
@@ -320,11 +319,16 @@ def fastest_lattice_route(
     if chart is not None and near.any():
         pts = nodes[near]
         goal_open[near] = np.asarray(chart.segment_free(pts, np.broadcast_to(b, pts.shape)), bool)
-    _arrival, pred, last, t_goal, settled = _search(
+    n_nodes = nx * ny
+    heap_cap = n_nodes * (_STENCIL.shape[0] + 1) + 1  # one push per relaxation, at most
+    pred = np.full(n_nodes, -1, np.int64)
+    last, t_goal, settled = _search(
         x0, y0, h, nx, ny, si, sj, float(b[0]), float(b[1]),
         _STENCIL, edge_open, goal_open, current, disk_xy, disk_r,
         float(t_start_s), forecast.start_time_s + j_first * forecast.interval_s,
         float(forecast.interval_s), float(speed_mps),
+        np.full(n_nodes, np.inf), pred, np.zeros(n_nodes, np.bool_),
+        np.empty(heap_cap), np.empty(heap_cap, np.int64),
     )  # fmt: skip
     if last < 0 or not np.isfinite(t_goal):
         return LatticeRoute(np.stack((a, b)), np.inf, h, int(settled))

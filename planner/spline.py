@@ -218,14 +218,15 @@ def _resample_by_arc_length(x: np.ndarray, y: np.ndarray, n: int) -> tuple[np.nd
     return pts, total
 
 
-def _curvature_and_resample_loop(x, y, x1, y1, x2, y2, n, r_min, du, pts, kmax, excess):
+def _curvature_and_resample_loop(x, y, x1, y1, x2, y2, n, r_min, du, pts, kmax, excess, s):
     """Per row: peak curvature, excess turning and arc-length resampling (compiled).
 
     The same arithmetic as the numpy path of :func:`sample_paths`, as one pass per row
-    (a merge of the sorted cumulative lengths with the sorted target lengths).
+    (a merge of the sorted cumulative lengths with the sorted target lengths). ``s`` (m,)
+    is scratch for a row's cumulative length, passed in so that the kernel allocates
+    nothing (numpy's ``empty`` would be one more compilation on the first run).
     """
     n_rows, m = x.shape
-    s = np.empty(m)
     for p in range(n_rows):
         peak = 0.0
         acc = 0.0
@@ -331,8 +332,9 @@ def sample_paths(
         # contiguous) or more (strided slices), instead of a second full compile.
         x, y, x1, y1, x2, y2 = (np.ascontiguousarray(c) for c in (x, y, x1, y1, x2, y2))
         _curvature_and_resample(
-            x, y, x1, y1, x2, y2, n_samples, float(r_min_m), du, pts, kmax, excess
-        )
+            x, y, x1, y1, x2, y2, n_samples, float(r_min_m), du, pts, kmax, excess,
+            np.empty(x.shape[1]),
+        )  # fmt: skip
     else:
         cross = np.abs(x1 * y2 - y1 * x2)  # (P, m)
         speed = np.maximum(np.hypot(x1, y1), 1e-12)  # |dr/du| [m per unit u]
