@@ -202,6 +202,11 @@ def run_one(overrides: list[str]) -> int:
         run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
         check_planner_target(cfg)
+        # The configuration is good: on a first run the hull kernels start compiling in a
+        # child now, alongside the world and mission set-up (auvsim.warmup).
+        from auvsim.warmup import start_hull_compiler_early
+
+        start_hull_compiler_early()
         if not cfg.quiet and _many_movers(cfg) > SLOW_WORLD_MOVERS:
             from auvsim.world import TRUTH_HORIZON_S
 
@@ -210,6 +215,9 @@ def run_one(overrides: list[str]) -> int:
         world = build_world(cfg)
         mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:
+        from auvsim.warmup import stop_hull_compiler_early
+
+        stop_hull_compiler_early()
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if not cfg.quiet:

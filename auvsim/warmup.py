@@ -18,7 +18,10 @@ install compiles and later runs load (``compile_s`` of a few tenths of a second)
 The first run compiles in two processes: when the hull kernels are not in the cache yet
 (:func:`hull_kernels_cached`) and the machine has a second core, a child interpreter
 compiles them (and writes the cache) while this process compiles the planner's; this
-process then loads the hull kernels from the cache. The two halves take about the same
+process then loads the hull kernels from the cache. The CLI starts that child even
+earlier (:func:`start_hull_compiler_early`, once the configuration is checked), so that the
+child's work also overlaps the world and mission set-up; ``compile_s`` is then the time the
+run still waits for compilation. The two halves take about the same
 time, so the first run's compilation takes about half as long (``benchmarks/
 bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
 :data:`CHILD_TIMEOUT_S`, this process compiles them itself: slower, never wrong.
@@ -26,6 +29,7 @@ bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
 
 from __future__ import annotations
 
+import atexit
 import os
 import subprocess
 import sys
@@ -33,13 +37,21 @@ import time
 
 import numpy as np
 
-__all__ = ["hull_kernels_cached", "numba_kernels", "warm_up"]
+__all__ = [
+    "hull_kernels_cached",
+    "numba_kernels",
+    "start_hull_compiler_early",
+    "stop_hull_compiler_early",
+    "warm_up",
+]
 
 #: The child compiling the hull kernels is given this long [s] (a few seconds is typical).
 CHILD_TIMEOUT_S = 300.0
 _CHILD_CODE = "from auvsim.warmup import _warm_vehicle; _warm_vehicle()"
 
 _DONE = False
+#: The hull compiler started by :func:`start_hull_compiler_early`, for :func:`warm_up` to join.
+_EARLY_CHILD: subprocess.Popen | None = None
 
 
 def numba_kernels() -> dict:
@@ -157,6 +169,34 @@ def _join(child: subprocess.Popen | None) -> None:
         child.wait()
 
 
+def start_hull_compiler_early() -> bool:
+    """Start the hull kernels' compiler child now, for the next :func:`warm_up` to join.
+
+    The CLI calls this as soon as the configuration is checked, so that the child's start-up
+    and compilation overlap the world and mission set-up (about 0.6 s on luxi) instead of
+    following it: on the first run the child is the longer of the two halves. Nothing happens
+    when the kernels are cached, the machine has one core or a child is running already. A
+    child left unjoined (the run stopped before its warm-up) is stopped at exit. Returns True
+    when a child is running.
+    """
+    global _EARLY_CHILD
+    if _EARLY_CHILD is None and not _DONE:
+        _EARLY_CHILD = _start_hull_compiler()
+        if _EARLY_CHILD is not None:
+            atexit.register(stop_hull_compiler_early)
+    return _EARLY_CHILD is not None
+
+
+def stop_hull_compiler_early() -> None:
+    """Stop a child started by :func:`start_hull_compiler_early` that no warm-up joined
+    (the run ended before its mission, e.g. on a configuration error)."""
+    global _EARLY_CHILD
+    child, _EARLY_CHILD = _EARLY_CHILD, None
+    if child is not None and child.poll() is None:
+        child.kill()  # numba writes a cache file whole (temporary file, then rename)
+        child.wait()
+
+
 def warm_up(force: bool = False, parallel: bool = True) -> float:
     """Make the first call of every mission kernel now -> wall seconds spent (``compile_s``).
 
@@ -165,11 +205,13 @@ def warm_up(force: bool = False, parallel: bool = True) -> float:
     ``parallel``: compile the hull kernels in a child process when they are not cached
     (module docstring).
     """
-    global _DONE
+    global _DONE, _EARLY_CHILD
     if _DONE and not force:
         return 0.0
     t0 = time.perf_counter()
-    child = _start_hull_compiler() if parallel else None
+    child, _EARLY_CHILD = _EARLY_CHILD, None
+    if child is None and parallel:
+        child = _start_hull_compiler()
     try:
         _warm_planner()
     finally:

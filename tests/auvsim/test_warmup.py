@@ -74,3 +74,64 @@ def test_missions_after_the_warm_up_compile_nothing(tmp_path):
     assert counts["planner.spline._curvature_and_resample"] == 1
     assert res["compile_s"] > 0.0 and res["second"] == 0.0
     assert res["metrics_compile_s"] == [0.0, 0.0]  # warmed up before: nothing left to do
+
+
+class _FakeChild:
+    """Stands in for the compiler child: records whether it was waited for or killed."""
+
+    def __init__(self):
+        self.waited = self.killed = False
+
+    def poll(self):
+        return 0 if (self.waited or self.killed) else None
+
+    def wait(self, timeout=None):
+        self.waited = True
+        return 0
+
+    def kill(self):
+        self.killed = True
+
+
+@pytest.fixture
+def fake_compiler(monkeypatch):
+    """The hull compiler child replaced by a fake (counted); the warm-up's own work a no-op."""
+    import auvsim.warmup as w
+
+    started = []
+
+    def start():
+        started.append(_FakeChild())
+        return started[-1]
+
+    monkeypatch.setattr(w, "_start_hull_compiler", start)
+    monkeypatch.setattr(w, "_warm_planner", lambda: None)
+    monkeypatch.setattr(w, "_warm_vehicle", lambda: None)
+    monkeypatch.setattr(w, "_DONE", False)
+    monkeypatch.setattr(w, "_EARLY_CHILD", None)
+    return started
+
+
+def test_the_early_compiler_is_started_once_and_joined_by_the_warm_up(fake_compiler):
+    import auvsim.warmup as w
+
+    assert w.start_hull_compiler_early() and w.start_hull_compiler_early()
+    assert len(fake_compiler) == 1  # a second call does not start a second child
+    w.warm_up()
+    assert len(fake_compiler) == 1 and fake_compiler[0].waited  # joined, not started again
+    w.stop_hull_compiler_early()  # nothing left to stop
+    assert not fake_compiler[0].killed
+
+
+def test_a_run_stopped_by_bad_input_after_the_early_start_stops_the_compiler(
+    fake_compiler, tmp_path, capsys
+):
+    """The start on land is only found once the world is built, after the config checks
+    that let the early compiler start: the CLI exits 2 and leaves no child compiling."""
+    from auvsim.run import main
+
+    code = main(["scenario=luxi", "scenario.start=[1400,1100]", "quiet=true",
+                 f"hydra.run.dir={tmp_path / 'run'}"])  # fmt: skip
+    assert code == 2 and "is on land" in capsys.readouterr().err
+    assert len(fake_compiler) == 1 and fake_compiler[0].killed
+    assert not (tmp_path / "run").exists()
