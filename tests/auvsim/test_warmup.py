@@ -135,3 +135,31 @@ def test_a_run_stopped_by_bad_input_after_the_early_start_stops_the_compiler(
     assert code == 2 and "is on land" in capsys.readouterr().err
     assert len(fake_compiler) == 1 and fake_compiler[0].killed
     assert not (tmp_path / "run").exists()
+
+
+_COMPILED_PROBE = """
+from numba.core import event
+from auvsim import warmup
+with event.install_recorder("numba:compile") as rec:
+    warmup._warm_planner()
+for _, ev in rec.buffer:
+    if ev.is_start:
+        f = ev.data["dispatcher"].py_func
+        print(f"{f.__module__}.{f.__qualname__}")
+"""
+
+
+@pytest.mark.slow
+def test_the_planner_kernels_compile_no_numpy_library_code(tmp_path):
+    """On a first run the planner's half of the compilation is the critical path: numpy's
+    allocation and search overloads (full, zeros, empty, searchsorted) and the builtin
+    min/max cost 1.2 s of it when called inside the kernels. Only the kernels themselves and
+    int() are compiled (numba's compile events, an empty cache)."""
+    out = subprocess.run(
+        [sys.executable, "-c", _COMPILED_PROBE], capture_output=True, text=True, check=True,
+        timeout=600, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")},
+    )  # fmt: skip
+    compiled = set(out.stdout.split())
+    library = {name for name in compiled if not name.startswith("planner.")}
+    assert library == {"numba.cpython.builtins.ol_int.<locals>.impl"}, library
+    assert {"planner.lattice._search", "planner.evaluate_kernel._algorithm1_loop"} <= compiled
