@@ -4,7 +4,9 @@ All values are SI: times in seconds, energy in joules, distances in metres. ``pl
 list of ``{t_s, cpu_s, expected_time_s, trigger}``; ``failure`` is null or a short reason;
 ``compile_s`` is the wall time of :func:`auvsim.warmup.warm_up` before the mission (numba
 compiling its kernels, or loading them from its disk cache; 0 when this process had already
-done it), so ``planning_cpu_s`` and ``wall_s`` never contain compilation;
+done it; on a CLI first run, the hull kernels' compiler child starts earlier, with the world
+set-up, and ``compile_s`` is what the run still waited for), so ``planning_cpu_s`` and
+``wall_s`` never contain compilation;
 clearances are null when there is nothing to clear (no obstacles, no land). The definitions
 are in :mod:`auvsim.mission`; :mod:`auvsim.experiment` writes one ``results.csv`` row per run
 with these columns.
