@@ -222,7 +222,18 @@ def run_one(overrides: list[str]) -> int:
         return 2
     if not cfg.quiet:
         print("\n".join(summary_lines(cfg, world)))
+        from auvsim.warmup import kernels_cached
+
+        if not kernels_cached():  # else the first run would sit silent for seconds here
+            print(FIRST_RUN_NOTICE, flush=True)
     return _fly(cfg, world, mission, run_dir)
+
+
+#: Printed (unless quiet) before a run whose numba kernels are not in the disk cache yet.
+FIRST_RUN_NOTICE = (
+    "compiling the numba kernels (the first run after an install or an upgrade, a few "
+    "seconds; later runs load them from the cache) ..."
+)
 
 
 #: Above this many vortices + obstacles the world generation takes seconds (the speed cap is

@@ -39,6 +39,7 @@ import numpy as np
 
 __all__ = [
     "hull_kernels_cached",
+    "kernels_cached",
     "numba_kernels",
     "start_hull_compiler_early",
     "stop_hull_compiler_early",
@@ -137,11 +138,26 @@ def hull_kernels_cached() -> bool:
     """
     from auvsim import hydro_kernels as hk
 
+    return _in_cache((hk.guide_and_predict, hk.finish_interval, hk.cv_nodes, hk.sampled_nodes))
+
+
+def kernels_cached() -> bool:
+    """True when the on-disk cache holds every kernel a mission calls from Python, the hull's
+    (:func:`hull_kernels_cached`) and the planner's: False on the first run after an install
+    or a change of their source, when the warm-up compiles (the CLI says so first)."""
+    from planner import evaluate_kernel, lattice, spline
+
+    planner_kernels = (
+        evaluate_kernel._algorithm1_compiled,
+        lattice._search,
+        spline._curvature_and_resample,
+    )
+    return hull_kernels_cached() and _in_cache(planner_kernels)
+
+
+def _in_cache(kernels) -> bool:
     try:
-        return all(
-            bool(k._cache._cache_file._load_index())
-            for k in (hk.guide_and_predict, hk.finish_interval, hk.cv_nodes, hk.sampled_nodes)
-        )
+        return all(bool(k._cache._cache_file._load_index()) for k in kernels)
     except Exception:  # noqa: BLE001 - a private numba detail; the safe answer is "cached"
         return True
 

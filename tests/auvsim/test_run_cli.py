@@ -316,3 +316,27 @@ def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     assert m["failure"] == (
         "stalled: simulated time stuck at t = 4.00 s for 10 loop ticks (nothing was flown)"
     )
+
+
+def test_a_first_run_says_that_it_compiles(tmp_path, monkeypatch, capsys):
+    """Without the notice a first run sat silent for seconds after the summary."""
+    import auvsim.warmup as w
+
+    for cached, runs in ((False, "first"), (True, "warm")):
+        monkeypatch.setattr(w, "kernels_cached", lambda cached=cached: cached)
+        assert run.main([*SHORT, f"hydra.run.dir={tmp_path / runs}"]) == 0
+        out = capsys.readouterr().out
+        assert (run.FIRST_RUN_NOTICE in out) is not cached
+    assert run.main([*SHORT, "quiet=true", f"hydra.run.dir={tmp_path / 'quiet'}"]) == 0
+    assert run.FIRST_RUN_NOTICE not in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_kernels_cached_reads_numbas_cache_index(tmp_path):
+    """False on an empty cache directory, True once a warm-up has filled it."""
+    probe = "from auvsim.warmup import kernels_cached, warm_up; print(kernels_cached()); "
+    probe += "warm_up(); print(kernels_cached())"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         env=env, timeout=600, check=True)  # fmt: skip
+    assert out.stdout.split() == ["False", "True"]
