@@ -506,16 +506,19 @@ def run_mission(
 
         if run_dir is not None:
             run_dir.mkdir(parents=True, exist_ok=True)
-            if cfg.mission.record or cfg.get("viewer", False):
-                from auvsim.recording.process import open_recorder
-
-                # Before the warm-up: a recorder in a child process starts up meanwhile.
-                recorder = open_recorder(
-                    run_dir / "recording.rrd" if cfg.mission.record else None,
-                    recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
-                    spawn_viewer=bool(cfg.get("viewer", False)),
-                )
         compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
+        if run_dir is not None and (cfg.mission.record or cfg.get("viewer", False)):
+            from auvsim.recording.process import open_recorder
+
+            # After the warm-up: a recorder child starting up meanwhile (Rerun's import,
+            # about 0.5 s of CPU) took a core from a first run's compilation (first luxi run
+            # 5.8-6.0 s against 5.5-5.7 s); during the mission the second core is idle, and
+            # the child catches up with the messages queued while it starts.
+            recorder = open_recorder(
+                run_dir / "recording.rrd" if cfg.mission.record else None,
+                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
+                spawn_viewer=bool(cfg.get("viewer", False)),
+            )
         mission.recorder = recorder
         mission.run()
     except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown

@@ -156,9 +156,12 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     except KeyboardInterrupt as exc:  # the files are written: say where, then stop (exit 130)
         if not (run_dir / "metrics.json").exists():  # stopped before the mission began
             _write_interrupted_before_start(mission, run_dir)
+        # No recording when the stop came before the mission (the recorder opens after the
+        # warm-up).
+        recording = " and the closed recording" if (run_dir / "recording.rrd").exists() else ""
         print(
             f'interrupted ({exc or "SIGINT"}): metrics.json (failure "interrupted"), the '
-            f"trajectory flown so far and the closed recording are in {run_dir}",
+            f"trajectory flown so far{recording} are in {run_dir}",
             file=sys.stderr,
         )
         exc.reported = True
