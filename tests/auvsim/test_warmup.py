@@ -163,3 +163,45 @@ def test_the_planner_kernels_compile_no_numpy_library_code(tmp_path):
     library = {name for name in compiled if not name.startswith("planner.")}
     assert library == {"numba.cpython.builtins.ol_int.<locals>.impl"}, library
     assert {"planner.lattice._search", "planner.evaluate_kernel._algorithm1_loop"} <= compiled
+
+
+def test_the_compiler_child_runs_without_mujoco_gl(monkeypatch):
+    """The child renders nothing: MUJOCO_GL=disable spares it importing mujoco's GL bindings
+    (0.06 s of the longer half of a first run)."""
+    import auvsim.warmup as w
+
+    seen = {}
+
+    class Popen:
+        def __init__(self, args, **kw):
+            seen.update(kw, args=args)
+
+    monkeypatch.setattr(w, "hull_kernels_cached", lambda: False)
+    monkeypatch.setattr(w.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(w.subprocess, "Popen", Popen)
+    assert isinstance(w._start_hull_compiler(), Popen)
+    assert seen["env"]["MUJOCO_GL"] == "disable" and seen["args"][-1] == w._CHILD_CODE
+
+
+def test_the_recorder_opens_after_the_warm_up(monkeypatch, tmp_path):
+    """A recorder child starting during a first run's compilation takes a core from it, so
+    run_mission warms up first (then the second core is idle for the recorder)."""
+    import auvsim.recording.process as rp
+    import auvsim.warmup as w
+    from auvsim.mission import run_mission
+    from auvsim.run import prepare
+
+    order = []
+    monkeypatch.setattr(w, "warm_up", lambda: order.append("warm_up") or 0.0)
+    real_open = rp.open_recorder
+
+    def open_recorder(*a, **kw):
+        order.append("open_recorder")
+        return real_open(*a, **kw)
+
+    monkeypatch.setattr(rp, "open_recorder", open_recorder)
+    cfg, world, _ = prepare(["scenario=open_water", "planner=ocip", "mission.presense_s=0",
+                             "mission.max_time_s=20"])  # fmt: skip
+    run_mission(cfg, world, tmp_path / "run")
+    assert order == ["warm_up", "open_recorder"]
+    assert (tmp_path / "run" / "recording.rrd").is_file()
