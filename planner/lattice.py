@@ -35,7 +35,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from planner.chart import Chart
 from planner.environment import ForecastMaps
+from planner.evaluate_kernel import _grid_segment_free
 
 __all__ = ["LatticeRoute", "fastest_lattice_route"]
 
@@ -208,6 +210,48 @@ def _search(
     return best_node, best_goal, settled
 
 
+@numba.njit(cache=True)
+def _close_edges_on_land(water, clear_m, gx0, gy0, gres, x0, y0, h, stencil, ok):
+    """Clear ``ok[j, i, d]`` (ny, nx, 16) for every edge that meets land -> ``ok`` updated.
+
+    The verdict is ``Chart.segment_free``'s, exactly: the evaluator's compiled supercover
+    walk (:func:`planner.evaluate_kernel._grid_segment_free`, the same cells and crossings),
+    with the evaluator's shortcut for an edge shorter than the start cell's clearance minus
+    a cell diagonal (free without the walk). The end points are computed as in numpy,
+    ``x0 + index * h``.
+    """
+    ny, nx = ok.shape[0], ok.shape[1]
+    gny, gnx = water.shape
+    diagonal = 1.4142135623730951 * gres
+    for j in range(ny):
+        for i in range(nx):
+            ax = x0 + i * h
+            ay = y0 + j * h
+            ua = (ax - gx0) / gres
+            va = (ay - gy0) / gres
+            ci = int(np.floor(va))
+            cj = int(np.floor(ua))
+            start_on_grid = 0 <= ci < gny and 0 <= cj < gnx
+            for d in range(stencil.shape[0]):
+                if not ok[j, i, d]:
+                    continue
+                bx = x0 + (i + stencil[d, 0]) * h
+                by = y0 + (j + stencil[d, 1]) * h
+                ub = (bx - gx0) / gres
+                vb = (by - gy0) / gres
+                ei = np.floor(vb)
+                ej = np.floor(ub)
+                length = np.sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay))
+                far = (
+                    start_on_grid
+                    and 0 <= ei < gny
+                    and 0 <= ej < gnx
+                    and clear_m[ci, cj] - diagonal > length
+                )
+                if not far and not _grid_segment_free(water, ua, va, ub, vb):
+                    ok[j, i, d] = False
+
+
 def _lattice(start, bounds, spacing_m):
     """Lattice aligned on the start: origin (x0, y0), counts (nx, ny), start indices."""
     (xmin, ymin), (xmax, ymax) = np.asarray(bounds, float)
@@ -231,7 +275,15 @@ def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
     ti = ii[..., None] + _STENCIL[:, 0]
     tj = jj[..., None] + _STENCIL[:, 1]
     ok = (ti >= 0) & (ti < nx) & (tj >= 0) & (tj < ny)
-    if chart is not None:
+    if isinstance(chart, Chart):
+        # Compiled: the numpy path below took 30 ms per plan on luxi (a third of a plan).
+        clear_m = np.ascontiguousarray(chart._edt_m, dtype=float)  # cached on the chart
+        gx0, gy0 = (float(c) for c in chart.origin_xy)
+        _close_edges_on_land(
+            chart.water, clear_m, gx0, gy0, float(chart.resolution_m),
+            float(x0), float(y0), float(h), _STENCIL, ok,
+        )  # fmt: skip
+    elif chart is not None:
         a = np.stack((x0 + ii * h, y0 + jj * h), axis=-1)[:, :, None, :]
         b = np.stack((x0 + ti * h, y0 + tj * h), axis=-1)
         a = np.broadcast_to(a, b.shape)

@@ -176,6 +176,44 @@ def test_lattice_no_route_when_the_goal_is_walled_in():
     assert not route.found and np.isinf(route.time_s)
 
 
+class _NotAChart:
+    """A chart the lattice does not recognise: it takes the numpy path (Chart.segment_free)."""
+
+    def __init__(self, chart):
+        self.chart, self.water, self.resolution_m = chart, chart.water, chart.resolution_m
+
+    def clearance(self, xy):
+        return self.chart.clearance(xy)
+
+    def segment_free(self, a, b):
+        return self.chart.segment_free(a, b)
+
+
+def test_compiled_lattice_land_mask_equals_chart_segment_free():
+    """The compiled edge mask is Chart.segment_free's verdict edge by edge, including
+    lattices whose nodes sit on grid corners (diagonals through corners: closed cells)."""
+    import planner.lattice as lat
+
+    rng = np.random.default_rng(7)
+    edges = 0
+    for trial in range(12):
+        ny, nx = rng.integers(20, 60, 2)
+        res = float(rng.choice([1.0, 2.5, 5.0]))
+        chart = Chart(rng.random((ny, nx)) > rng.uniform(0.05, 0.4), (0.0, -2.0), res)
+        h = float(rng.choice([res, 2 * res, 3.3]))
+        start = np.array([0.0, -2.0]) + res * rng.integers(0, 10, 2) * (1.0 if trial % 2 else 1.37)
+        x0, y0, nxl, nyl, _, _ = lat._lattice(start, chart.bounds, h)
+        lat._EDGE_CACHE.clear()
+        compiled = lat._open_edges(chart, x0, y0, h, nxl, nyl).copy()
+        lat._EDGE_CACHE.clear()
+        reference = lat._open_edges(_NotAChart(chart), x0, y0, h, nxl, nyl)
+        lat._EDGE_CACHE.clear()
+        np.testing.assert_array_equal(compiled, reference)
+        edges += compiled.size
+        assert 0 < compiled.sum() < compiled.size  # both verdicts occur
+    assert edges > 100_000
+
+
 def test_fit_control_points_straight_line_exactly_and_curves_closely():
     # A straight route: the fitted control points lie on the line, in order (the spline is
     # the line itself; their spacing follows the chord-length parametrisation).
