@@ -142,10 +142,12 @@ class TruthWorld:
         times = self.times_s
         if track.shape[1] == 0 or t.size == 0:
             return np.zeros((t.size,) + track.shape[1:])
-        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
-        w = np.clip((t - times[k]) / (times[k + 1] - times[k]), 0.0, 1.0)[:, None, None]
-        s = track[k] * (1.0 - w) + track[k + 1] * w
-        extra = (t - np.clip(t, times[0], times[-1]))[:, None]
+        # minimum(maximum()) is np.clip to the bit, at a third of its call overhead (this runs
+        # several times per mission tick on arrays of ten rows).
+        k = np.minimum(np.maximum(np.searchsorted(times, t, side="right") - 1, 0), len(times) - 2)
+        w = np.minimum(np.maximum((t - times[k]) / (times[k + 1] - times[k]), 0.0), 1.0)
+        s = track[k] * (1.0 - w[:, None, None]) + track[k + 1] * w[:, None, None]
+        extra = (t - np.minimum(np.maximum(t, times[0]), times[-1]))[:, None]
         s[..., 0] += s[..., 2] * extra
         s[..., 1] += s[..., 3] * extra
         return s
