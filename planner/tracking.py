@@ -203,9 +203,10 @@ class TrackerSettings:
         return float(chdtri(len(self.measurement_std), 1.0 - self.tentative_gate_prob))
 
 
-@dataclass
+@dataclass(frozen=True)
 class Track:
-    """A snapshot of one track (a copy: changing it does not touch the tracker).
+    """A snapshot of one track (frozen, its arrays read-only: the tracker hands the same
+    snapshot to every caller until its next scan).
 
     Attributes:
         id: track identity (stable over its life).
@@ -289,18 +290,23 @@ class PMHTTracker:
         self.last_assignment = np.zeros(0, dtype=np.intp)
         #: PMHT posterior weights of the last scan: (tracks + 1, m), row 0 = clutter.
         self.last_weights = np.zeros((1, 0))
+        #: Snapshots of every track, made on first demand after a scan (the mission asks
+        #: for them at every tick, and they change only in :meth:`step`).
+        self._snapshots: list[Track] | None = None
 
     # -- public -------------------------------------------------------------------------
 
     @property
     def tracks(self) -> list[Track]:
         """Confirmed tracks (snapshots), in order of birth."""
-        return [self._snapshot(t) for t in self._tracks if t.confirmed]
+        return [t for t in self.all_tracks if t.confirmed]
 
     @property
     def all_tracks(self) -> list[Track]:
-        """Confirmed and tentative tracks (snapshots)."""
-        return [self._snapshot(t) for t in self._tracks]
+        """Confirmed and tentative tracks (snapshots), in order of birth."""
+        if self._snapshots is None:
+            self._snapshots = [self._snapshot(t) for t in self._tracks]
+        return list(self._snapshots)
 
     def step(
         self,
@@ -337,6 +343,7 @@ class PMHTTracker:
                 )
         if self.t_s is not None and not t_s > self.t_s:
             raise ValueError(f"scan time must increase; got {t_s} after {self.t_s}")
+        self._snapshots = None  # the scan changes the tracks
         self._serial += 1
         serial = self._serial
         self._window.append((serial, float(t_s), z))
@@ -415,11 +422,14 @@ class PMHTTracker:
     # -- internals ----------------------------------------------------------------------
 
     def _snapshot(self, tr: _TrackState) -> Track:
+        x, P = tr.x.copy(), tr.P.copy()
+        x.setflags(write=False)  # shared by every caller until the next scan
+        P.setflags(write=False)
         return Track(
             id=tr.id,
             t_s=tr.t_s,
-            x=tr.x.copy(),
-            P=tr.P.copy(),
+            x=x,
+            P=P,
             confirmed=tr.confirmed,
             hits=int(sum(tr.hits)),
             misses=tr.misses,

@@ -431,3 +431,23 @@ def test_each_track_filter_equals_filterpy_kalman_filter():
     # The gates are chi-square quantiles (scipy.special.chdtri = scipy.stats.chi2.ppf).
     assert s.gate == pytest.approx(chi2.ppf(s.gate_prob, 4), rel=1e-12)
     assert s.tentative_gate == pytest.approx(chi2.ppf(s.tentative_gate_prob, 4), rel=1e-12)
+
+
+def test_snapshots_are_shared_until_the_next_scan_and_read_only():
+    """The mission asks for the tracks at every tick: the tracker makes the snapshots once per
+    scan. They are frozen with read-only arrays (so sharing them is safe), and a scan
+    replaces them with its own."""
+    import dataclasses
+
+    trk = ObstacleTracker(TrackerSettings(confirm_m=1, confirm_n=1))
+    trk.step(0.0, np.array([[0.0, 0.0]]))
+    first = trk.all_tracks
+    assert len(first) == 1 and trk.all_tracks[0] is first[0] and trk.all_tracks is not first
+    with pytest.raises(ValueError, match="read-only"):
+        first[0].x[0] = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        first[0].t_s = 5.0
+    trk.step(1.0, np.array([[1.0, 0.0]]))
+    second = trk.all_tracks
+    assert second[0] is not first[0] and second[0].t_s == 1.0 and first[0].t_s == 0.0
+    assert second[0].x[0] != first[0].x[0]  # the update moved it; the old snapshot did not
