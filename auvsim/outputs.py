@@ -30,6 +30,7 @@ __all__ = [
     "TRAJECTORY_COLUMNS",
     "RecordingTap",
     "atomic_write",
+    "current_at_instant",
     "mission_metrics",
     "summary_table",
     "write_metrics",
@@ -192,6 +193,25 @@ def summary_table(m: dict) -> str:
 
 
 # ---------------------------------------------------------------------- recording
+def current_at_instant(field, t_s: float):
+    """A field equal to ``field`` at the instant ``t_s``, without its time history.
+
+    The recorder draws a field at one time only, but the truth's vortices carry their whole
+    sampled track (on luxi 0.8 MB, pickled to the recorder's child 16 times a mission): a
+    :class:`planner.currents.MovingVortexField` becomes a single sample of its states at
+    ``t_s`` (at ``t_s`` the same velocities to the bit: the drift term is multiplied by
+    zero), a :class:`planner.currents.SumCurrent` is rebuilt part by part, and any other
+    field is returned as it is.
+    """
+    from planner.currents import MovingVortexField, SumCurrent
+
+    if isinstance(field, MovingVortexField) and field.times_s.shape[0] > 1:
+        return MovingVortexField(np.array([float(t_s)]), field.states_at(float(t_s))[None])
+    if isinstance(field, SumCurrent):
+        return SumCurrent(tuple(current_at_instant(f, t_s) for f in field.fields))
+    return field
+
+
 class RecordingTap:
     """The mission's view of the Rerun recorder: every call a no-op without a recorder.
 
@@ -237,7 +257,7 @@ class RecordingTap:
             return
         t0 = time.perf_counter()
         if with_current:
-            rec.log_current(t_s, world.current, world.chart.bounds)
+            rec.log_current(t_s, current_at_instant(world.current, t_s), world.chart.bounds)
         vt = onboard.vortex_tracker.tracks
         rec.log_vortices(
             t_s,

@@ -411,3 +411,30 @@ def test_recording_off_does_not_even_import_rerun():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "0"
+
+
+def test_current_at_instant_draws_the_same_field_without_its_history():
+    """The recorder gets the truth's vortices as one sample at the drawing time (not their
+    whole track): the same velocities to the bit, inside, before and after the samples."""
+    import pickle
+
+    from auvsim.outputs import current_at_instant
+    from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
+
+    rng = np.random.default_rng(3)
+    times = np.arange(0.0, 3000.0, 1.0)
+    states = np.empty((times.size, 4, 6))
+    states[..., :2] = rng.uniform(0, 1000, (4, 2)) + np.cumsum(
+        rng.normal(0, 0.1, (times.size, 4, 2)), 0
+    )
+    states[..., 2:4] = rng.normal(0, 0.1, (times.size, 4, 2))
+    states[..., 4] = rng.uniform(-250, 250, 4)
+    states[..., 5] = rng.uniform(60, 90, 4)
+    truth = SumCurrent((MovingVortexField(times, states), UniformCurrent((0.05, -0.02))))
+    pts = rng.uniform(0, 1000, (225, 2))
+    for t in (0.0, 123.4, 1500.0, 2999.0, 3300.5):
+        light = current_at_instant(truth, t)
+        np.testing.assert_array_equal(light.velocity(pts, t), truth.velocity(pts, t))
+        assert len(pickle.dumps(light)) < len(pickle.dumps(truth)) / 100
+    plain = UniformCurrent((0.1, 0.0))
+    assert current_at_instant(plain, 5.0) is plain
