@@ -150,6 +150,7 @@ def kernels_cached() -> bool:
     planner_kernels = (
         evaluate_kernel._algorithm1_compiled,
         lattice._search,
+        lattice._close_edges_on_land,
         spline._curvature_and_resample,
     )
     return hull_kernels_cached() and _in_cache(planner_kernels)
