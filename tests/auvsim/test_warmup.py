@@ -138,10 +138,11 @@ def test_a_run_stopped_by_bad_input_after_the_early_start_stops_the_compiler(
 
 
 _COMPILED_PROBE = """
+import sys
 from numba.core import event
 from auvsim import warmup
 with event.install_recorder("numba:compile") as rec:
-    warmup._warm_planner()
+    getattr(warmup, sys.argv[1])()
 for _, ev in rec.buffer:
     if ev.is_start:
         f = ev.data["dispatcher"].py_func
@@ -155,14 +156,33 @@ def test_the_planner_kernels_compile_no_numpy_library_code(tmp_path):
     allocation and search overloads (full, zeros, empty, searchsorted) and the builtin
     min/max cost 1.2 s of it when called inside the kernels. Only the kernels themselves and
     int() are compiled (numba's compile events, an empty cache)."""
-    out = subprocess.run(
-        [sys.executable, "-c", _COMPILED_PROBE], capture_output=True, text=True, check=True,
-        timeout=600, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")},
-    )  # fmt: skip
-    compiled = set(out.stdout.split())
+    compiled = _compiled_on_an_empty_cache("_warm_planner", tmp_path)
     library = {name for name in compiled if not name.startswith("planner.")}
     assert library == {"numba.cpython.builtins.ol_int.<locals>.impl"}, library
     assert {"planner.lattice._search", "planner.evaluate_kernel._algorithm1_loop"} <= compiled
+
+
+@pytest.mark.slow
+def test_the_hull_kernels_compile_only_numpy_empty_and_int(tmp_path):
+    """The hull's half of a first run (the longer one) has the same rule: the guidance's
+    window search is a written-out bisection because ``np.searchsorted`` cost it a second of
+    typing; only ``np.empty`` (two scratch arrays) and int() come from numpy/numba."""
+    compiled = _compiled_on_an_empty_cache("_warm_vehicle", tmp_path)
+    library = {name.split("<locals>")[0] for name in compiled if not name.startswith("auvsim.")}
+    allowed = {"numba.cpython.builtins.ol_int.", "numba.np.arrayobj.ol_np_empty.",
+               "numba.np.arrayobj._ol_array_allocate."}  # fmt: skip
+    assert library == allowed, library
+    assert "auvsim.hydro_kernels.guide_and_predict" in compiled
+
+
+def _compiled_on_an_empty_cache(warm: str, tmp_path) -> set[str]:
+    """Qualified names of every function numba compiles for ``auvsim.warmup.<warm>()``."""
+    out = subprocess.run(
+        [sys.executable, "-c", _COMPILED_PROBE, warm], capture_output=True, text=True,
+        check=True, timeout=600,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")},
+    )  # fmt: skip
+    return set(out.stdout.split())
 
 
 def test_the_compiler_child_runs_without_mujoco_gl(monkeypatch):
