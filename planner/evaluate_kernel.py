@@ -30,7 +30,7 @@ from planner.currents import (
     ZeroCurrent,
 )
 
-__all__ = ["HAVE_NUMBA", "evaluate_compiled", "vortex_table"]
+__all__ = ["HAVE_NUMBA", "evaluate_compiled", "grid_segment_free", "vortex_table"]
 
 
 try:  # numba compiles the per-path loop of Algorithm 1 (declared dependency; optional here)
@@ -97,7 +97,7 @@ def _point_cells_water(water, u, v):
     )
 
 
-def _grid_segment_free(water, u0, v0, u1, v1):
+def grid_segment_free(water, u0, v0, u1, v1):
     """``Chart.segment_free`` for one segment in grid units, with an early exit.
 
     The same supercover as ``planner.chart``: the closed cells met are those containing an
@@ -253,7 +253,7 @@ def _algorithm1_loop(
                     and 0 <= ej < water.shape[1]
                     and clear_m[ci, cj] - 1.4142135623730951 * grid_res > length
                 )
-                if not far and not _grid_segment_free(
+                if not far and not grid_segment_free(
                     water,
                     (ax - grid_x0) / grid_res,
                     (ay - grid_y0) / grid_res,
@@ -297,7 +297,7 @@ if HAVE_NUMBA:
     _jit = numba.njit(cache=True, nogil=True)
     _cell_is_water = _jit(_cell_is_water)
     _point_cells_water = _jit(_point_cells_water)
-    _grid_segment_free = _jit(_grid_segment_free)
+    grid_segment_free = _jit(grid_segment_free)
     _algorithm1_compiled = _jit(_algorithm1_loop)
 
 

@@ -37,7 +37,7 @@ import numpy as np
 
 from planner.chart import Chart
 from planner.environment import ForecastMaps
-from planner.evaluate_kernel import _grid_segment_free
+from planner.evaluate_kernel import grid_segment_free
 
 __all__ = ["LatticeRoute", "fastest_lattice_route"]
 
@@ -215,7 +215,7 @@ def _close_edges_on_land(water, clear_m, gx0, gy0, gres, x0, y0, h, stencil, ok)
     """Clear ``ok[j, i, d]`` (ny, nx, 16) for every edge that meets land -> ``ok`` updated.
 
     The verdict is ``Chart.segment_free``'s, exactly: the evaluator's compiled supercover
-    walk (:func:`planner.evaluate_kernel._grid_segment_free`, the same cells and crossings),
+    walk (:func:`planner.evaluate_kernel.grid_segment_free`, the same cells and crossings),
     with the evaluator's shortcut for an edge shorter than the start cell's clearance minus
     a cell diagonal (free without the walk). The end points are computed as in numpy,
     ``x0 + index * h``.
@@ -248,7 +248,7 @@ def _close_edges_on_land(water, clear_m, gx0, gy0, gres, x0, y0, h, stencil, ok)
                     and 0 <= ej < gnx
                     and clear_m[ci, cj] - diagonal > length
                 )
-                if not far and not _grid_segment_free(water, ua, va, ub, vb):
+                if not far and not grid_segment_free(water, ua, va, ub, vb):
                     ok[j, i, d] = False
 
 
@@ -276,7 +276,7 @@ def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
     tj = jj[..., None] + _STENCIL[:, 1]
     ok = (ti >= 0) & (ti < nx) & (tj >= 0) & (tj < ny)
     if isinstance(chart, Chart):
-        # Compiled: the numpy path below took 30 ms per plan on luxi (a third of a plan).
+        # Compiled: the numpy path below took 26 ms per luxi plan, this one 3 ms.
         clear_m = np.ascontiguousarray(chart._edt_m, dtype=float)  # cached on the chart
         gx0, gy0 = (float(c) for c in chart.origin_xy)
         _close_edges_on_land(
