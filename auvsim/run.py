@@ -5,7 +5,7 @@ and only then writes the run directory: ``config.yaml`` (resolved), ``metrics.js
 ``trajectory.csv`` and ``recording.rrd``. The conventions (issues 14 and 15):
 
 * bad input -> one line on stderr, exit status 2, nothing written; this covers every key of the
-  schema (``auvsim.validation``), the chart file, the run directory (a file in its way, not
+  schema (``auvsim.config.validation``), the chart file, the run directory (a file in its way, not
   writable, or already holding files: refused unless ``overwrite=true``);
 * a run that fails (timeout, collision, ``divergence``, ``left_region``, ...) writes its files
   and exits 0: the failure is the result, in ``metrics.json``; an internal error inside the
@@ -37,8 +37,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from auvsim.config import ConfigError, compose
-from auvsim.prepare import (
+from auvsim.config.prepare import (
     OUTPUT_FILES,
     _one_line,
     build_world,
@@ -47,6 +46,7 @@ from auvsim.prepare import (
     prepare,
     write_config,
 )
+from auvsim.config.schema import ConfigError, compose
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -64,21 +64,21 @@ _job_status: list[int] = []
 
 
 # --------------------------------------------------------------------------- preparation
-# build_world, prepare, plain_config and write_config live in auvsim/prepare.py (shared with
+# build_world, prepare, plain_config and write_config live in auvsim/config/prepare.py (shared with
 # the experiments and the env); the CLI re-exports them.
 
 
 def _current_parts(current) -> list[str]:
     """The current's part names (imported here: the CLI answers bad input before numpy/scipy)."""
-    from auvsim.current_parts import resolve_parts
+    from auvsim.world.current_parts import resolve_parts
 
     return resolve_parts(current)
 
 
 def build_mission(cfg, world, progress: bool):
-    """The :class:`auvsim.mission.Mission` (no recorder, nothing written); ConfigError if the
+    """The :class:`auvsim.mission.loop.Mission` (no recorder, nothing written); ConfigError if the
     configuration cannot build one."""
-    from auvsim.mission import Mission
+    from auvsim.mission.loop import Mission
 
     try:
         return Mission(cfg, world, recorder=None, progress=progress)
@@ -143,7 +143,7 @@ def summary_lines(cfg, world) -> list[str]:
 # --------------------------------------------------------------------------- one run
 def _fly(cfg, world, mission, run_dir: Path) -> int:
     """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
-    from auvsim.mission import run_mission, summary_table
+    from auvsim.mission.loop import run_mission, summary_table
 
     try:
         try:
@@ -188,8 +188,8 @@ def _write_interrupted_before_start(mission, run_dir: Path) -> None:
     writing its config and starting the mission."""
     import json
 
-    from auvsim.mission import write_trajectory_csv
-    from auvsim.safeguards import INTERRUPTED, partial_metrics, signals_deferred
+    from auvsim.mission.loop import write_trajectory_csv
+    from auvsim.mission.safeguards import INTERRUPTED, partial_metrics, signals_deferred
 
     with signals_deferred():
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -206,26 +206,26 @@ def run_one(overrides: list[str]) -> int:
         check_run_dir(run_dir, bool(cfg.overwrite))
         check_planner_target(cfg)
         # The configuration is good: on a first run the hull kernels start compiling in a
-        # child now, alongside the world and mission set-up (auvsim.warmup).
-        from auvsim.warmup import start_hull_compiler_early
+        # child now, alongside the world and mission set-up (auvsim.mission.warmup).
+        from auvsim.mission.warmup import start_hull_compiler_early
 
         start_hull_compiler_early()
         if not cfg.quiet and _many_movers(cfg) > SLOW_WORLD_MOVERS:
-            from auvsim.world import TRUTH_HORIZON_S
+            from auvsim.world.truth import TRUTH_HORIZON_S
 
             print(f"generating the truth world: {_many_movers(cfg)} vortices and obstacles "
                   f"over {TRUTH_HORIZON_S:g} s ...", flush=True)  # fmt: skip
         world = build_world(cfg)
         mission = build_mission(cfg, world, progress=not cfg.quiet)
     except ConfigError as exc:
-        from auvsim.warmup import stop_hull_compiler_early
+        from auvsim.mission.warmup import stop_hull_compiler_early
 
         stop_hull_compiler_early()
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if not cfg.quiet:
         print("\n".join(summary_lines(cfg, world)))
-        from auvsim.warmup import kernels_cached
+        from auvsim.mission.warmup import kernels_cached
 
         if not kernels_cached():  # else the first run would sit silent for seconds here
             print(FIRST_RUN_NOTICE, flush=True)
@@ -332,7 +332,7 @@ def app_help(overrides: list[str]) -> str:
     (Hydra's ``$APP_CONFIG_GROUPS`` would also list the schema nodes registered in its config
     store, ``scenario_schema`` and ``planner_schema``, which are not options.)
     """
-    from auvsim.config import CONF_DIR, known_planners, known_scenarios
+    from auvsim.config.schema import CONF_DIR, known_planners, known_scenarios
 
     experiments = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
     cfg = compose(overrides)
@@ -358,7 +358,7 @@ def app_help(overrides: list[str]) -> str:
             "== Config (override anything: key=value) ==",
             OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
             "",
-            "Every key with its unit: auvsim/config.py; accepted ranges: auvsim/validation.py.",
+            "Every key with its unit: auvsim/config/schema.py; accepted ranges: auvsim/config/validation.py.",
         ]
     )
 
@@ -398,7 +398,7 @@ def run_hydra(flags: list[str], overrides: list[str]) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from auvsim.safeguards import EXIT_INTERRUPTED, interrupt_signals
+    from auvsim.mission.safeguards import EXIT_INTERRUPTED, interrupt_signals
 
     argv = list(sys.argv[1:] if argv is None else argv)
     with interrupt_signals():
@@ -415,7 +415,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
             return EXIT_INTERRUPTED
         except MemoryError:
-            print("error: out of memory (the estimate of auvsim.validation missed this run)",
+            print("error: out of memory (the estimate of auvsim.config.validation missed this run)",
                   file=sys.stderr)  # fmt: skip
             return 1
         except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.currents import MovingVortexField, SumCurrent, UniformCurrent
-from planner.gridded import load_netcdf_current
+from planner.currents.fields import MovingVortexField, SumCurrent, UniformCurrent
+from planner.currents.gridded import load_netcdf_current
 
 GRIDDED_EXAMPLE = Path(__file__).resolve().parents[1] / "models" / "currents" / "gridded_example.nc"
 N_SCANS = 20
@@ -54,8 +54,8 @@ def make_field(rng: np.random.Generator) -> MovingVortexField:
 def _beam_scans(rng: np.random.Generator):
     """Two workloads of N_SCANS pings (3 beams x 30 cells) of one vortex in a mean flow:
     the tracker knows the vortex (the usual in-flight case), or it must be discovered."""
-    from auvsim.sensors import HADCP, HADCPSettings
-    from planner.beam_estimator import BeamData, fit_beams
+    from auvsim.onboard.sensors import HADCP, HADCPSettings
+    from planner.tracking.beam_estimator import BeamData, fit_beams
 
     st = np.array([[150.0, 40.0, 0.0, 0.0, 200.0, 50.0]])
     truth = SumCurrent((MovingVortexField.constant_velocity(st), UniformCurrent((0.2, -0.1))))

@@ -29,7 +29,7 @@ from pathlib import Path
 from auvsim import experiment as ex
 
 # The synthetic stand-in lives with the tests (it is not part of the product).
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "auvsim"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
 from synthetic_mission import synthetic_run  # noqa: E402
 
 

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from planner.currents import GriddedCurrent, UniformCurrent
+from planner.currents.fields import GriddedCurrent, UniformCurrent
 from planner.optimal import minimum_time_level_set, zermelo_linear_shear, zermelo_uniform_time
 
 START, GOAL, BOX = (50.0, 50.0), (450.0, 400.0), ((0.0, 0.0), (500.0, 500.0))
@@ -27,8 +27,8 @@ def timed(field, n: int) -> tuple[float, float]:
 
 
 def main() -> None:
-    from auvsim.config import compose
-    from auvsim.world import TruthWorld
+    from auvsim.config.schema import compose
+    from auvsim.world.truth import TruthWorld
 
     world = TruthWorld.generate(compose(["scenario=open_water"]).scenario, 0)
     timed(world.current, 101)  # warm up JAX

@@ -5,7 +5,7 @@ seeds 0-19 and no test uses seeds >= 1000, so these worlds are unseen. Two field
 scenario's default vortices and a 2x field (``gamma_range=[300,600]``, ``speed_cap_mps=1.2``).
 
 For every world the FCP plan is made on the *true* current (the oracle forecast, Algorithm 1
-in continuous time, as ``python -m auvsim.optimality``) by four optimisers over the same
+in continuous time, as ``python -m auvsim.experiment.optimality``) by four optimisers over the same
 chromosome, objective and constraints:
 
 * ``testbed``: lattice route -> JADE -> polish (``planner.optimizer=testbed``, the default);
@@ -48,17 +48,17 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy_baseline import scipy_rand1bin  # noqa: E402
 
-from auvsim.config import compose  # noqa: E402
-from auvsim.planner_config import planner_settings  # noqa: E402
-from auvsim.world import TruthWorld  # noqa: E402
-from planner.de import DESettings  # noqa: E402
-from planner.forecast import ForecastSettings, oracle_forecast  # noqa: E402
+from auvsim.config.planner_settings import planner_settings  # noqa: E402
+from auvsim.config.schema import compose  # noqa: E402
+from auvsim.world.truth import TruthWorld  # noqa: E402
+from planner.forecast.providers import ForecastSettings, oracle_forecast  # noqa: E402
 from planner.optimal import minimum_time_level_set  # noqa: E402
-from planner.planners import chromosome_bounds, make_objective, plan_path  # noqa: E402
-from planner.spline import (  # noqa: E402
+from planner.path.spline import (  # noqa: E402
     control_points_to_chromosome,
     straight_line_control_points,
 )
+from planner.planners import chromosome_bounds, make_objective, plan_path  # noqa: E402
+from planner.search.de import DESettings  # noqa: E402
 
 OPTIMISERS = ("testbed", "paper", "rand1", "scipy")
 FIELDS = {

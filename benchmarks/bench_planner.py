@@ -40,23 +40,23 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy_baseline import scipy_rand1bin  # noqa: E402
 
-from planner.chart import Chart  # noqa: E402
-from planner.currents import MovingVortexField  # noqa: E402
-from planner.de import DESettings, differential_evolution  # noqa: E402
-from planner.environment import ForecastMaps  # noqa: E402
-from planner.evaluate import path_travel_time_reference  # noqa: E402
+from planner.chart.grid import Chart  # noqa: E402
+from planner.currents.fields import MovingVortexField  # noqa: E402
+from planner.forecast.maps import ForecastMaps  # noqa: E402
+from planner.path.evaluate import path_travel_time_reference  # noqa: E402
+from planner.path.spline import (  # noqa: E402
+    chromosome_to_control_points,
+    control_points_to_chromosome,
+    sample_paths,
+    straight_line_control_points,
+)
 from planner.planners import (  # noqa: E402
     PlannerSettings,
     chromosome_bounds,
     make_objective,
     plan_path,
 )
-from planner.spline import (  # noqa: E402
-    chromosome_to_control_points,
-    control_points_to_chromosome,
-    sample_paths,
-    straight_line_control_points,
-)
+from planner.search.de import DESettings, differential_evolution  # noqa: E402
 
 A, B = (50.0, 50.0), (450.0, 400.0)
 REGION = ((0.0, 0.0), (500.0, 500.0))

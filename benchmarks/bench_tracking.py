@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from planner.forecast import ForecastSettings, kalman_forecast
-from planner.tracking import ObstacleTracker, Track, TrackerSettings
+from planner.forecast.providers import ForecastSettings, kalman_forecast
+from planner.tracking.tracks import ObstacleTracker, Track, TrackerSettings
 
 
 def _scans(seed: int, n: int, dt: float = 2.0):

@@ -28,10 +28,10 @@ import time
 import mujoco
 import numpy as np
 
-from auvsim import hydro_kernels as hk
-from auvsim.guidance import GUIDANCE_LAWS, GuidanceSettings, lawnmower_path
-from auvsim.vehicle import VehicleSimulator, fly_path, load_physics
-from planner.currents import MovingVortexField, UniformCurrent
+from auvsim.vehicle import hydro_kernels as hk
+from auvsim.vehicle.guidance import GUIDANCE_LAWS, GuidanceSettings, lawnmower_path
+from auvsim.vehicle.simulator import VehicleSimulator, fly_path, load_physics
+from planner.currents.fields import MovingVortexField, UniformCurrent
 
 SIM_S = 600.0
 

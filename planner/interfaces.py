@@ -1,6 +1,6 @@
 """The onboard extension points: a forecast provider and a path planner (paper Fig. 1).
 
-The mission loop (``auvsim.mission``) talks to the onboard algorithms only through these two
+The mission loop (``auvsim.mission.loop``) talks to the onboard algorithms only through these two
 small protocols, so either can be replaced by a stub in a test or by a user's own
 implementation (``planner._target_=my_pkg.MyPlanner``, see the README's "Bring your own
 planner"):
@@ -22,10 +22,10 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from planner.environment import ForecastMaps
-from planner.evaluate import SegmentChecker
+from planner.forecast.maps import ForecastMaps
+from planner.path.evaluate import SegmentChecker
 from planner.planners import PlanResult
-from planner.tracking import Track
+from planner.tracking.tracks import Track
 
 __all__ = ["ForecastProvider", "PathPlanner", "PlanRequest"]
 

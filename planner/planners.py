@@ -14,7 +14,7 @@ model of the environment the paths are evaluated on:
   passes the Kalman forecast maps M_1..M_N.
 
 So :func:`plan_path` is mode-agnostic: the mode is the caller's choice of
-:class:`~planner.environment.ForecastMaps` plus the ``ignore_current`` flag
+:class:`~planner.forecast.maps.ForecastMaps` plus the ``ignore_current`` flag
 (:func:`ignores_current` tells which). The expected time it reports is the travel time
 under that mode's own model (as Table 2's "expected time cost").
 
@@ -35,7 +35,7 @@ the yaw rate at U/R_min, so the constraint keeps planned paths flyable.
 
 A straight start-goal individual is seeded into the first generation
 (``seed_straight_line``), and, when the straight line crosses the chart's land, one along the
-shortest route through water (``seed_chart_route``, :mod:`planner.geodesic`); the paper
+shortest route through water (``seed_chart_route``, :mod:`planner.chart.geodesic`); the paper
 initialises at random. It is the optimum in still water
 and in uniform current (Zermelo) and is harmless otherwise: DE's greedy selection only
 keeps it while nothing better is found.
@@ -48,24 +48,24 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from planner.currents import ZeroCurrent
-from planner.de import differential_evolution, warm_start_population
-from planner.environment import ForecastMaps
-from planner.evaluate import SegmentChecker, evaluate_paths
-from planner.geodesic import route_seeds
+from planner.chart.geodesic import route_seeds
+from planner.currents.fields import ZeroCurrent
+from planner.forecast.maps import ForecastMaps
+from planner.path.evaluate import SegmentChecker, evaluate_paths
+from planner.path.spline import (
+    chromosome_to_control_points,
+    control_points_to_chromosome,
+    sample_paths,
+    straight_line_control_points,
+)
+from planner.search.de import differential_evolution, warm_start_population
+from planner.search.testbed import testbed_search
 from planner.settings import (
     OPTIMIZERS,
     PLANNER_ALIASES,
     PLANNER_NAMES,
     PlannerSettings,
 )
-from planner.spline import (
-    chromosome_to_control_points,
-    control_points_to_chromosome,
-    sample_paths,
-    straight_line_control_points,
-)
-from planner.testbed import testbed_search
 
 __all__ = [
     "OPTIMIZERS",

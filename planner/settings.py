@@ -2,21 +2,21 @@
 
 Four settings classes live here instead of beside the code they configure:
 
-* :class:`EvaluatorSettings` - Algorithm 1, the travel time of a path (:mod:`planner.evaluate`);
+* :class:`EvaluatorSettings` - Algorithm 1, the travel time of a path (:mod:`planner.path.evaluate`);
 * :class:`ForecastSettings` - the forecast-map series (:mod:`planner.forecast`);
-* :class:`TestbedSettings` - the testbed optimiser's stages (:mod:`planner.testbed`);
+* :class:`TestbedSettings` - the testbed optimiser's stages (:mod:`planner.search.testbed`);
 * :class:`PlannerSettings` - :func:`planner.planners.plan_path`, which holds the other three;
 
 with the names they accept (:data:`PLANNER_NAMES`, :data:`PLANNER_ALIASES`,
 :data:`OPTIMIZERS`, :data:`TIME_MODES`, :data:`CURRENT_SAMPLES`, :data:`RADIUS_METHODS`).
 
 Why a module of their own: those four modules load scipy and numba, while the configuration
-schema (``auvsim/config.py``) takes its defaults from these classes and must answer a bad
+schema (``auvsim/config/schema.py``) takes its defaults from these classes and must answer a bad
 command-line override before any of that loads (``tests/test_import_cost.py``). This module
 imports only the standard library, numpy and the other light settings modules
-(:mod:`planner.de`, :mod:`planner.jade`, :mod:`planner.polish`), so every default is written
+(:mod:`planner.search.de`, :mod:`planner.search.jade`, :mod:`planner.search.polish`), so every default is written
 once, here, and the schema reads it. Each class is re-exported from the module it configures,
-so ``from planner.evaluate import EvaluatorSettings`` and the like keep working.
+so ``from planner.path.evaluate import EvaluatorSettings`` and the like keep working.
 """
 
 from __future__ import annotations
@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.de import DESettings
-from planner.jade import JADESettings
-from planner.polish import PolishSettings
+from planner.search.de import DESettings
+from planner.search.jade import JADESettings
+from planner.search.polish import PolishSettings
 
 __all__ = [
     "CURRENT_SAMPLES",
@@ -47,7 +47,7 @@ PLANNER_NAMES = ("ocip", "scp", "fcp")
 #: The paper's names of scp/fcp when obstacles are present (Section 5.2).
 PLANNER_ALIASES = {"sep": "scp", "fep": "fcp"}
 #: Search strategies over the same chromosome, objective and constraints: ``testbed``
-#: (lattice route -> JADE -> polish, :mod:`planner.testbed`) and ``paper`` (Table 1 DE,
+#: (lattice route -> JADE -> polish, :mod:`planner.search.testbed`) and ``paper`` (Table 1 DE,
 #: Eq. 13-15, exactly as published).
 OPTIMIZERS = ("testbed", "paper")
 #: How Algorithm 1 takes the maps in time: the map in force (Eq. 28) or the exact time.
@@ -154,7 +154,7 @@ class ForecastSettings:
 
 @dataclass(frozen=True)
 class TestbedSettings:
-    """Settings of the testbed optimiser (:mod:`planner.testbed`).
+    """Settings of the testbed optimiser (:mod:`planner.search.testbed`).
 
     Attributes:
         lattice_spacing_m: node spacing h of the global stage's lattice [m].
@@ -192,8 +192,8 @@ class PlannerSettings:
     """Settings of :func:`planner.planners.plan_path`.
 
     Attributes:
-        optimizer: ``"testbed"`` (default: :mod:`planner.testbed`) or ``"paper"`` (the
-            Table 1 DE of :mod:`planner.de`, for reproduction).
+        optimizer: ``"testbed"`` (default: :mod:`planner.search.testbed`) or ``"paper"`` (the
+            Table 1 DE of :mod:`planner.search.de`, for reproduction).
         de: DE parameters (Table 1) including r = ``de.control_points`` and λ =
             ``de.reuse_rate`` (both optimisers); population, iterations, F, K and the
             strategy are the paper optimiser's.
@@ -206,7 +206,7 @@ class PlannerSettings:
         enforce_turn_radius: treat a tighter turn as infeasible (see :mod:`planner.planners`).
         seed_straight_line: put the straight start-goal path into the first generation.
         seed_chart_route: also seed control points along the shortest route through the
-            chart's water cells (``planner.geodesic``), when the chart has cells.
+            chart's water cells (``planner.chart.geodesic``), when the chart has cells.
         infeasible_offset_s: cost offset of infeasible paths [s]; must exceed any feasible
             travel time (1e9 s is 30 years).
     """

@@ -1,15 +1,15 @@
 """The mission's 1-s tick, driven from outside: what the Gymnasium environment steps.
 
 :class:`SteppedMission` runs the same world, hull, guidance, sensors and trackers as
-:meth:`auvsim.mission.Mission.run` (it builds them with the ``Mission`` constructor, so the RNG
-streams of :class:`auvsim.world.RandomStreams` are the mission's: ``sonar``, ``hadcp``,
+:meth:`auvsim.mission.loop.Mission.run` (it builds them with the ``Mission`` constructor, so the RNG
+streams of :class:`auvsim.world.truth.RandomStreams` are the mission's: ``sonar``, ``hadcp``,
 ``planner``), and replays the mission's tick in the same order:
 
 1. timeout check, then the hull flies ``TICK_S`` = 1 s along the path it was given;
 2. leaving the charted region or land under the hull ends the run; land clearance;
-3. the mission's threat monitor (:class:`auvsim.threats.ThreatMonitor`): obstacle clearance,
+3. the mission's threat monitor (:class:`auvsim.mission.threats.ThreatMonitor`): obstacle clearance,
    collisions (per contact), threats within ``mission.safety_distance_m`` -> an emergency
-   manoeuvre (:func:`auvsim.threats.evasive_path` overrides the commanded path, 30 s penalty);
+   manoeuvre (:func:`auvsim.mission.threats.evasive_path` overrides the commanded path, 30 s penalty);
 4. arrival: the first 10 Hz row inside ``mission.goal_radius_m``;
 5. end of the emergency (obstacle clear again, or 30 s);
 6. sensing: the due sensors scan and the trackers absorb the scans (Sec. 3.2);
@@ -21,12 +21,12 @@ guidance; here :meth:`SteppedMission.command_path` takes any path (the environme
 and the reference plan, when one is kept, is only offered (:meth:`plan_lookahead_point`).
 Its progress is measured by projecting the hull onto it, as the guidance would.
 
-What it takes from :mod:`auvsim.mission`: the ``Mission`` constructor, which builds the
-onboard components with :func:`auvsim.onboard.build_onboard` (``m.onboard``: sensors,
+What it takes from :mod:`auvsim.mission.loop`: the ``Mission`` constructor, which builds the
+onboard components with :func:`auvsim.onboard.builder.build_onboard` (``m.onboard``: sensors,
 trackers, forecast provider, path planner, planning chart, evaluator settings; ``m.currents``
 and ``m.resense``: the current sensing and re-sensing trigger) plus ``vehicle``, ``threats``,
 ``replan_rule``, ``ms``, ``goal``; its steps ``_presense``, ``_sense``; ``TICK_S`` and
-``PlanLog``. Re-plans follow the same rules (:mod:`auvsim.replanning`: when one is due, its
+``PlanLog``. Re-plans follow the same rules (:mod:`auvsim.mission.replanning`: when one is due, its
 :class:`~planner.interfaces.PlanRequest`, keeping the rest of the plan when no slower) and go
 through the same :class:`planner.interfaces.PathPlanner` as :meth:`Mission._plan`. The slow test
 ``test_plan_following_reproduces_the_mission_within_one_percent`` fails if the two loops
@@ -44,15 +44,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from auvsim import guidance_kernels as gk
-from auvsim.guidance import PathFollower
-from auvsim.metrics import METRIC_KEYS
-from auvsim.mission import TICK_S, Mission, PlanLog
-from auvsim.replanning import LEAD_IN_M, PathRest, plan_from_here
-from auvsim.threats import evasive_path
-from auvsim.vehicle import SimulationDiverged, Trajectory
-from auvsim.world import TruthWorld
-from planner.forecast import predict_tracks
+from auvsim.mission.loop import TICK_S, Mission, PlanLog
+from auvsim.mission.metrics import METRIC_KEYS
+from auvsim.mission.replanning import LEAD_IN_M, PathRest, plan_from_here
+from auvsim.mission.threats import evasive_path
+from auvsim.vehicle import guidance_kernels as gk
+from auvsim.vehicle.guidance import PathFollower
+from auvsim.vehicle.simulator import SimulationDiverged, Trajectory
+from auvsim.world.truth import TruthWorld
+from planner.forecast.providers import predict_tracks
 
 __all__ = ["SENSING_MODES", "PlanCursor", "SteppedMission", "TickEvents", "left_region"]
 
@@ -62,10 +62,10 @@ SENSING_MODES = ("duty_cycle", "continuous")
 def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | None:
     """The ``left_region`` failure of the first trajectory row outside ``bounds``, or None.
 
-    The mission's own rule (:func:`auvsim.safeguards.left_region`): rows (n,) [m, m, s],
+    The mission's own rule (:func:`auvsim.mission.safeguards.left_region`): rows (n,) [m, m, s],
     bounds ((xmin, ymin), (xmax, ymax)) [m].
     """
-    from auvsim.safeguards import left_region as mission_rule
+    from auvsim.mission.safeguards import left_region as mission_rule
 
     return mission_rule(x, y, t_s, bounds)
 
@@ -73,7 +73,7 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
 class PlanCursor:
     """Progress of the hull along a planned polyline (n, 2) [m].
 
-    The projection is the guidance's own (:func:`auvsim.guidance_kernels.project_on_path`,
+    The projection is the guidance's own (:func:`auvsim.vehicle.guidance_kernels.project_on_path`,
     in a window ahead of the last segment), so progress is monotone and equals what the path
     follower reports when flying this path.
     """
@@ -138,7 +138,7 @@ class SteppedMission:
     """The mission loop one tick at a time, with the path to fly given from outside.
 
     Args:
-        cfg: the composed config (``auvsim.config.compose``); ``cfg.seed`` is the world's.
+        cfg: the composed config (``auvsim.config.schema.compose``); ``cfg.seed`` is the world's.
         world: the truth world for that seed.
         reference_planner: keep the configured planner's plan up to date on the mission's
             schedule (departure, re-plan triggers, after emergencies, at the path end).
@@ -336,7 +336,7 @@ class SteppedMission:
 
     def _plan(self, t_s: float, trigger: str):
         """Forecast and plan from here to the goal with the mission's rules
-        (:mod:`auvsim.replanning`): lead-in along the heading, warm start (Eq. 34), the rest
+        (:mod:`auvsim.mission.replanning`): lead-in along the heading, warm start (Eq. 34), the rest
         of the current plan as a seed, and kept when no slower."""
         xy = self.vehicle.position
         cursor = self.cursor if self.plans else None  # in flight: the plan being followed
@@ -383,9 +383,9 @@ class SteppedMission:
 
     # ------------------------------------------------------------------ metrics
     def metrics(self, planner_name: str, wall_s: float) -> dict:
-        """The ``metrics.json`` fields (definitions in :mod:`auvsim.mission`).
+        """The ``metrics.json`` fields (definitions in :mod:`auvsim.mission.loop`).
 
-        Keys of :data:`auvsim.metrics.METRIC_KEYS` this loop does not measure are None.
+        Keys of :data:`auvsim.mission.metrics.METRIC_KEYS` this loop does not measure are None.
         """
         traj = Trajectory.concatenate(self.trajectory) if self.trajectory else None
         feasible = [p for p in self.plans if p.feasible]

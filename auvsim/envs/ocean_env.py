@@ -1,7 +1,7 @@
 """``auvsim/*-v0``: the testbed's missions as a Gymnasium environment.
 
-One episode is one mission of :mod:`auvsim.mission`: the same seeded truth world
-(:class:`auvsim.world.TruthWorld`), MuJoCo hull, course-LOS guidance, sonar + H-ADCP and
+One episode is one mission of :mod:`auvsim.mission.loop`: the same seeded truth world
+(:class:`auvsim.world.truth.TruthWorld`), MuJoCo hull, course-LOS guidance, sonar + H-ADCP and
 PMHT/Kalman trackers, stepped one decision period (``decision_period_s``, default 5 s) at a
 time. Inside a step the mission's 1-s tick runs (:class:`auvsim.envs.loop.SteppedMission`).
 
@@ -54,7 +54,7 @@ manoeuvre, ``-collision_penalty`` per new obstacle contact, ``-land_penalty`` on
 or leaving the charted region (either ends the run), ``+goal_bonus`` on arrival.
 ``terminated``: goal reached, land hit, region left, or the simulation diverged / no path
 left; ``truncated``: ``mission.max_time_s`` reached. On the last step ``info`` carries every
-``metrics.json`` field (:data:`auvsim.metrics.METRIC_KEYS`).
+``metrics.json`` field (:data:`auvsim.mission.metrics.METRIC_KEYS`).
 
 Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
 overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
@@ -71,7 +71,7 @@ import numpy as np
 from gymnasium import spaces
 from omegaconf import OmegaConf
 
-from auvsim.config import ConfigError
+from auvsim.config.schema import ConfigError
 from auvsim.envs.loop import SENSING_MODES, SteppedMission
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
@@ -131,7 +131,7 @@ class AUVOceanEnv(gym.Env):
         goal_bonus: float = 1000.0,
         render_mode: str | None = None,
     ) -> None:
-        from auvsim.prepare import prepare
+        from auvsim.config.prepare import prepare
 
         if not isinstance(scenario, str) or not scenario:
             _fail(f"scenario must be a scenario name; got {scenario!r}")
@@ -286,7 +286,7 @@ class AUVOceanEnv(gym.Env):
     def _world(self, cfg, seed: int):
         world = self._world_cache.get(seed)
         if world is None:
-            from auvsim.world import TruthWorld
+            from auvsim.world.truth import TruthWorld
 
             # The world of `python -m auvsim.run ... seed=<seed>` (fixed truth horizon).
             world = TruthWorld.generate(

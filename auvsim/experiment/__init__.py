@@ -69,7 +69,7 @@ from auvsim.experiment.table import (
     flatten_record,
     write_results_csv,
 )
-from auvsim.metrics import METRIC_KEYS
+from auvsim.mission.metrics import METRIC_KEYS
 
 __all__ = [
     "BACKENDS",

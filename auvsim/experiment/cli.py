@@ -41,7 +41,7 @@ def check_grid_config(spec: ExperimentSpec) -> None:
     """
     if not spec.grid:
         return
-    from auvsim.config import ConfigError, compose
+    from auvsim.config.schema import ConfigError, compose
 
     cells = spec.cells
     checks = [(cell, spec.arms[0]) for cell in cells] + [(cells[0], a) for a in spec.arms[1:]]

@@ -146,7 +146,7 @@ def crossing_geometry(scenario) -> dict[str, float]:
 
 def cell_geometry(spec: ExperimentSpec) -> list[dict[str, float]]:
     """:func:`crossing_geometry` of every grid cell (composes the app config of each cell)."""
-    from auvsim.config import compose
+    from auvsim.config.schema import compose
 
     out = []
     for cell in spec.cells:

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from auvsim import stats
+from auvsim.experiment import stats as stats
 from auvsim.experiment.runfns import RunFn, resolve_run_fn, run_fn_name
 from auvsim.experiment.spec import ExperimentSpec, load_experiment
 from auvsim.experiment.store import (

@@ -15,7 +15,7 @@ from typing import Any
 RunFn = Callable[..., Mapping[str, Any]]
 
 #: Run functions a resume may take from ``sweep.json``, by short name -> ``module:function``.
-RUN_FUNCTIONS = {"mission": "auvsim.mission:run_from_overrides"}
+RUN_FUNCTIONS = {"mission": "auvsim.mission.loop:run_from_overrides"}
 DEFAULT_RUN_FN = RUN_FUNCTIONS["mission"]
 
 

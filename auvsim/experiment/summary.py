@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from auvsim import stats
+from auvsim.experiment import stats as stats
 from auvsim.experiment.spec import ExperimentSpec
 from auvsim.experiment.table import grid_cell_text
 
-#: The run function of the testbed itself (``auvsim.mission.run_from_overrides``).
-MISSION_RUN_FN = "auvsim.mission:run_from_overrides"
+#: The run function of the testbed itself (``auvsim.mission.loop.run_from_overrides``).
+MISSION_RUN_FN = "auvsim.mission.loop:run_from_overrides"
 
 
 def _num(v: Any) -> float:

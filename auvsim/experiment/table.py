@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from auvsim.metrics import METRIC_KEYS
+from auvsim.mission.metrics import METRIC_KEYS
 
 #: Columns the harness adds before the metrics.
 TASK_COLUMNS = ("run_id", "arm", "world", "execution", "env_seed", "status", "error", "overrides")

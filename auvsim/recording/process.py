@@ -21,7 +21,7 @@ Nothing can hang or vanish silently:
 * a child that died (killed, out of memory) is noticed at the next send, or at ``close``.
 
 The file is the same as an in-process recording (the same ``MissionRecorder`` writes it;
-``tests/auvsim/test_recording_process.py`` compares the two).
+``tests/auvsim/recording/test_recording_process.py`` compares the two).
 """
 
 from __future__ import annotations
@@ -192,7 +192,13 @@ class RecorderProcess:
 #: pyarrow loads at its first conversion) and the modules of the objects it is sent (charts,
 #: current fields, forecast maps, tracks), about 1 s. Done while the mission warms up and
 #: starts, instead of inside the first calls, where the backlog would grow.
-_AHEAD = ("rerun", "planner.chart", "planner.currents", "planner.environment", "planner.tracking")
+_AHEAD = (
+    "rerun",
+    "planner.chart.grid",
+    "planner.currents.fields",
+    "planner.forecast.maps",
+    "planner.tracking.tracks",
+)
 
 
 def _import_ahead() -> None:

@@ -5,7 +5,7 @@ is ``chart.water`` in chart order (row 0 = south) as RGB (water light blue, land
 ``world/chart/image``, placed in world metres by a static
 ``Transform3D(translation=(x0, y0, 0), scale=(res, res, 1))``: image pixel (column i,
 row j) then covers exactly the cell [x0 + i res, x0 + (i+1) res] × [y0 + j res,
-y0 + (j+1) res] of :class:`planner.chart.Chart`.
+y0 + (j+1) res] of :class:`planner.chart.grid.Chart`.
 """
 
 from __future__ import annotations

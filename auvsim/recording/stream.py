@@ -35,14 +35,14 @@ def open_stream(rr, path: pathlib.Path | None, recording_name: str, spawn_viewer
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
     # The file first: it is the product. The live stream is added only when a viewer
-    # listens (auvsim.viewer); otherwise one line says why and the file is all there is.
+    # listens (auvsim.recording.viewer); otherwise one line says why and the file is all there is.
     sinks = []
     live, message = False, ""
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         sinks.append(rr.FileSink(str(path)))
     if spawn_viewer:
-        from auvsim.viewer import open_live_viewer
+        from auvsim.recording.viewer import open_live_viewer
 
         url, message = open_live_viewer()
         if url is None:

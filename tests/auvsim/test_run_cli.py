@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auvsim import run, safeguards
-from auvsim.config import ConfigError
+from auvsim import run
+from auvsim.config.schema import ConfigError
+from auvsim.mission import safeguards as safeguards
 
 ROOT = Path(__file__).resolve().parents[2]
 #: A short, cheap mission: open water, straight-line planner, no pre-departure sensing.
@@ -148,7 +149,7 @@ def test_cfg_info_and_help(tmp_path):
     assert helped.returncode == 0
     groups = helped.stdout.split("== Config groups (group=option) ==")[1].split("==")[0]
     # Every option file of a group, sorted (the groups grow as scenarios and experiments land).
-    from auvsim.config import CONF_DIR
+    from auvsim.config.schema import CONF_DIR
 
     def options(group: str) -> str:
         return ", ".join(sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml")))
@@ -174,8 +175,8 @@ def test_left_region_names_the_row_outside():
 
 def test_mujoco_bad_acceleration_is_a_divergence_with_time_and_value(tmp_path, monkeypatch):
     """A relative water speed of 1e6 m/s: MuJoCo flags QACC and resets the hull; we raise."""
-    from auvsim.vehicle import SimulationDiverged, VehicleSimulator
-    from planner.currents import UniformCurrent
+    from auvsim.vehicle.simulator import SimulationDiverged, VehicleSimulator
+    from planner.currents.fields import UniformCurrent
 
     monkeypatch.chdir(tmp_path)
     sim = VehicleSimulator(
@@ -192,7 +193,7 @@ def test_mujoco_bad_acceleration_is_a_divergence_with_time_and_value(tmp_path, m
 
 
 def _short_mission(tmp_path):
-    from auvsim.mission import Mission
+    from auvsim.mission.loop import Mission
 
     cfg, world, _ = run.prepare([*SHORT, "mission.max_time_s=200", "mission.record=true"])
     return cfg, world, Mission(cfg, world, progress=False)
@@ -200,7 +201,7 @@ def _short_mission(tmp_path):
 
 def test_interrupted_mission_writes_what_was_flown(tmp_path):
     """KeyboardInterrupt on the 60th tick: files written, failure interrupted, re-raised."""
-    from auvsim.mission import run_mission
+    from auvsim.mission.loop import run_mission
     from auvsim.recording import ENTITY_PATHS, read_entity_rows, read_trajectory
 
     cfg, world, mission = _short_mission(tmp_path)
@@ -228,7 +229,7 @@ def test_interrupted_mission_writes_what_was_flown(tmp_path):
 
 
 def test_internal_error_inside_the_mission_is_a_failed_run(tmp_path):
-    from auvsim.mission import run_mission
+    from auvsim.mission.loop import run_mission
 
     cfg, world, mission = _short_mission(tmp_path)
     advance, ticks = mission.vehicle.advance, []
@@ -279,7 +280,7 @@ def test_signal_to_the_cli_exits_130_with_an_interrupted_run(tmp_path, sig):
 
 
 def test_pre_departure_sensing_shows_progress(capsys):
-    from auvsim.mission import Mission
+    from auvsim.mission.loop import Mission
 
     cfg, world, _ = run.prepare([*SHORT, "mission.presense_s=30"])
     Mission(cfg, world, progress=True)._presense()
@@ -301,8 +302,8 @@ def test_stall_guard():
 
 def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     """The hull flies nothing from the 5th tick on (for 40 ticks): the run must end, stalled."""
-    from auvsim.mission import run_mission
-    from auvsim.vehicle import Trajectory
+    from auvsim.mission.loop import run_mission
+    from auvsim.vehicle.simulator import Trajectory
 
     cfg, world, mission = _short_mission(None)
     advance, calls = mission.vehicle.advance, []
@@ -320,7 +321,7 @@ def test_a_mission_whose_time_stops_moving_fails_as_stalled():
 
 def test_a_first_run_says_that_it_compiles(tmp_path, monkeypatch, capsys):
     """Without the notice a first run sat silent for seconds after the summary."""
-    import auvsim.warmup as w
+    import auvsim.mission.warmup as w
 
     for cached, runs in ((False, "first"), (True, "warm")):
         monkeypatch.setattr(w, "kernels_cached", lambda cached=cached: cached)
@@ -334,7 +335,7 @@ def test_a_first_run_says_that_it_compiles(tmp_path, monkeypatch, capsys):
 @pytest.mark.slow
 def test_kernels_cached_reads_numbas_cache_index(tmp_path):
     """False on an empty cache directory, True once a warm-up has filled it."""
-    probe = "from auvsim.warmup import kernels_cached, warm_up; print(kernels_cached()); "
+    probe = "from auvsim.mission.warmup import kernels_cached, warm_up; print(kernels_cached()); "
     probe += "warm_up(); print(kernels_cached())"
     env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,

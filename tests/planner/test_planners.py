@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 
-from planner.chart import Chart
-from planner.currents import UniformCurrent, ZeroCurrent
-from planner.de import DESettings
-from planner.environment import ForecastMaps
-from planner.evaluate import path_travel_times
+from planner.chart.grid import Chart
+from planner.currents.fields import UniformCurrent, ZeroCurrent
+from planner.forecast.maps import ForecastMaps
+from planner.path.evaluate import path_travel_times
 from planner.planners import (
     PLANNER_NAMES,
     PlannerSettings,
@@ -15,6 +14,7 @@ from planner.planners import (
     ignores_current,
     plan_path,
 )
+from planner.search.de import DESettings
 
 A, B = (50.0, 50.0), (450.0, 400.0)
 REGION = ((0.0, 0.0), (500.0, 500.0))

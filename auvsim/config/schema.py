@@ -1,0 +1,565 @@
+"""Structured configuration: the schema of scenarios, planners and missions, and its validation.
+
+The YAML files in ``auvsim/conf`` are checked against these dataclasses by Hydra/OmegaConf
+(unknown keys and wrong types are rejected), and :func:`validate` adds the semantic checks
+(speed > 0, start and goal inside the region and on water, known planner and current kinds).
+Every rejection is a :class:`ConfigError` with one line that names the bad value and what is
+accepted; the CLI turns it into exit status 2 before anything is written.
+
+Units are SI throughout: metres, seconds, m/s, m²/s (vortex strength), radians only where the
+name says ``_rad`` (angles in configs are degrees, ``_deg``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig
+
+# One source of defaults: every default below is read from the settings dataclass of the
+# component it configures, never written here (tests/auvsim/config/test_defaults.py compares every
+# pair, so a literal that creeps back in, or a key mapped onto the wrong field, is caught).
+# All of those classes live in light modules (no scipy, no numba: a bad override is answered
+# before any simulator code loads, tests/test_import_cost.py): the sensors' in auvsim.onboard.sensors,
+# DE's, JADE's and the polish's in their own planner modules, and those of the modules that
+# load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
+# planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
+# from there too.
+from auvsim.onboard.sensors import HADCPSettings, SonarSettings
+from planner.search.de import STRATEGIES, DESettings
+from planner.search.jade import JADESettings
+from planner.search.polish import PolishSettings
+from planner.settings import (
+    OPTIMIZERS,
+    PLANNER_ALIASES,
+    PLANNER_NAMES,
+    RADIUS_METHODS,
+    TIME_MODES,
+    EvaluatorSettings,
+    ForecastSettings,
+    PlannerSettings,
+    TestbedSettings,
+)
+
+__all__ = [
+    "AppConfig",
+    "ConfigError",
+    "CurrentConfig",
+    "MissionConfig",
+    "ObstaclesConfig",
+    "PlannerConfig",
+    "ScenarioConfig",
+    "compose",
+    "known_scenarios",
+    "validate",
+]
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+CURRENT_KINDS = ("vortices", "uniform", "none")
+REPLAN_MODES = ("none", "interval", "trigger")
+
+
+class ConfigError(ValueError):
+    """A configuration the user must fix; its message is one line."""
+
+
+# --------------------------------------------------------------------------- scenario schema
+@dataclass
+class VortexSpec:
+    """One vortex of an explicit list: centre (m), drift (m/s), strength Γ (m²/s), radius δ (m)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    vx: float = 0.0
+    vy: float = 0.0
+    gamma: float = MISSING
+    delta: float = MISSING
+
+
+@dataclass
+class VortexGenerator:
+    """Random vortices (paper Sec. 5: four vortices, 0.1 m/s drift, current below 0.6 m/s)."""
+
+    count: int = 4
+    gamma_range: list[float] = field(default_factory=lambda: [150.0, 300.0])  # |Γ| m²/s
+    delta_range: list[float] = field(default_factory=lambda: [40.0, 80.0])  # m
+    drift_speed_mps: float = 0.1
+    speed_cap_mps: float = 0.6
+    # Centres are drawn in the region shrunk by this margin on every side (m).
+    margin_m: float = 50.0
+    # Eddies in a tidal stream are carried by it: add the tide's velocity at each centre at
+    # departure to the drawn drift (issue 11; needs the `tide` part).
+    drift_with_tide: bool = False
+
+
+@dataclass
+class BackgroundSpec:
+    """Background flow linear in space: ``velocity + gradient (p - origin)`` (m/s, 1/s, m)."""
+
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    gradient: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0], [0.0, 0.0]])
+    origin: list[float] = field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclass
+class TidalConstituentSpec:
+    """One tidal harmonic ``A cos(ω t - φ)`` flowing toward ``direction_deg`` (ENU, from east)."""
+
+    name: str = "M2"  # M2, S2, N2, K2, K1, O1 take their period from the name
+    amplitude_mps: float = MISSING
+    direction_deg: float = 0.0
+    phase_deg: float = 0.0
+    period_h: float | None = None  # overrides the named period
+
+
+@dataclass
+class TideSpec:
+    constituents: list[TidalConstituentSpec] = field(default_factory=list)
+    shape: str = "uniform"  # uniform | coast (s = min(1, distance to land / coast_width_m))
+    coast_width_m: float = 200.0
+    onboard: bool = False  # the vehicle carries this tide table (else it must estimate it)
+
+
+@dataclass
+class GriddedSpec:
+    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the rules)."""
+
+    file: str = ""  # absolute, or relative to the working directory or the repository
+    start_time: str | None = None  # ISO date-time of mission t = 0; None = the file's first
+    onboard: bool = True  # the vehicle carries this forecast as its prior
+
+
+@dataclass
+class CurrentConfig:
+    """The true current: a sum of parts (vortices, background, tide, gridded).
+
+    ``parts`` lists them; unset, ``kind`` chooses the classic single part (vortices, a
+    uniform ``velocity``, or none). See auvsim/world/current_parts.py.
+    """
+
+    kind: str | None = None  # vortices (default) | uniform | none; only when parts is unset
+    parts: list[str] | None = None  # any of: vortices, background, tide, gridded
+    velocity: list[float] = field(default_factory=lambda: [0.0, 0.0])  # kind=uniform, m/s
+    background: BackgroundSpec = field(default_factory=BackgroundSpec)
+    tide: TideSpec = field(default_factory=TideSpec)
+    gridded: GriddedSpec = field(default_factory=GriddedSpec)
+    vortices: list[VortexSpec] | None = None  # explicit list; None = draw `random`
+    random: VortexGenerator = field(default_factory=VortexGenerator)
+    # Process noise of the vortex states (Eq. 11 with Q of Eq. 7): q [m/s^1.5] on the centres,
+    # random-walk intensities [unit/sqrt(s)] on strength and radius.
+    q_centre: float = 5e-4
+    q_gamma: float = 0.05
+    q_delta: float = 0.01
+    truth_dt_s: float = 1.0
+
+
+@dataclass
+class ObstacleSpec:
+    """One moving obstacle: position (m), velocity (m/s), radius (m)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    vx: float = 0.0
+    vy: float = 0.0
+    radius: float = 5.0
+
+
+@dataclass
+class ObstacleGenerator:
+    """Random CV obstacles: one per entry of `speeds_mps`, headings uniform."""
+
+    speeds_mps: list[float] = field(default_factory=list)
+    radius_m: float = 5.0
+    # Box [xmin, ymin, xmax, ymax] the initial positions are drawn from (m); empty = region.
+    spawn_box: list[float] = field(default_factory=list)
+    min_distance_to_start_m: float = 80.0
+
+
+@dataclass
+class ObstaclesConfig:
+    explicit: list[ObstacleSpec] | None = None
+    random: ObstacleGenerator = field(default_factory=ObstacleGenerator)
+    q: float = 3e-4  # Eq. 7 process-noise intensity q [m/s^1.5] (CV "in a period", Sec. 2.2)
+    truth_dt_s: float = 1.0
+
+
+@dataclass
+class StaticZone:
+    """A static no-fly disk (marked on the chart like land)."""
+
+    x: float = MISSING
+    y: float = MISSING
+    radius: float = MISSING
+
+
+@dataclass
+class SonarConfig:
+    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these are)."""
+
+    range_m: float = SonarSettings.range_m
+    fov_deg: float = SonarSettings.fov_deg
+    p_detect: float = SonarSettings.p_detect
+    clutter_rate: float = SonarSettings.clutter_rate  # mean false alarms per scan
+    sigma_m: float = SonarSettings.sigma_m
+    period_s: float = SonarSettings.period_s
+
+
+@dataclass
+class HADCPConfig:
+    """H-ADCP as a vortex-parameter sensor; noise as variances (paper 5.1: N(0,1), (0,0.5))."""
+
+    range_m: float = HADCPSettings.range_m  # look-ahead beam length
+    # a vortex is sensed when its centre is within this x δ of the beam
+    influence_factor: float = HADCPSettings.influence_factor
+    p_detect: float = HADCPSettings.p_detect
+    centre_var_m2: float = HADCPSettings.centre_var_m2
+    gamma_var: float = HADCPSettings.gamma_var
+    delta_var: float = HADCPSettings.delta_var
+    period_s: float = HADCPSettings.period_s
+    # Pre-departure sensing sweeps the beam over this many bearings (the vehicle turns on the spot).
+    presense_bearings: int = 36
+    # parameters: the paper's vortex-parameter sensor; beams: along-beam velocity bins fitted
+    # by planner/tracking/beam_estimator.py (see auvsim/onboard/sensors.py).
+    model: str = HADCPSettings.model
+    # Noise of the mean water velocity the parameter sensor reports besides the vortices (m/s).
+    background_std_mps: float = HADCPSettings.background_std_mps
+    beam_angles_deg: list[float] = field(
+        default_factory=lambda: list(HADCPSettings.beam_angles_deg)
+    )
+    cell_size_m: float = HADCPSettings.cell_size_m
+    n_cells: int = HADCPSettings.n_cells
+    blanking_m: float = HADCPSettings.blanking_m
+    cell_noise_mps: float = HADCPSettings.cell_noise_mps  # per-cell Doppler noise (1 sigma)
+    # error of the own velocity removed from the bins
+    nav_velocity_sigma_mps: float = HADCPSettings.nav_velocity_sigma_mps
+    # estimate the background onboard: auto (= non-vortex parts) | on | off
+    mean_flow: str = HADCPSettings.mean_flow
+
+
+@dataclass
+class SensorsConfig:
+    sonar: SonarConfig = field(default_factory=SonarConfig)
+    hadcp: HADCPConfig = field(default_factory=HADCPConfig)
+
+
+@dataclass
+class ScenarioConfig:
+    """A world: region, chart, start/goal, vehicle speed, current, obstacles, sensors."""
+
+    name: str = MISSING
+    description: str = ""
+    region: list[float] = field(default_factory=lambda: [500.0, 500.0])  # width, height (m)
+    chart: str | None = None  # None, "luxi", or a path to .geojson/.png/.npy
+    chart_resolution_m: float = 5.0
+    chart_origin_lonlat: list[float] | None = None  # (lon, lat) of the SW corner, GeoJSON charts
+    start: list[float] = field(default_factory=lambda: [50.0, 50.0])
+    goal: list[float] = field(default_factory=lambda: [450.0, 400.0])
+    speed_mps: float = EvaluatorSettings.speed_mps  # water-referenced cruise speed V_a
+    current: CurrentConfig = field(default_factory=CurrentConfig)
+    obstacles: ObstaclesConfig = field(default_factory=ObstaclesConfig)
+    static_zones: list[StaticZone] = field(default_factory=list)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    replanning: bool = False  # the paper's scenario uses re-planning by default
+    resense_unexplored: bool = False  # re-sense when the path ahead leaves the sensed water
+
+
+# --------------------------------------------------------------------------- planner schema
+@dataclass
+class PlannerConfig:
+    """DE planner (Table 1 defaults) and the forecast it plans against."""
+
+    name: str = "fcp"
+    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class" or an
+    # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
+    _target_: str | None = None
+    # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
+    # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
+    forecast: str = "auto"
+    # The search: testbed (lattice route -> JADE -> polish, planner/search/testbed.py) | paper (the
+    # Table 1 DE below, Eq. 13-15, for reproduction).
+    optimizer: str = PlannerSettings.optimizer
+    lattice_spacing_m: float = TestbedSettings.lattice_spacing_m  # testbed: global-stage lattice h
+    testbed_population: int = JADESettings.population  # testbed: JADE population
+    testbed_iterations: int = JADESettings.iterations  # testbed: JADE generations
+    # testbed: BFGS iterations per polished candidate (0 = off)
+    polish_iterations: int = PolishSettings.iterations
+    # DE mutation: paper (Eq. 13, base c_i) | rand1 (base random)
+    strategy: str = DESettings.strategy
+    population: int = DESettings.population
+    iterations: int = DESettings.iterations
+    scale_f: float = DESettings.scale_f
+    crossover: float = DESettings.crossover
+    control_points: int = DESettings.control_points
+    reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
+    # Algorithm 1 maps ("piecewise") or "continuous"
+    time_mode: str = EvaluatorSettings.time_mode
+    # The forecast maps:
+    interval_s: float = ForecastSettings.interval_s  # T_s
+    n_maps: int = ForecastSettings.n_maps
+    eta: float = ForecastSettings.eta  # tolerable collision probability (Eq. 8)
+    radius_method: str = ForecastSettings.radius_method
+    safety_margin_m: float = ForecastSettings.safety_margin_m
+    # A track whose uncertainty radius exceeds this is left out of the map (lost track).
+    max_uncertainty_radius_m: float = ForecastSettings.max_uncertainty_radius_m
+
+
+# --------------------------------------------------------------------------- mission schema
+@dataclass
+class ReplanConfig:
+    mode: str = "auto"  # auto (= scenario.replanning ? trigger : none) | none | interval | trigger
+    interval_s: float = 200.0
+    trigger_trace_m2: float = 100.0  # S of Eq. 35 [m²], position block of P(k+i|k)
+    max_replans: int = 10
+    sensing_s: float = 20.0  # sensing on for this long before each re-plan (duty cycle)
+    min_remaining_s: float = 100.0  # no re-plan when the plan expects to arrive sooner
+    # Re-sensing for the unknown (auvsim/onboard/resense.py): auto = scenario.resense_unexplored.
+    unexplored: str = "auto"  # auto | on | off
+    unexplored_share: float = 0.25  # of the path ahead (H-ADCP range) outside sensed water
+    max_interval_s: float = 300.0  # with unexplored on: re-sense and re-plan at least this often
+    coverage_cell_m: float = 20.0
+
+
+@dataclass
+class MissionConfig:
+    presense_s: float = 200.0  # pre-departure sensing: "several intervals" of T_s (Sec. 5.1)
+    goal_radius_m: float = 2.0
+    max_time_s: float = 3000.0
+    safety_distance_m: float = 2.0  # online collision avoidance threshold
+    emergency_penalty_s: float = 30.0
+    physics_dt_s: float = 0.01
+    control_dt_s: float = 0.1
+    replan: ReplanConfig = field(default_factory=ReplanConfig)
+    record: bool = True
+
+
+@dataclass
+class AppConfig:
+    scenario: ScenarioConfig = MISSING
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    mission: MissionConfig = field(default_factory=MissionConfig)
+    seed: int = 0
+    env_seed: int | None = (
+        None  # None = seed; a different value varies only the truth world's noise
+    )
+    quiet: bool = False  # no progress bar or summary table (the run directory is still printed)
+    overwrite: bool = False  # allow writing into a run directory that already holds files
+    viewer: bool = False  # open the Rerun viewer on the recording (never in CI)
+
+
+def _register() -> None:
+    cs = ConfigStore.instance()
+    cs.store(name="app_schema", node=AppConfig)
+    cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)
+    cs.store(group="planner", name="planner_schema", node=PlannerConfig)
+
+
+_register()
+
+
+def known_scenarios() -> list[str]:
+    return sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))
+
+
+def known_planners() -> list[str]:
+    return sorted(p.stem for p in (CONF_DIR / "planner").glob("*.yaml"))
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
+    """Turn a Hydra/OmegaConf error into one actionable line."""
+    msg = str(exc)
+    cause = str(exc.__cause__ or "")
+    first = _one_line(exc)
+    if "Could not find 'hydra/launcher/" in msg:
+        name = msg.split("'hydra/launcher/", 1)[1].split("'", 1)[0]
+        return (
+            f"Hydra launcher {name!r} is not installed (pip install hydra-{name}-launcher); "
+            "the basic launcher needs nothing"
+        )
+    if "Could not find" in msg or "MissingConfigException" in type(exc).__name__:
+        for group, known in (("scenario", known_scenarios()), ("planner", known_planners())):
+            if f"'{group}/" in msg or f"{group}=" in msg.split("\n")[0]:
+                bad = [o.split("=", 1)[1] for o in overrides if o.startswith(f"{group}=")]
+                return f"unknown {group} {bad[0] if bad else '?'!r}; known: {', '.join(known)}"
+        return first
+    full_key = next(
+        (ln.split(":", 1)[1].strip() for ln in cause.splitlines() if "full_key:" in ln), ""
+    )
+    if "not in" in cause and full_key:
+        return f"unknown config key {full_key!r} (see auvsim/config/schema.py for the schema)"
+    if cause and full_key:
+        return f"wrong type for {full_key}: {_one_line(Exception(cause))}"
+    return first
+
+
+def compose(overrides: list[str] | None = None, *, with_hydra: bool = False) -> DictConfig:
+    """Compose and validate the application config from Hydra-style overrides.
+
+    >>> cfg = compose(["scenario=open_water", "planner=scp", "seed=7"])
+
+    Raises:
+        ConfigError: one line naming the problem and the accepted values.
+    """
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = list(overrides or [])
+    if not any(o.startswith("scenario=") for o in overrides):
+        pass  # the default list picks luxi
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = hydra_compose(
+                config_name="config", overrides=overrides, return_hydra_config=with_hydra
+            )
+    except Exception as exc:  # Hydra raises many types; all become one line
+        raise ConfigError(_explain_compose_error(exc, overrides)) from None
+    finally:
+        GlobalHydra.instance().clear()
+    validate(cfg)
+    return cfg
+
+
+def _check(cond: bool, message: str) -> None:
+    if not cond:
+        raise ConfigError(message)
+
+
+def _finite(name: str, value: Any) -> None:
+    _check(
+        isinstance(value, int | float) and math.isfinite(value), f"{name} must be finite: {value}"
+    )
+
+
+def validate(cfg: DictConfig) -> None:
+    """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line).
+
+    Every number is checked first (finite, its interval: ``auvsim.config.validation``), then the
+    names and kinds below, then the relations between keys and the memory estimate.
+    """
+    from auvsim.config import validation as validation
+
+    validation.check_numbers(cfg)
+    sc = cfg.scenario
+    _check(len(sc.region) == 2, f"scenario.region must be [width, height]; got {list(sc.region)}")
+    w, h = float(sc.region[0]), float(sc.region[1])
+    _check(w > 0 and h > 0, f"scenario.region must be positive; got {[w, h]}")
+    _check(sc.speed_mps > 0, f"scenario.speed_mps must be > 0; got {sc.speed_mps}")
+    _check(sc.chart_resolution_m > 0, "scenario.chart_resolution_m must be > 0")
+    for name in ("start", "goal"):
+        p = list(sc[name])
+        _check(len(p) == 2, f"scenario.{name} must be [x, y]; got {p}")
+        for v in p:
+            _finite(f"scenario.{name}", v)
+        _check(
+            0 <= p[0] <= w and 0 <= p[1] <= h,
+            f"scenario.{name} {p} is outside the region [0, {w:g}] x [0, {h:g}]",
+        )
+    cur = sc.current
+    _check(
+        cur.kind in CURRENT_KINDS + (None,),
+        f"scenario.current.kind {cur.kind!r} unknown; accepted: {', '.join(CURRENT_KINDS)}",
+    )
+    from auvsim.world.current_parts import validate_current_parts
+
+    validate_current_parts(cfg, ConfigError)
+    if cur.kind == "uniform":
+        _check(len(cur.velocity) == 2, "scenario.current.velocity must be [u, v] (m/s)")
+        _check(
+            math.hypot(*cur.velocity) < sc.speed_mps,
+            f"uniform current {list(cur.velocity)} is not slower than the vehicle "
+            f"({sc.speed_mps} m/s): no path can make progress against it",
+        )
+    if cur.kind in ("vortices", None):
+        if cur.vortices:
+            for i, v in enumerate(cur.vortices):
+                _check(v.delta > 0, f"scenario.current.vortices[{i}].delta must be > 0")
+        else:
+            g = cur.random
+            _check(g.count >= 0, "scenario.current.random.count must be >= 0")
+            _check(
+                len(g.gamma_range) == 2 and 0 < g.gamma_range[0] <= g.gamma_range[1],
+                "scenario.current.random.gamma_range must be 0 < lo <= hi; "
+                f"got {list(g.gamma_range)}",
+            )
+            _check(
+                len(g.delta_range) == 2 and 0 < g.delta_range[0] <= g.delta_range[1],
+                "scenario.current.random.delta_range must be 0 < lo <= hi; "
+                f"got {list(g.delta_range)}",
+            )
+            _check(g.speed_cap_mps > 0, "scenario.current.random.speed_cap_mps must be > 0")
+    for i, z in enumerate(sc.static_zones):
+        _check(z.radius > 0, f"scenario.static_zones[{i}].radius must be > 0")
+    if sc.obstacles.explicit:
+        for i, o in enumerate(sc.obstacles.explicit):
+            _check(o.radius > 0, f"scenario.obstacles.explicit[{i}].radius must be > 0")
+    for s in sc.obstacles.random.speeds_mps:
+        _check(s >= 0, f"obstacle speeds must be >= 0; got {s}")
+
+    pl = cfg.planner
+    names = PLANNER_NAMES + tuple(PLANNER_ALIASES)
+    _check(pl.name in names, f"planner.name {pl.name!r} unknown; accepted: {', '.join(names)}")
+    _check(
+        pl.forecast in ("auto", "kalman", "static", "oracle"),
+        f"planner.forecast {pl.forecast!r} unknown; accepted: auto, kalman, static, oracle",
+    )
+    _check(
+        pl.strategy in STRATEGIES,
+        f"planner.strategy {pl.strategy!r} unknown; accepted: {', '.join(STRATEGIES)}",
+    )
+    _check(
+        pl.optimizer in OPTIMIZERS,
+        f"planner.optimizer {pl.optimizer!r} unknown; accepted: {', '.join(OPTIMIZERS)}",
+    )
+    _check(
+        math.isfinite(pl.lattice_spacing_m) and pl.lattice_spacing_m > 0,
+        f"planner.lattice_spacing_m must be a positive number; got {pl.lattice_spacing_m}",
+    )
+    _check(
+        pl.testbed_population >= 4,
+        f"planner.testbed_population must be >= 4; got {pl.testbed_population}",
+    )
+    _check(
+        pl.testbed_iterations >= 1,
+        f"planner.testbed_iterations must be >= 1; got {pl.testbed_iterations}",
+    )
+    _check(
+        pl.polish_iterations >= 0,
+        f"planner.polish_iterations must be >= 0; got {pl.polish_iterations}",
+    )
+    _check(pl.population >= 4, f"planner.population must be >= 4; got {pl.population}")
+    _check(pl.iterations >= 1, f"planner.iterations must be >= 1; got {pl.iterations}")
+    _check(pl.control_points >= 1, f"planner.control_points must be >= 1; got {pl.control_points}")
+    _check(0 < pl.scale_f <= 2, f"planner.scale_f must be in (0, 2]; got {pl.scale_f}")
+    _check(0 <= pl.crossover <= 1, f"planner.crossover must be in [0, 1]; got {pl.crossover}")
+    _check(0 <= pl.reuse_rate < 1, f"planner.reuse_rate must be in [0, 1); got {pl.reuse_rate}")
+    _check(0 < pl.eta < 1, f"planner.eta must be in (0, 1); got {pl.eta}")
+    _check(pl.interval_s > 0 and pl.n_maps >= 1, "planner.interval_s > 0 and n_maps >= 1 needed")
+    _check(
+        pl.time_mode in TIME_MODES,
+        f"planner.time_mode {pl.time_mode!r} unknown; accepted: {', '.join(TIME_MODES)}",
+    )
+    _check(
+        pl.radius_method in RADIUS_METHODS,
+        f"planner.radius_method {pl.radius_method!r} unknown; "
+        f"accepted: {', '.join(RADIUS_METHODS)}",
+    )
+    ms = cfg.mission
+    _check(
+        ms.replan.mode in REPLAN_MODES + ("auto",),
+        f"mission.replan.mode {ms.replan.mode!r} unknown; "
+        f"accepted: auto, {', '.join(REPLAN_MODES)}",
+    )
+    _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
+    _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
+    validation.check_relations(cfg)
+    validation.check_memory(cfg)

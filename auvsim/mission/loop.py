@@ -1,0 +1,564 @@
+"""The closed-loop mission: sense, forecast, plan, fly, re-plan, avoid (paper Fig. 1, Sec. 4-5).
+
+This is the one module that wires the onboard algorithms (``planner``) to the simulated world
+(``auvsim``). The loop in :meth:`Mission.run` reads like the paper's Fig. 1:
+
+1. pre-departure sensing (sonar + H-ADCP for ``mission.presense_s``) so the estimates converge;
+2. forecast (Kalman N-step prediction -> forecast maps M_1..M_N; or the static snapshot for
+   SCP/SEP; the current ignored for OCIP) and the first DE plan;
+3. fly the path with the MuJoCo hull and LOS guidance in the true, evolving world;
+4. sensing is duty-cycled (Sec. 4.1): off in flight until a re-plan is due; a re-plan is
+   triggered at a fixed interval or when trace P(k+i|k) > S (Eq. 35); the sensors then work for
+   ``replan.sensing_s``, the Kalman filters absorb the new scans (Eq. 32-33), and DE re-plans
+   from the current position with a warm start (Eq. 34);
+5. online collision avoidance (Sec. 5.2/5.4): an obstacle within the safety distance triggers an
+   emergency manoeuvre flown by the hull, the paper's 30 s penalty, then a re-plan;
+6. the goal is reached within ``mission.goal_radius_m``; or the run fails with a reason
+   (land, ``left_region``, ``stalled``, ``divergence``, timeout, no feasible path; a run
+   stopped by an exception or a signal gets :func:`auvsim.mission.safeguards.record_stop`'s record).
+
+Sensing of the current goes through :class:`auvsim.onboard.current_sensing.CurrentSensing` (the
+H-ADCP's scan model with its measurement covariances, the mean flow, the sensed-water map),
+and :class:`auvsim.onboard.resense.ResenseTrigger` adds a re-plan rule for unexplored water.
+
+Clocks (nested, explicit): physics step (``physics_dt_s``, inside the vehicle), control period
+(``control_dt_s``, inside the vehicle), the loop tick (``TICK_S`` = 1 s: sensing, threat checks,
+triggers), the forecast-map interval T_s (``planner.interval_s``).
+
+Metric definitions (``metrics.json``, SI units):
+
+* ``expected_time_s``: arrival time the planner expects, measured from departure: the start time
+  of the last plan plus its expected travel time (equal to the first plan's estimate when
+  there is no re-plan);
+* ``sim_time_s``: simulated time from departure to arrival (or to the end of the run);
+* ``execution_time_s``: ``sim_time_s + penalty_time_s`` (30 s per emergency manoeuvre);
+* clearances: vehicle position to obstacle surface (centre distance - obstacle radius), and to
+  the nearest land/no-go cell; ``null`` when there is nothing to clear;
+* ``energy_j``: shaft energy integrated by the hull model.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from auvsim.mission import safeguards as safeguards
+from auvsim.mission.metrics import METRIC_KEYS
+from auvsim.mission.outputs import (
+    RecordingTap,
+    mission_metrics,
+    summary_table,
+    write_metrics,
+    write_trajectory_csv,
+)
+from auvsim.mission.replanning import LEAD_IN_M, PathRest, ReplanRule, plan_from_here
+from auvsim.mission.threats import EMERGENCY_MAX_S, ThreatMonitor, evasive_path
+from auvsim.onboard.builder import Onboard, build_onboard
+from auvsim.onboard.current_sensing import CurrentSensing
+from auvsim.onboard.resense import ResenseTrigger
+from auvsim.vehicle.simulator import SimulationDiverged, Trajectory, VehicleSimulator
+from auvsim.world.truth import RandomStreams, TruthWorld
+from planner.forecast.maps import ForecastMaps
+from planner.planners import PlanResult
+
+__all__ = [
+    "EMERGENCY_MAX_S",
+    "METRIC_KEYS",
+    "Mission",
+    "run_and_report",
+    "run_from_overrides",
+    "run_mission",
+]
+
+TICK_S = 1.0  # the loop tick [s]: sensing, threat checks and re-plan triggers
+
+
+@dataclass
+class PlanLog:
+    """One plan of the mission: when, its CPU cost [s], expected travel time [s], why."""
+
+    t_s: float
+    cpu_s: float
+    expected_time_s: float
+    trigger: str
+    feasible: bool
+    path: np.ndarray = field(repr=False)
+
+
+@dataclass
+class DutyCycle:
+    """When the sensors are awake and when the next re-plan is due (Sec. 4.1).
+
+    ``sensing_until_s``: the sensors scan while the clock is at or before it;
+    ``replan_at_s``: the pending re-plan's time (None: none pending) and ``reason`` its trigger.
+    """
+
+    sensing_until_s: float = -math.inf
+    replan_at_s: float | None = None
+    reason: str = ""
+
+    def awake(self, t_s: float) -> bool:
+        return t_s <= self.sensing_until_s
+
+    def replan_at(self, t_s: float, reason: str) -> None:
+        self.replan_at_s, self.reason = t_s, reason
+
+
+class _NoBar:
+    def update(self, n: float) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+class Mission:
+    """One run of the paper's strategy in the testbed. See the module docstring.
+
+    ``onboard`` replaces the components built from ``cfg`` (:func:`auvsim.onboard.builder.build_onboard`),
+    e.g. with a stub planner or forecast in a test.
+    """
+
+    def __init__(
+        self,
+        cfg,
+        world: TruthWorld,
+        recorder=None,
+        progress: bool = False,
+        onboard: Onboard | None = None,
+    ) -> None:
+        self.cfg = cfg
+        self.world = world
+        self.progress = progress
+        sc = cfg.scenario
+        # Plain dataclass copy of the mission settings: the loop reads them every tick, and
+        # OmegaConf attribute access costs microseconds each.
+        self.ms = OmegaConf.to_object(cfg.mission)
+        self.onboard = onboard if onboard is not None else build_onboard(cfg, world)
+        # Issue 11: the H-ADCP's scan model, mean flow and sensed-water map; the re-sensing
+        # trigger (unexplored water ahead, or an old plan) reads its coverage map.
+        self.currents = self.onboard.currents
+        if self.currents is None:  # a hand-built Onboard: the default around its H-ADCP
+            streams = RandomStreams(int(cfg.seed), cfg.env_seed)
+            self.currents = CurrentSensing(cfg, world, self.onboard.hadcp, streams)
+        self.resense = ResenseTrigger.from_config(cfg, float(cfg.scenario.sensors.hadcp.range_m))
+        self.replan_mode = self.ms.replan.mode
+        if self.replan_mode == "auto":
+            self.replan_mode = "trigger" if sc.replanning else "none"
+        ob = self.onboard
+        self.replan_rule = ReplanRule(
+            self.replan_mode, self.ms.replan, self.resense,
+            ob.sonar.settings.range_m, ob.hadcp.settings.range_m,
+        )  # fmt: skip
+        start = np.asarray(sc.start, float)
+        goal = np.asarray(sc.goal, float)
+        heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
+        self.vehicle = VehicleSimulator(
+            world.current,
+            start,
+            heading,
+            t0_s=0.0,
+            physics_dt_s=float(self.ms.physics_dt_s),
+            control_dt_s=float(self.ms.control_dt_s),
+            start_speed_mps=float(sc.speed_mps),
+        )
+        self.start, self.goal = start, goal
+        self.threats = ThreatMonitor(
+            world, float(self.ms.safety_distance_m), float(self.ms.emergency_penalty_s)
+        )
+        self.duty = DutyCycle()
+        self.plans: list[PlanLog] = []
+        self.trajectory: list[Trajectory] = []
+        self.events: list[tuple[float, str]] = []
+        self._last_plan: PlanResult | None = None
+        self._last_forecast: ForecastMaps | None = None
+        self._last_plan_t = 0.0
+        self._last_plan_expected_arrival = math.inf
+        self._current_path: PathRest | None = None  # the planned or evasive path being flown
+        #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
+        self.timing = dict.fromkeys(
+            ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
+        )
+        self.tap = RecordingTap(recorder, self.timing)
+
+    @property
+    def recorder(self):
+        """The Rerun recorder (None: no recording); ``run_mission`` sets it after building."""
+        return self.tap.recorder
+
+    @recorder.setter
+    def recorder(self, recorder) -> None:
+        self.tap.recorder = recorder
+
+    @contextlib.contextmanager
+    def _timed(self, part: str):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timing[part] += time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ main loop
+    def run(self) -> dict:
+        """Paper Fig. 1: sense, forecast and plan; then each tick fly, check threats, sense,
+        re-plan when due, until the goal, a failure or the time limit."""
+        wall0 = time.perf_counter()
+        self.tap.setup(self.world.chart, self.start, self.goal)
+        with self._timed("sensing_tracking"):
+            self._presense()
+        first = self._plan(0.0, "departure")
+        self.tap.world(0.0, self.world, self.onboard, self._last_forecast, with_current=True)
+        failure = None if first.feasible else f"no feasible path at departure ({first.message})"
+        arrival_t: float | None = None
+        bar = self._progress_bar(enabled=failure is None)
+        stall = safeguards.StallGuard()  # simulated time that stopped moving ends the run
+        try:
+            while failure is None:
+                if self.vehicle.t_s >= self.ms.max_time_s:
+                    failure = f"timeout after {self.ms.max_time_s:g} s"
+                    break
+                traj = self._fly_tick()
+                t = self.vehicle.t_s
+                failure = stall.check(t)
+                if failure is not None:
+                    break
+                bar.update(TICK_S)
+                self.tap.tick(t, traj, self.world, self.onboard, self._last_forecast)
+                if len(traj.t_s):  # outside the charted region: nothing there is known
+                    failure = safeguards.left_region(
+                        traj.x, traj.y, traj.t_s, self.world.chart.bounds
+                    )
+                    if failure is not None:
+                        break
+                if self.threats.hits_land(traj):
+                    failure = "collision with land or a no-go area"
+                    break
+                self._avoid_obstacles(t, traj)
+                arrival_t = self._arrival_time(traj)
+                if arrival_t is not None:
+                    break
+                if self.threats.emergency_ends(t):  # the obstacle is clear: re-plan from here
+                    self.duty.replan_at(t, "after_emergency")
+                if self.duty.awake(t):
+                    with self._timed("sensing_tracking"):
+                        self._sense(t, self.vehicle.position, self.vehicle.heading_rad)
+                failure = self._replan_if_due(t)
+        except SimulationDiverged as exc:
+            failure = f"divergence: {exc}"
+        finally:
+            bar.close()
+        return self._finish(failure, arrival_t, wall0)
+
+    def _finish(self, failure: str | None, arrival_t: float | None, wall0: float) -> dict:
+        """The flown trajectory and ``metrics`` of the run (``metrics.json``)."""
+        self.trajectory_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
+        self.metrics = mission_metrics(
+            self.cfg,
+            plans=self.plans,
+            trajectory=self.trajectory_all,
+            threats=self.threats,
+            energy_j=self.vehicle.energy_j,
+            reached=arrival_t is not None,
+            arrival_t_s=math.nan if arrival_t is None else arrival_t,
+            end_t_s=self.vehicle.t_s,
+            failure=failure,
+            wall_s=time.perf_counter() - wall0,
+        )
+        return self.metrics
+
+    def _progress_bar(self, enabled: bool):
+        if not (self.progress and enabled):
+            return _NoBar()
+        from tqdm import tqdm
+
+        return tqdm(total=float(self.ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
+
+    # ------------------------------------------------------------------ fly
+    def _fly_tick(self) -> Trajectory:
+        """One loop tick of the hull and its guidance in the true current -> the rows flown."""
+        with self._timed("physics_guidance"):
+            traj = self.vehicle.advance(TICK_S)
+            if len(traj.t_s) == 0:  # path finished exactly: nothing flown this tick
+                traj = self.vehicle.advance(TICK_S)
+        self.trajectory.append(traj)
+        return traj
+
+    def _arrival_time(self, traj: Trajectory) -> float | None:
+        """The time [s] of the first 10 Hz row inside the goal radius, or None."""
+        if not len(traj.t_s):
+            return None
+        d_goal = np.hypot(traj.x - self.goal[0], traj.y - self.goal[1])
+        inside = np.flatnonzero(d_goal <= self.ms.goal_radius_m)
+        return float(traj.t_s[inside[0]]) if inside.size else None
+
+    # ------------------------------------------------------------------ threats
+    def _avoid_obstacles(self, t_s: float, traj: Trajectory) -> None:
+        """Sec. 5.2: an obstacle within the safety distance -> fly an evasive manoeuvre."""
+        k = self.threats.check(t_s, traj, self._event)
+        if k is None:
+            return
+        obstacle_xy = self.world.obstacle_states(t_s)[k, :2]
+        evasive = evasive_path(
+            self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
+        )
+        self._fly(evasive)
+        self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
+        safety = self.threats.safety_distance_m
+        self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
+
+    # ------------------------------------------------------------------ sensing
+    def _scan_obstacles(self, t_s: float, xy: np.ndarray, heading: float) -> None:
+        sonar = self.onboard.sonar
+        det = sonar.scan(xy, heading, self.world.obstacle_states(t_s)[:, :2])
+        self.onboard.obstacle_tracker.step(
+            t_s, det, in_view=lambda x: sonar.covers(xy, heading, x[:, :2])
+        )
+
+    def _sense(self, t_s: float, xy: np.ndarray, heading: float) -> None:
+        """One tick of the sensors that are due (Sec. 3.2): scans go to the trackers."""
+        ob = self.onboard
+        if ob.sonar.due(t_s):
+            self._scan_obstacles(t_s, xy, heading)
+        if ob.hadcp.due(t_s):
+            # The scan model (vortex parameters or fitted beam bins) and its covariances.
+            z = self.currents.vortex_scan(t_s, xy, heading, ob.vortex_tracker.tracks)
+            ob.vortex_tracker.step(
+                t_s,
+                z,
+                in_view=lambda x: ob.hadcp.senses(xy, heading, x),
+                measurement_covs=self.currents.last_measurement_covs,
+            )
+
+    def _presense(self) -> None:
+        """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
+
+        The vehicle holds station and turns its H-ADCP beam over ``presense_bearings``
+        bearings during each H-ADCP period; the vortices seen on any bearing form that
+        period's scan (one measurement per vortex), so every vortex within reach is measured
+        every period and the Kalman estimates converge before departure (paper Sec. 5.1).
+        """
+        ob = self.onboard
+        n_bear = max(1, int(self.cfg.scenario.sensors.hadcp.presense_bearings))
+        heading0 = self.vehicle.heading_rad
+        bearings = heading0 + 2.0 * math.pi * np.arange(n_bear) / n_bear
+        xy = self.start
+
+        def seen(x):
+            return np.any([ob.hadcp.senses(xy, b, x) for b in bearings], axis=0)
+
+        t = -float(self.ms.presense_s)
+        bar = safeguards.presense_progress(-t, self.progress)
+        while t < 0.0:
+            if bar is not None:
+                bar.update(TICK_S)
+            if ob.sonar.due(t):
+                self._scan_obstacles(t, xy, heading0)
+            if ob.hadcp.due(t):
+                # One row per vortex seen on any bearing (CurrentSensing.vortex_scan).
+                scan = self.currents.vortex_scan(t, xy, bearings, ob.vortex_tracker.tracks)
+                ob.vortex_tracker.step(
+                    t, scan, seen, measurement_covs=self.currents.last_measurement_covs
+                )
+            t += TICK_S
+        if bar is not None:
+            bar.close()
+
+    # ------------------------------------------------------------------ re-planning
+    def _replan_if_due(self, t_s: float) -> str | None:
+        """Schedule and run re-plans (Sec. 4.1, Eq. 35) -> a failure reason, or None.
+
+        A due re-plan first wakes the sensors for ``replan.sensing_s`` and runs when that
+        re-sensing is over; a finished path re-plans at once. None during an emergency.
+        """
+        if self.threats.in_emergency:
+            return None
+        duty = self.duty
+        if duty.replan_at_s is None:
+            if self._replan_due(t_s):
+                duty.sensing_until_s = t_s + float(self.ms.replan.sensing_s)
+                duty.replan_at(duty.sensing_until_s, self.replan_mode)
+            elif self.vehicle.path_done:
+                duty.replan_at(t_s, "path_end")
+        if duty.replan_at_s is None or t_s < duty.replan_at_s:
+            return None
+        duty.replan_at_s = None
+        result = self._plan(t_s, duty.reason)
+        if result.feasible:
+            return None
+        self._event(t_s, f"re-plan found no feasible path: {result.message}", "WARN")
+        if self.vehicle.path_done:
+            xy = self.vehicle.position
+            return f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
+        return None
+
+    def _replan_due(self, t_s: float) -> bool:
+        ob = self.onboard
+        return self.replan_rule.due(
+            t_s,
+            n_replans=self.n_replans,
+            last_plan_t_s=self._last_plan_t,
+            expected_arrival_s=self._last_plan_expected_arrival,
+            rest=self._remaining_path,
+            xy=self.vehicle.position,
+            obstacle_tracks=ob.obstacle_tracker.tracks,
+            vortex_tracks=ob.vortex_tracker.tracks,
+            coverage=self.currents.coverage,
+        )
+
+    @property
+    def n_replans(self) -> int:
+        return max(0, len(self.plans) - 1)
+
+    def _remaining_path(self) -> np.ndarray | None:
+        """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
+        if self._current_path is None:
+            return None
+        return self._current_path.rest(self.vehicle.progress_m, self.vehicle.position)
+
+    def _plan(self, t_s: float, trigger: str) -> PlanResult:
+        """Forecast, then plan from here to the goal; the vehicle takes the path if feasible.
+
+        In flight (:mod:`auvsim.mission.replanning`) the plan leaves along the current heading, is
+        warm-started from the previous population (Eq. 34) and seeded with the rest of the
+        current path, and that rest is kept when it is no slower, so a re-plan never does
+        worse than carrying on.
+        """
+        ob = self.onboard
+        flying = self._current_path if self.plans else None  # in flight: the path being flown
+        v = self.vehicle
+        with self._timed("planning"):
+            result, trigger, forecast = plan_from_here(
+                ob, raw_chart=self.world.chart, goal_xy=self.goal, t_s=t_s, xy=v.position,
+                trigger=trigger, last_plan=self._last_plan,
+                heading_rad=v.heading_rad if self.plans else None,
+                seed_control_points=None if flying is None else flying.control_points(
+                    v.progress_m, LEAD_IN_M, int(self.cfg.planner.control_points)),
+                rest=self._remaining_path(),
+            )  # fmt: skip
+        log = PlanLog(
+            t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
+        )
+        self.plans.append(log)
+        self.tap.plan(
+            t_s,
+            len(self.plans) - 1,
+            result.path if result.feasible else None,
+            trigger,
+            result.expected_time_s,
+            forecast,
+            self.world.chart.bounds,
+            log.cpu_s,
+            vortex_tracks=ob.vortex_tracker.tracks,  # the forecast's 2-sigma circles
+            obstacle_tracks=ob.obstacle_tracker.tracks,
+            truth_obstacle_xy=self.world.obstacle_states(t_s)[:, :2],  # track names
+        )
+        if result.feasible:
+            self._last_plan_expected_arrival = t_s + result.expected_time_s
+            self._last_plan = result
+            self._last_forecast = forecast
+            self._last_plan_t = t_s
+            if not trigger.endswith(":kept"):
+                self._fly(result.path)
+        return result
+
+    def _fly(self, path: np.ndarray) -> None:
+        """Hand a path (planned or evasive) to the guidance; it is the path being flown."""
+        self._current_path = PathRest(path)
+        self.vehicle.set_path(path)
+
+    def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
+        self.events.append((t_s, text))
+        self.tap.event(t_s, text, level)
+
+
+# ---------------------------------------------------------------------- entry points
+def run_mission(
+    cfg,
+    world: TruthWorld,
+    run_dir: Path | None = None,
+    progress: bool = False,
+    onboard: Onboard | None = None,
+    mission: Mission | None = None,
+) -> Mission:
+    """Fly one mission; with ``run_dir`` write metrics.json, trajectory.csv, recording.rrd.
+
+    Returns the :class:`Mission` (``.metrics``, ``.trajectory_all``, ``.plans``). A failure inside
+    the run is recorded in ``metrics["failure"]``; files written so far are never lost. The CLI
+    passes a ``mission`` it built before writing anything (a setup error is then bad input);
+    otherwise one is built here with ``onboard`` (None: from ``cfg``). On SIGINT/SIGTERM
+    (``KeyboardInterrupt``) the files are written with failure ``interrupted`` and the
+    interruption is re-raised.
+    """
+    if mission is None:
+        mission = Mission(cfg, world, recorder=None, progress=progress, onboard=onboard)
+    recorder = None
+    stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
+    compile_s = None
+    run_dir = None if run_dir is None else Path(run_dir)
+    try:  # from here on, whatever stops the run, its files are written
+        from auvsim.mission.warmup import warm_up
+
+        if run_dir is not None:
+            run_dir.mkdir(parents=True, exist_ok=True)
+        compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
+        if run_dir is not None and (cfg.mission.record or cfg.get("viewer", False)):
+            from auvsim.recording.process import open_recorder
+
+            # After the warm-up: a recorder child starting up meanwhile (Rerun's import,
+            # about 0.5 s of CPU) took a core from a first run's compilation (first luxi run
+            # 5.8-6.0 s against 5.5-5.7 s); during the mission the second core is idle, and
+            # the child catches up with the messages queued while it starts.
+            recorder = open_recorder(
+                run_dir / "recording.rrd" if cfg.mission.record else None,
+                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
+                spawn_viewer=bool(cfg.get("viewer", False)),
+            )
+        mission.recorder = recorder
+        mission.run()
+    except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
+        stop = exc
+    with safeguards.signals_deferred():
+        if stop is not None:
+            safeguards.record_stop(mission, stop)
+        if recorder is not None:
+            recorder.close()
+        mission.metrics["compile_s"] = compile_s
+        if run_dir is not None:
+            write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
+            write_metrics(mission.metrics, run_dir / "metrics.json")
+    if isinstance(stop, KeyboardInterrupt):
+        raise stop
+    return mission
+
+
+def run_and_report(cfg, world: TruthWorld, run_dir: Path) -> int:
+    """The CLI's end: fly, write the files, print the summary table and where the files are."""
+    mission = run_mission(cfg, world, run_dir, progress=not cfg.quiet)
+    if not cfg.quiet:
+        print(summary_table(mission.metrics))
+        print(f"run directory: {run_dir}")
+        for name in ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd"):
+            if (run_dir / name).exists():
+                print(f"  {name}")
+        if (run_dir / "recording.rrd").exists():
+            print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
+    return 0
+
+
+def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
+    """Run one mission from Hydra-style overrides (the experiments' entry point) -> metrics."""
+    from auvsim.config.prepare import prepare, write_config
+
+    over = list(overrides)
+    if run_dir is None and not any(o.startswith("mission.record=") for o in over):
+        over.append("mission.record=false")
+    cfg, world, _ = prepare(over)
+    if run_dir is not None:
+        write_config(cfg, Path(run_dir))
+    return run_mission(cfg, world, run_dir).metrics

@@ -1,0 +1,246 @@
+"""What a run does when something goes wrong: interruption, a crash, leaving the region (issue 14).
+
+The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they survive a
+restructuring of the loop:
+
+* :func:`left_region` after each loop tick: a hull pushed out of the chart's bounds ends the run
+  with failure ``left_region`` (not "collision with land", which is what the chart's
+  out-of-bounds cells used to report);
+* :func:`partial_metrics` when the run stops early, by an unexpected exception (failure
+  ``internal error: <type>: <message>``) or by SIGINT/SIGTERM (failure ``interrupted``): the
+  metrics of the part flown so far, so ``metrics.json`` and ``trajectory.csv`` are still written;
+* :func:`interrupt_signals` turns SIGTERM into the same :class:`RunInterrupted` as Ctrl-C
+  (``KeyboardInterrupt``), and :func:`signals_deferred` keeps a second signal from cutting the
+  writing of the files that record the first;
+* :func:`presense_progress` is the progress bar of the pre-departure sensing (minutes with many
+  vortices or a long ``mission.presense_s``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import signal
+import time
+
+import numpy as np
+
+from auvsim.mission.metrics import METRIC_KEYS
+
+__all__ = [
+    "INTERRUPTED",
+    "RunInterrupted",
+    "StallGuard",
+    "interrupt_signals",
+    "left_region",
+    "partial_metrics",
+    "presense_progress",
+    "signals_deferred",
+]
+
+#: ``metrics.json`` failure of a run stopped by SIGINT or SIGTERM.
+INTERRUPTED = "interrupted"
+#: Exit status of an interrupted run (128 + SIGINT, the shell convention).
+EXIT_INTERRUPTED = 130
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived; ``signum`` says which."""
+
+    def __init__(self, signum: int = signal.SIGINT) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_interrupted(signum, _frame) -> None:
+    raise RunInterrupted(signum)
+
+
+@contextlib.contextmanager
+def interrupt_signals():
+    """Inside: SIGINT and SIGTERM raise :class:`RunInterrupted` (main thread only)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in old:
+        signal.signal(s, _raise_interrupted)
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """Inside: SIGINT/SIGTERM are held back, then delivered as one interruption on exit.
+
+    Used while the files of a stopping run are written, so a second Ctrl-C (or the SIGTERM a
+    supervisor sends after SIGINT) cannot leave a half-written ``metrics.json``.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in old:
+        signal.signal(s, lambda signum, _f: pending.append(signum))
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+    if pending:
+        raise RunInterrupted(pending[0])
+
+
+def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | None:
+    """The ``left_region`` failure of the first row outside ``bounds``, or None.
+
+    Args:
+        x, y, t_s: (n,) trajectory rows of one tick [m, m, s].
+        bounds: ((xmin, ymin), (xmax, ymax)) of the region [m] (``Chart.bounds``).
+    """
+    (x0, y0), (x1, y1) = bounds
+    out = np.flatnonzero((x < x0) | (x > x1) | (y < y0) | (y > y1))
+    if out.size == 0:
+        return None
+    i = int(out[0])
+    return (
+        f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
+        f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
+    )
+
+
+class StallGuard:
+    """Ends a loop whose simulated time stopped moving (issue 14: "nothing hangs").
+
+    The mission loop advances the hull one tick at a time; a tick that flies nothing (a path
+    that ends at once, re-planned again and again) leaves the time where it was, and the
+    ``max_time_s`` timeout can then never fire. After ``max_ticks`` such ticks in a row
+    :meth:`check` returns the failure ``stalled: ...``.
+    """
+
+    def __init__(self, max_ticks: int = 10) -> None:
+        self.max_ticks = int(max_ticks)
+        self._last_t = -math.inf
+        self._still = 0
+
+    def check(self, t_s: float) -> str | None:
+        """Call once per loop tick with the simulated time [s]; a failure text or None."""
+        if t_s > self._last_t:
+            self._last_t, self._still = t_s, 0
+            return None
+        self._still += 1
+        if self._still < self.max_ticks:
+            return None
+        return (
+            f"stalled: simulated time stuck at t = {t_s:.2f} s for {self._still} loop ticks "
+            "(nothing was flown)"
+        )
+
+
+def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
+    """``metrics.json`` of a run that stopped early: what was flown up to the stop.
+
+    Times, energy, path length and clearances come from the trajectory rows recorded so far
+    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the vehicle;
+    the goal counts as not reached.
+    """
+    from auvsim.vehicle.trajectory import Trajectory
+
+    cfg = mission.cfg
+    parts = [p for p in getattr(mission, "trajectory", []) if len(p.t_s)]
+    traj = Trajectory.concatenate(parts) if parts else None
+    m = dict.fromkeys(METRIC_KEYS)
+    vehicle = getattr(mission, "vehicle", None)
+    sim_time = float(vehicle.t_s) if vehicle is not None else 0.0
+    path_len = 0.0
+    min_land = min_obs = math.inf
+    if traj is not None:
+        path_len = float(np.hypot(np.diff(traj.x), np.diff(traj.y)).sum())
+        rows = np.stack((traj.x, traj.y), -1)
+        with contextlib.suppress(Exception):  # a clearance is a nicety here, never a 2nd crash
+            min_land = float(mission.world.chart.clearance(rows).min())
+        with contextlib.suppress(Exception):
+            clear = mission.threats.obstacle_clearance(traj)
+            if clear.size:
+                min_obs = float(clear.min())
+    plans = list(getattr(mission, "plans", []))
+    energy = float(vehicle.energy_j) if vehicle is not None else 0.0
+    m.update(
+        scenario=str(cfg.scenario.name),
+        planner=str(cfg.planner.name),
+        seed=int(cfg.seed),
+        reached_goal=False,
+        failure=str(failure).splitlines()[0] if str(failure) else "unknown",
+        execution_time_s=sim_time,
+        sim_time_s=sim_time,
+        penalty_time_s=0.0,
+        energy_j=energy if math.isfinite(energy) else None,
+        path_length_m=path_len,
+        min_obstacle_clearance_m=min_obs if math.isfinite(min_obs) else None,
+        min_land_clearance_m=min_land if math.isfinite(min_land) else None,
+        collisions=0,
+        emergency_maneuvers=0,
+        replans=max(0, len(plans) - 1),
+        planning_cpu_s=float(sum(p.cpu_s for p in plans)),
+        plans=[
+            {
+                "t_s": p.t_s,
+                "cpu_s": p.cpu_s,
+                "expected_time_s": p.expected_time_s if math.isfinite(p.expected_time_s) else None,
+                "trigger": p.trigger,
+            }
+            for p in plans
+        ],
+        wall_s=None if wall0 is None else time.perf_counter() - wall0,
+        sim_steps=int(round(sim_time / float(cfg.mission.physics_dt_s))),
+    )
+    return m
+
+
+def record_stop(mission, stop: BaseException) -> None:
+    """Set ``mission.metrics`` and ``mission.trajectory_all`` of a run stopped by ``stop``.
+
+    ``KeyboardInterrupt`` (SIGINT, or SIGTERM as :class:`RunInterrupted`) -> failure
+    ``interrupted`` and an ERROR event in the recording saying it is incomplete; any other
+    exception -> failure ``internal error: ...``.
+    """
+    from auvsim.vehicle.trajectory import Trajectory
+
+    if isinstance(stop, KeyboardInterrupt):
+        failure = INTERRUPTED
+        recorder = getattr(mission, "recorder", None)
+        if recorder is not None:
+            t_s = float(mission.vehicle.t_s) if getattr(mission, "vehicle", None) else 0.0
+            with contextlib.suppress(Exception):
+                recorder.log_event(t_s, f"run interrupted ({stop}): recording incomplete", "ERROR")
+    else:
+        failure = crash_failure(stop)
+    mission.metrics = partial_metrics(mission, failure)
+    parts = [p for p in getattr(mission, "trajectory", []) if len(p.t_s)]
+    mission.trajectory_all = Trajectory.concatenate(parts) if parts else None
+
+
+def crash_failure(exc: BaseException) -> str:
+    """The failure text of an unexpected exception inside a mission (one line)."""
+    text = str(exc).strip().splitlines()
+    return f"internal error: {type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
+
+
+def presense_progress(total_s: float, enabled: bool):
+    """A tqdm bar over the pre-departure sensing [simulated s], or None when not enabled."""
+    if not enabled or total_s <= 0:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(
+        total=float(total_s), unit="sim s", desc="pre-departure sensing", leave=False,
+        mininterval=0.5,
+    )  # fmt: skip

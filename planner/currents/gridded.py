@@ -1,0 +1,222 @@
+"""Read an ocean-model current forecast from a CF netCDF file into a :class:`GriddedCurrent`.
+
+What is accepted (checked in this order; each failure is one :class:`GriddedDataError`
+line that names the file, the problem and what is accepted):
+
+* velocity variables, the first pair found of ``uo``/``vo`` (Copernicus Marine),
+  ``water_u``/``water_v`` (HYCOM) or ``u``/``v``; eastward and northward components;
+* their ``units``: metres per second (``m s-1``, ``m/s``, ``m s**-1``, ``m.s-1``,
+  ``meter second-1``, ``meters/second``) or centimetres per second (``cm s-1``, ``cm/s``,
+  scaled by 0.01);
+* horizontal coordinates ``longitude``/``latitude`` (or ``lon``/``lat``) in degrees,
+  converted to the chart's local metres with :func:`planner.chart.lonlat.lonlat_to_local` about the
+  chart's origin (needs ``origin_lonlat``), or ``x``/``y`` in metres (``units`` ``m``);
+  either may be ascending or descending;
+* optionally a ``time`` axis (CF ``... since ...`` units, decoded by xarray); mission time
+  ``t = 0`` is ``start_time`` (an ISO date-time; default: the file's first time);
+* optionally a ``depth`` axis: the shallowest level is used (the vehicle runs near the
+  surface in the scenarios here); any other extra axis is rejected.
+
+Missing values (land cells in an ocean model) become 0 m/s: the chart keeps the vehicle off
+land, and a NaN would poison the interpolation of the water cells next to it.
+
+Interpolation and extrapolation: linear in x, y and t between nodes (exact on nodes);
+outside the grid the edge value is held (no extrapolation of a trend), before the first time
+and after the last time the first / last slice is held. :func:`check_coverage` makes a
+scenario refuse a file that does not cover its region and mission time, so holding only ever
+applies beyond the region or past the planner's horizon.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from planner.chart.lonlat import lonlat_to_local
+from planner.currents.fields import GriddedCurrent
+
+__all__ = ["GriddedDataError", "check_coverage", "load_netcdf_current"]
+
+VARIABLE_PAIRS = (("uo", "vo"), ("water_u", "water_v"), ("u", "v"))
+_MPS_UNITS = {"m s-1", "m/s", "m s**-1", "m.s-1", "m s^-1", "meter second-1", "meters/second",
+              "meter/second", "metre/second", "metres/second", "m sec-1"}  # fmt: skip
+_CMPS_UNITS = {"cm s-1", "cm/s", "cm s**-1", "cm.s-1", "centimeter/second"}
+
+
+class GriddedDataError(ValueError):
+    """A gridded current file the user must fix; its message is one line."""
+
+
+def _units_scale(path: Path, name: str, units: str | None) -> float:
+    u = (units or "").strip().lower()
+    if u in _MPS_UNITS:
+        return 1.0
+    if u in _CMPS_UNITS:
+        return 0.01
+    raise GriddedDataError(
+        f"{path}: variable {name!r} has units {units!r}; accepted: m s-1 (m/s) or cm s-1"
+    )
+
+
+def _coord(ds, names: tuple[str, ...]):
+    for n in names:
+        if n in ds.variables or n in ds.coords:
+            return n
+    return None
+
+
+def load_netcdf_current(
+    path: str | Path,
+    origin_lonlat: tuple[float, float] | None = None,
+    start_time: str | None = None,
+) -> GriddedCurrent:
+    """Open ``path`` and return its surface current as a :class:`GriddedCurrent`.
+
+    Args:
+        path: a CF netCDF file (see the module docstring for what it must hold).
+        origin_lonlat: (lon, lat) [deg] of the chart's local origin; needed for lon/lat grids.
+        start_time: ISO date-time of mission ``t = 0``; None = the file's first time.
+
+    Returns:
+        The field on (t, y, x) nodes: x, y [m] in the chart frame, t [s] mission time.
+
+    Raises:
+        GriddedDataError: one line (missing file or variable, wrong units, bad axes).
+    """
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise GriddedDataError(f"gridded current file {str(path)!r} does not exist")
+    try:
+        ds = xr.open_dataset(path)
+    except Exception as exc:  # netCDF4 / h5netcdf raise many types
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise GriddedDataError(f"{path}: not a readable netCDF file ({first})") from None
+    with ds:
+        pair = next((p for p in VARIABLE_PAIRS if p[0] in ds and p[1] in ds), None)
+        if pair is None:
+            found = ", ".join(sorted(str(v) for v in ds.data_vars)) or "none"
+            raise GriddedDataError(
+                f"{path}: no current variables; accepted pairs: uo/vo, water_u/water_v, u/v "
+                f"(found: {found})"
+            )
+        u_name, v_name = pair
+        scale_u = _units_scale(path, u_name, ds[u_name].attrs.get("units"))
+        scale_v = _units_scale(path, v_name, ds[v_name].attrs.get("units"))
+
+        lon = _coord(ds, ("longitude", "lon"))
+        lat = _coord(ds, ("latitude", "lat"))
+        xn, yn = _coord(ds, ("x",)), _coord(ds, ("y",))
+        if lon and lat:
+            if origin_lonlat is None:
+                raise GriddedDataError(
+                    f"{path}: a lon/lat grid needs the chart's origin "
+                    "(scenario.chart_origin_lonlat or a named chart)"
+                )
+            h_dims = (lat, lon)
+        elif xn and yn:
+            for n in (xn, yn):
+                units = str(ds[n].attrs.get("units", "")).strip().lower()
+                if units not in ("m", "meter", "meters", "metre", "metres"):
+                    raise GriddedDataError(
+                        f"{path}: coordinate {n!r} has units {units or None!r}; accepted: m"
+                    )
+            h_dims = (yn, xn)
+        else:
+            raise GriddedDataError(
+                f"{path}: no horizontal coordinates; accepted: longitude/latitude (lon/lat) "
+                "in degrees or x/y in metres"
+            )
+        t_name = _coord(ds, ("time",))
+        depth = _coord(ds, ("depth", "lev", "z"))
+        data = {}
+        for name, sc in ((u_name, scale_u), (v_name, scale_v)):
+            da = ds[name]
+            if depth and depth in da.dims:
+                da = da.isel({depth: int(np.argmin(np.abs(ds[depth].values)))})
+            dims = ((t_name,) if t_name and t_name in da.dims else ()) + h_dims
+            extra = [d for d in da.dims if d not in dims]
+            if extra or len(da.dims) != len(dims):
+                raise GriddedDataError(
+                    f"{path}: variable {name!r} has dimensions {tuple(da.dims)}; accepted: "
+                    "(time,) (depth,) latitude, longitude or (time,) y, x"
+                )
+            data[name] = np.asarray(da.transpose(*dims).values, dtype=float) * sc
+        ycoord = np.asarray(ds[h_dims[0]].values, dtype=float)
+        xcoord = np.asarray(ds[h_dims[1]].values, dtype=float)
+        if t_name and t_name in ds[u_name].dims:
+            times = ds[t_name].values
+            if np.issubdtype(times.dtype, np.datetime64):
+                t0 = np.datetime64(start_time) if start_time else times[0]
+                t_s = (times - t0) / np.timedelta64(1, "s")
+            else:
+                t_s = times.astype(float)
+                if start_time:
+                    raise GriddedDataError(
+                        f"{path}: start_time needs a CF time axis ('<unit> since <date>')"
+                    )
+                t_s = t_s - t_s[0]
+            t_s = np.asarray(t_s, dtype=float)
+        else:
+            t_s = np.zeros(1)
+            for name in data:
+                data[name] = data[name][None]
+    u, v = data[u_name], data[v_name]
+    if lon and lat:
+        assert origin_lonlat is not None  # checked with the axes above
+        o = (float(origin_lonlat[0]), float(origin_lonlat[1]))
+        x_m = lonlat_to_local(np.column_stack((xcoord, np.full_like(xcoord, o[1]))), o)[:, 0]
+        y_m = lonlat_to_local(np.column_stack((np.full_like(ycoord, o[0]), ycoord)), o)[:, 1]
+    else:
+        x_m, y_m = xcoord, ycoord
+    # Sort every axis ascending (latitude is often stored north to south).
+    for axis, coord in ((2, x_m), (1, y_m), (0, t_s)):
+        if coord.size > 1 and np.any(np.diff(coord) <= 0):
+            order = np.argsort(coord)
+            if np.any(np.diff(coord[order]) <= 0):
+                raise GriddedDataError(f"{path}: repeated coordinate values on axis {axis}")
+            u, v = np.take(u, order, axis=axis), np.take(v, order, axis=axis)
+            if axis == 2:
+                x_m = x_m[order]
+            elif axis == 1:
+                y_m = y_m[order]
+            else:
+                t_s = t_s[order]
+    if x_m.size < 2 or y_m.size < 2:
+        raise GriddedDataError(f"{path}: the grid needs at least 2 nodes in x and in y")
+    u = np.nan_to_num(u, nan=0.0)
+    v = np.nan_to_num(v, nan=0.0)
+    return GriddedCurrent(x_m, y_m, t_s, u, v)
+
+
+def check_coverage(
+    grid: GriddedCurrent,
+    lower_xy: tuple[float, float],
+    upper_xy: tuple[float, float],
+    t_start_s: float,
+    t_end_s: float,
+    what: str = "gridded current",
+) -> None:
+    """Raise :class:`GriddedDataError` unless the grid spans the region and the time window.
+
+    A steady grid (one time slice) covers any time.
+    """
+    x, y, t = grid.x_m, grid.y_m, np.atleast_1d(grid.t_s)
+    tol = 1e-6
+    if x[0] > lower_xy[0] + tol or x[-1] < upper_xy[0] - tol:
+        raise GriddedDataError(
+            f"{what} spans x [{x[0]:.0f}, {x[-1]:.0f}] m, the region needs "
+            f"[{lower_xy[0]:.0f}, {upper_xy[0]:.0f}] m"
+        )
+    if y[0] > lower_xy[1] + tol or y[-1] < upper_xy[1] - tol:
+        raise GriddedDataError(
+            f"{what} spans y [{y[0]:.0f}, {y[-1]:.0f}] m, the region needs "
+            f"[{lower_xy[1]:.0f}, {upper_xy[1]:.0f}] m"
+        )
+    if t.size > 1 and (t[0] > t_start_s + tol or t[-1] < t_end_s - tol):
+        raise GriddedDataError(
+            f"{what} spans t [{t[0]:.0f}, {t[-1]:.0f}] s of mission time, the mission needs "
+            f"[{t_start_s:.0f}, {t_end_s:.0f}] s"
+        )

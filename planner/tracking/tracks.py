@@ -1,0 +1,540 @@
+"""Multi-target tracking of obstacles and vortices: PMHT association + Kalman filters.
+
+Section 3.2 of the paper: measurements are associated with their sources by the
+probabilistic multi-hypothesis tracker (PMHT, Streit & Luginbuhl 1995), the association
+is made definite by Eq. 18 (each measurement goes to its most probable source), and every
+target is then a single-target Kalman problem. Track initiation and termination are
+logic based (M-of-N confirmation, deletion after missed scans).
+
+One scan of :meth:`PMHTTracker.step` does:
+
+1. predict every track's Kalman filter to the scan time with the exact
+   constant-velocity model of Eq. 6-7 for the elapsed time (any gap: a long "coast" with
+   the sensors off is one prediction, and the next update is Eq. 32-33);
+2. PMHT over a sliding batch of the last ``pmht_window`` scans: EM with synthetic
+   measurements, a vectorised Kalman filter + RTS smoother per iteration;
+3. hard assignment of the newest scan's measurements (Eq. 18) with a chi-square gate;
+4. a standard Kalman update of each track's filter with its single assigned measurement
+   and the full measurement covariance R (:func:`planner.tracking.motion_model.kalman_update`, the
+   Joseph form; nothing on a miss);
+5. M-of-N confirmation, deletion, and new tentative tracks from unassigned measurements.
+
+**Keeping the covariance honest.** PMHT's synthetic measurement of target m at scan t
+has covariance ``R / Σ_r w_{m,r}``; when two measurements share a target (clutter next to
+it, or a split) the sum exceeds one and the smoothed covariance claims more information
+than one sensor return can carry (Willett, Ruan & Streit, IEEE TAES 38(3), 2002). Two
+measures keep the reported covariance consistent:
+
+* the covariance a track reports (and which the forecast, Eq. 8, and the re-plan trigger,
+  Eq. 35, use) is that of an ordinary Kalman filter that received at most one measurement
+  per scan with the full R (the hard assignment of Eq. 18); PMHT's soft covariances are
+  used only inside the association;
+* inside the EM the synthetic covariance is ``R / min(1, Σ_r w)``, never tighter than one
+  measurement, and the E-step weights use ``N(z; H x̂, R + H P̂ Hᵀ)``, so a prediction that
+  has coasted a long way (large P̂) still attracts its measurements.
+
+States: obstacles ``[x, y, vx, vy]`` (the paper's Eq. 6 orders them ``[x, vx, y, vy]``;
+here position comes first everywhere, as in Eq. 25 and the truth world); vortices
+``[x, y, vx, vy, Γ, δ]`` (Eq. 25) with Γ, δ random walks. Measurements are ``[x, y]``
+(sonar) and ``[x, y, Γ, δ]`` (H-ADCP), Eq. 17 with H selecting those states.
+
+This module is the track management: the settings, the tracks and the tracker's scan loop
+(filters, window bookkeeping, gating, M-of-N). The EM of step 2 is :mod:`planner.tracking.pmht`
+(arrays in, weights out) and the motion model of step 1 with the Kalman update of a coasted
+prediction is :mod:`planner.tracking.motion_model`; their public functions are re-exported here.
+
+**Why not filterpy's ``KalmanFilter``.** Each track's filter is two arrays (x, P) and the
+two textbook steps: ``x = Φ x, P = Φ P Φᵀ + Q`` and the update of Eq. 32-33. filterpy's
+``KalmanFilter`` computes the same (``tests/planner/tracking/test_tracking.py`` holds the two equal),
+but importing it imports all of ``scipy.stats`` (about 0.3 s, a tenth of the main job's
+warm wall time, paid again by the recorder's child process, which unpickles tracks), so the
+tracker keeps the arrays itself and filterpy is the tests' reference. The chi-square gates
+use ``scipy.special.chdtri`` (the same values as ``scipy.stats.chi2.ppf``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.tracking.motion_model import cv_process_noise, cv_transition, kalman_update
+from planner.tracking.pmht import pmht_weights, synthetic_measurements
+
+__all__ = [
+    "ObstacleTracker",
+    "PMHTTracker",
+    "Track",
+    "TrackerSettings",
+    "VortexTracker",
+    "cv_process_noise",
+    "cv_transition",
+    "kalman_update",
+    "synthetic_measurements",
+]
+
+
+# --------------------------------------------------------------------------------------
+# Settings and tracks
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrackerSettings:
+    """Settings of a PMHT + Kalman tracker.
+
+    Attributes:
+        q: CV process-noise intensity of Eq. 7 [m/s^1.5] (centre of an obstacle or vortex).
+        random_walk_q: intensities of the extra random-walk states (vortex Γ [m²/s^1.5],
+            δ [m/s^0.5]); empty for obstacles.
+        measurement_std: standard deviations of the measured components (R is diagonal):
+            ``(σx, σy)`` for the sonar, ``(σx, σy, σΓ, σδ)`` for the H-ADCP.
+        p_detect: detection probability used by PMHT's assignment priors.
+        clutter_density: false alarms per scan per unit measurement-space volume
+            (sonar: clutter rate / covered area [1/m²]).
+        gate_prob: chi-square gate probability of a hard assignment and of the birth
+            suppression (0.9999 -> d² <= 18.4 in 2-D). Loose on purpose: PMHT's weights
+            already weigh a return against clutter; a tight gate (0.99) throws away 1 % of
+            true returns, biases NEES low and spawns duplicate tracks.
+        tentative_gate_prob: the tighter gate of a tentative track's hard assignment
+            (0.99 -> 9.21 in 2-D): halves the gate area per scan, so clutter confirms
+            about 4 times less often over an M-of-N window.
+        confirm_m, confirm_n: a tentative track is confirmed with ``confirm_m`` hits in its
+            first ``confirm_n`` scans (birth included), otherwise deleted.
+        delete_misses: a confirmed track is deleted after this many consecutive missed
+            scans (scans in which it was in view and got no measurement).
+        max_position_var_m2: ... or when trace of its position covariance exceeds this.
+        init_speed_std_mps: prior standard deviation of a new track's velocity per axis.
+        init_diffuse_std: prior standard deviation of the measured states of a new track
+            (large: the first measurement sets them).
+        pmht_window: scans in PMHT's sliding batch (1 = single-scan association).
+        pmht_iterations: maximum EM iterations per scan (stops early once no weight
+            moves by more than 1e-3).
+    """
+
+    q: float = 1e-3
+    random_walk_q: tuple[float, ...] = ()
+    measurement_std: tuple[float, ...] = (1.0, 1.0)
+    p_detect: float = 0.9
+    clutter_density: float = 5.0 / (np.pi * 300.0**2)
+    gate_prob: float = 0.9999
+    tentative_gate_prob: float = 0.99
+    confirm_m: int = 3
+    confirm_n: int = 5
+    delete_misses: int = 5
+    max_position_var_m2: float = 1.0e4
+    init_speed_std_mps: float = 1.0
+    init_diffuse_std: float = 1.0e3
+    pmht_window: int = 4
+    pmht_iterations: int = 4
+
+    def __post_init__(self) -> None:
+        if self.q < 0 or any(v < 0 for v in self.random_walk_q):
+            raise ValueError(f"process noise must be >= 0; got q={self.q}, {self.random_walk_q}")
+        if len(self.measurement_std) < 2 or any(s <= 0 for s in self.measurement_std):
+            raise ValueError(
+                f"measurement_std must be >= 2 positive values; got {self.measurement_std}"
+            )
+        if len(self.measurement_std) != 2 + len(self.random_walk_q):
+            raise ValueError(
+                "measurement_std must cover x, y and each random-walk state; got "
+                f"{self.measurement_std} with random_walk_q {self.random_walk_q}"
+            )
+        if not 0 < self.p_detect <= 1:
+            raise ValueError(f"p_detect must be in (0, 1]; got {self.p_detect}")
+        if not self.clutter_density > 0:
+            raise ValueError(f"clutter_density must be > 0; got {self.clutter_density}")
+        if not 0 < self.gate_prob < 1 or not 0 < self.tentative_gate_prob < 1:
+            raise ValueError(
+                f"gate probabilities must be in (0, 1); got {self.gate_prob}, "
+                f"{self.tentative_gate_prob}"
+            )
+        if not 1 <= self.confirm_m <= self.confirm_n:
+            raise ValueError(
+                f"need 1 <= confirm_m <= confirm_n; got {self.confirm_m}/{self.confirm_n}"
+            )
+        if self.delete_misses < 1 or self.pmht_window < 1 or self.pmht_iterations < 1:
+            raise ValueError(
+                "delete_misses, pmht_window and pmht_iterations must be >= 1; got "
+                f"{self.delete_misses}, {self.pmht_window}, {self.pmht_iterations}"
+            )
+
+    @classmethod
+    def paper(cls) -> TrackerSettings:
+        """Obstacle tracker for the paper's sonar (σ 1 m, Pd 0.9, 5 false alarms per scan)."""
+        return cls()
+
+    @classmethod
+    def vortices(cls) -> TrackerSettings:
+        """Vortex tracker for the paper's H-ADCP noise (variances 1, 0.5, 0.5; Section 5.1).
+
+        Process noise matches the truth model of ``auvsim.world.truth`` (centre 5e-4 m/s^1.5,
+        Γ 0.05 m²/s^1.5, δ 0.01 m/s^0.5). The H-ADCP has no clutter model, so the clutter
+        density is a tiny floor (it only keeps the assignment normalisation finite); a
+        vortex is confirmed on 2 of 3 scans.
+        """
+        return cls(
+            q=5e-4,
+            random_walk_q=(0.05, 0.01),
+            measurement_std=(1.0, 1.0, 0.5**0.5, 0.5**0.5),
+            p_detect=0.95,
+            clutter_density=1e-12,
+            confirm_m=2,
+            confirm_n=3,
+            delete_misses=3,
+            max_position_var_m2=1.0e4,
+            init_speed_std_mps=0.3,
+        )
+
+    @property
+    def gate(self) -> float:
+        # Imported here: the recorder's child unpickles tracks and needs no scipy (~0.1 s).
+        from scipy.special import chdtri  # chdtri(k, 1 - p) is chi2.ppf(p, k)
+
+        return float(chdtri(len(self.measurement_std), 1.0 - self.gate_prob))
+
+    @property
+    def tentative_gate(self) -> float:
+        from scipy.special import chdtri
+
+        return float(chdtri(len(self.measurement_std), 1.0 - self.tentative_gate_prob))
+
+
+@dataclass(frozen=True)
+class Track:
+    """A snapshot of one track (frozen, its arrays read-only: the tracker hands the same
+    snapshot to every caller until its next scan).
+
+    Attributes:
+        id: track identity (stable over its life).
+        t_s: time of ``x``/``P`` (last scan that included this track) [s].
+        x: state (n,) (obstacle ``[x, y, vx, vy]``; vortex ``[x, y, vx, vy, Γ, δ]``).
+        P: covariance (n, n).
+        confirmed: passed M-of-N.
+        hits: scans with an assigned measurement; misses: consecutive misses now.
+        n_scans: scans since birth (birth included).
+        q, random_walk_q: the track's process-noise model (Eq. 7), for predictions.
+    """
+
+    id: int
+    t_s: float
+    x: np.ndarray
+    P: np.ndarray
+    confirmed: bool
+    hits: int
+    misses: int
+    n_scans: int
+    q: float = 0.0
+    random_walk_q: tuple[float, ...] = ()
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.x[:2]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[2:4]
+
+    @property
+    def position_cov(self) -> np.ndarray:
+        return self.P[:2, :2]
+
+
+@dataclass
+class _TrackState:
+    id: int
+    x: np.ndarray  # (n,) the filter's state estimate
+    P: np.ndarray  # (n, n) its covariance
+    t_s: float
+    hits: list[bool]
+    misses: int = 0
+    confirmed: bool = False
+    # Per scan serial in the window: prior (x⁻, P⁻) and posterior (x⁺, P⁺) of the filter.
+    prior: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    post: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------------------
+# The tracker
+# --------------------------------------------------------------------------------------
+
+
+class PMHTTracker:
+    """PMHT association + M-of-N logic + a Kalman filter per track (Section 3.2).
+
+    Use :class:`ObstacleTracker` or :class:`VortexTracker`; this class holds the shared
+    machinery for a CV centre plus optional random-walk states.
+    """
+
+    def __init__(self, settings: TrackerSettings) -> None:
+        self.settings = settings
+        self.n_extra = len(settings.random_walk_q)
+        self.n = 4 + self.n_extra
+        self.dz = 2 + self.n_extra
+        meas_idx = [0, 1] + list(range(4, self.n))
+        self._meas_idx = np.array(meas_idx)
+        self.H = np.zeros((self.dz, self.n))
+        self.H[np.arange(self.dz), meas_idx] = 1.0
+        self._gate = settings.gate  # chi-square quantiles, computed once
+        self._tentative_gate = settings.tentative_gate
+        self.R = np.diag(np.square(settings.measurement_std))
+        self._ids = itertools.count(1)
+        self._tracks: list[_TrackState] = []
+        self._window: deque[tuple[int, float, np.ndarray]] = deque(maxlen=settings.pmht_window)
+        self._serial = 0
+        self.t_s: float | None = None
+        #: Track id assigned to each row of the last scan (-1 = clutter / new track).
+        self.last_assignment = np.zeros(0, dtype=np.intp)
+        #: PMHT posterior weights of the last scan: (tracks + 1, m), row 0 = clutter.
+        self.last_weights = np.zeros((1, 0))
+        #: Snapshots of every track, made on first demand after a scan (the mission asks
+        #: for them at every tick, and they change only in :meth:`step`).
+        self._snapshots: list[Track] | None = None
+
+    # -- public -------------------------------------------------------------------------
+
+    @property
+    def tracks(self) -> list[Track]:
+        """Confirmed tracks (snapshots), in order of birth."""
+        return [t for t in self.all_tracks if t.confirmed]
+
+    @property
+    def all_tracks(self) -> list[Track]:
+        """Confirmed and tentative tracks (snapshots), in order of birth."""
+        if self._snapshots is None:
+            self._snapshots = [self._snapshot(t) for t in self._tracks]
+        return list(self._snapshots)
+
+    def step(
+        self,
+        t_s: float,
+        measurements: np.ndarray,
+        in_view: Callable[[np.ndarray], np.ndarray] | None = None,
+        measurement_covs: np.ndarray | None = None,
+    ) -> None:
+        """Process one scan taken at ``t_s`` [s].
+
+        Args:
+            t_s: scan time, strictly after the previous scan (any gap: coasting).
+            measurements: (m, d) rows; a scan that detected nothing is a (0, d) array.
+            in_view: optional callable ``predicted states (M, n) -> (M,) bool`` telling
+                which tracks the sensor covered; a track out of view is neither hit nor
+                missed (behind a sonar sector, off a swept H-ADCP beam; for the H-ADCP pass
+                ``lambda x: hadcp.senses(own_xy, heading, x)``, the state is a vortex row).
+            measurement_covs: optional (m, d, d) covariance of each row (a fitted estimate,
+                e.g. the beam H-ADCP's vortex parameters); the Kalman update of a track then
+                uses its measurement's own R instead of the settings' fixed R (association
+                keeps the fixed R).
+        """
+        z = np.asarray(measurements, dtype=float)
+        if z.size == 0:
+            z = z.reshape(0, self.dz)
+        if z.ndim != 2 or z.shape[1] != self.dz:
+            raise ValueError(f"measurements must have shape (m, {self.dz}); got {z.shape}")
+        if measurement_covs is not None:
+            measurement_covs = np.asarray(measurement_covs, dtype=float)
+            if measurement_covs.shape != (z.shape[0], self.dz, self.dz):
+                raise ValueError(
+                    f"measurement_covs must have shape ({z.shape[0]}, {self.dz}, {self.dz}); "
+                    f"got {measurement_covs.shape}"
+                )
+        if self.t_s is not None and not t_s > self.t_s:
+            raise ValueError(f"scan time must increase; got {t_s} after {self.t_s}")
+        self._snapshots = None  # the scan changes the tracks
+        self._serial += 1
+        serial = self._serial
+        self._window.append((serial, float(t_s), z))
+        keep = {s for s, _, _ in self._window}
+
+        # 1. Predict every filter to the scan time (exact for any gap).
+        for tr in self._tracks:
+            dt = t_s - tr.t_s
+            F = cv_transition(dt, self.n_extra)
+            Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
+            tr.x = F @ tr.x
+            tr.P = F @ tr.P @ F.T + Q
+            tr.t_s = float(t_s)
+            tr.prior[serial] = (tr.x.copy(), tr.P.copy())
+            for d in (tr.prior, tr.post):
+                for old in [k for k in d if k not in keep]:
+                    del d[old]
+
+        # 2.-3. PMHT over the window and hard assignment of this scan (Eq. 18).
+        assigned = self._associate(z) if self._tracks else np.full(z.shape[0], -1, np.intp)
+
+        # 4. Kalman update with the single assigned measurement (full R), or a miss.
+        if in_view is not None and self._tracks:
+            pred = np.array([tr.x for tr in self._tracks])
+            visible = np.asarray(in_view(pred), dtype=bool).reshape(-1)
+        else:
+            visible = np.ones(len(self._tracks), dtype=bool)
+        s = self.settings
+        survivors: list[_TrackState] = []
+        for j, tr in enumerate(self._tracks):
+            rows = np.flatnonzero(assigned == j)
+            if rows.size:
+                R = self.R if measurement_covs is None else measurement_covs[rows[0]]
+                tr.x, tr.P = kalman_update(tr.x, tr.P, z[rows[0]], self.H, R)
+                tr.hits.append(True)
+                tr.misses = 0
+            else:  # a miss: the prediction stands
+                if visible[j]:
+                    tr.hits.append(False)
+                    tr.misses += 1
+            tr.post[serial] = (tr.x.copy(), tr.P.copy())
+            # 5. Logic: M-of-N confirmation, deletion.
+            n_scans = len(tr.hits)
+            pos_var = float(np.trace(tr.P[:2, :2]))
+            if not tr.confirmed:
+                if sum(tr.hits[: s.confirm_n]) >= s.confirm_m:
+                    tr.confirmed = True
+                elif n_scans >= s.confirm_n or (s.confirm_m - sum(tr.hits) > s.confirm_n - n_scans):
+                    continue  # cannot reach M of N any more: drop
+            elif tr.misses >= s.delete_misses:
+                continue
+            if pos_var > s.max_position_var_m2:
+                continue
+            survivors.append(tr)
+        old_index = {id(tr): j for j, tr in enumerate(self._tracks)}
+        ids_by_old = {old_index[id(tr)]: tr.id for tr in survivors}
+        self._tracks = list(survivors)
+
+        # New tentative tracks from measurements no track took and no track gates.
+        births = np.flatnonzero(assigned < 0)
+        if births.size and survivors:
+            d2 = self._gate_d2(survivors, z[births])
+            births = births[~np.any(d2 <= self._gate, axis=0)]
+        for r in births:
+            R_r = None if measurement_covs is None else measurement_covs[r]
+            self._tracks.append(self._birth(float(t_s), serial, z[r], R_r))
+
+        # Report the assignment by track id.
+        out = np.full(z.shape[0], -1, dtype=np.intp)
+        for row in range(z.shape[0]):
+            if assigned[row] >= 0 and assigned[row] in ids_by_old:
+                out[row] = ids_by_old[assigned[row]]
+        self.last_assignment = out
+        self.t_s = float(t_s)
+
+    # -- internals ----------------------------------------------------------------------
+
+    def _snapshot(self, tr: _TrackState) -> Track:
+        x, P = tr.x.copy(), tr.P.copy()
+        x.setflags(write=False)  # shared by every caller until the next scan
+        P.setflags(write=False)
+        return Track(
+            id=tr.id,
+            t_s=tr.t_s,
+            x=x,
+            P=P,
+            confirmed=tr.confirmed,
+            hits=int(sum(tr.hits)),
+            misses=tr.misses,
+            n_scans=len(tr.hits),
+            q=self.settings.q,
+            random_walk_q=self.settings.random_walk_q,
+        )
+
+    def _birth(
+        self, t_s: float, serial: int, z: np.ndarray, R: np.ndarray | None = None
+    ) -> _TrackState:
+        s = self.settings
+        x0 = np.zeros(self.n)
+        x0[[0, 1] + list(range(4, self.n))] = z
+        # Diffuse on the measured states (the measurement sets them), the speed prior on
+        # the velocity: after the update the track holds z with covariance ≈ R.
+        P0 = np.diag(np.full(self.n, s.init_diffuse_std**2))
+        P0[2, 2] = P0[3, 3] = s.init_speed_std_mps**2
+        x, P = kalman_update(x0, P0, z, self.H, self.R if R is None else R)
+        tr = _TrackState(id=next(self._ids), x=x, P=P, t_s=t_s, hits=[True])
+        tr.prior[serial] = (x0.copy(), P0.copy())
+        tr.post[serial] = (x.copy(), P.copy())
+        return tr
+
+    def _gate_d2(self, tracks: list[_TrackState], z: np.ndarray) -> np.ndarray:
+        """Squared Mahalanobis distance of measurements to each track's prediction (M, m)."""
+        x = np.array([tr.prior[self._serial][0] for tr in tracks])
+        P = np.array([tr.prior[self._serial][1] for tr in tracks])
+        S = self.H @ P @ self.H.T + self.R
+        nu = z[None, :, :] - (x @ self.H.T)[:, None, :]
+        sol = np.linalg.solve(S[:, None], nu[..., None])[..., 0]
+        return np.einsum("mrd,mrd->mr", nu, sol)
+
+    def _associate(self, z_new: np.ndarray) -> np.ndarray:
+        """PMHT EM over the window (:mod:`planner.tracking.pmht`), then Eq. 18 on the newest scan.
+
+        Returns the index of the track each row of ``z_new`` is assigned to (-1: none).
+        """
+        s = self.settings
+        tracks = self._tracks
+        M, n = len(tracks), self.n
+        scans = list(self._window)
+        W = len(scans)
+        times = np.array([t for _, t, _ in scans])
+        Fs = [
+            cv_transition(times[k] - times[k - 1], self.n_extra) if k else np.eye(n)
+            for k in range(W)
+        ]
+        Qs = [
+            cv_process_noise(times[k] - times[k - 1], s.q, s.random_walk_q)
+            if k
+            else np.zeros((n, n))
+            for k in range(W)
+        ]
+
+        # Anchor (prior at the first window scan of each track) and initial trajectory:
+        # the filter's posteriors on old scans, its prediction on the newest.
+        anchor = np.zeros(M, dtype=np.intp)
+        ax = np.zeros((M, n))
+        aP = np.zeros((M, n, n))
+        X = np.zeros((M, W, n))
+        P = np.tile(np.eye(n), (M, W, 1, 1))
+        for m, tr in enumerate(tracks):
+            first = next(k for k, (ser, _, _) in enumerate(scans) if ser in tr.prior)
+            anchor[m] = first
+            ax[m], aP[m] = tr.prior[scans[first][0]]
+            for k in range(first, W):
+                ser = scans[k][0]
+                X[m, k], P[m, k] = tr.post[ser] if ser in tr.post else tr.prior[ser]
+        # PMHT's EM over the window: the newest scan's weights (M, m_new), row = track.
+        w_new = pmht_weights(
+            [zz for _, _, zz in scans], anchor, ax, aP, X, P, Fs, Qs, self.R, self._meas_idx,
+            p_detect=s.p_detect, clutter_density=s.clutter_density, iterations=s.pmht_iterations,
+        )  # fmt: skip
+        self.last_weights = np.vstack([1.0 - w_new.sum(axis=0, keepdims=True), w_new])
+        # Eq. 18: each measurement to its most probable source (clutter included), within
+        # the gate of that track's filter prediction; one measurement per track per scan.
+        d2 = self._gate_d2(tracks, z_new)
+        best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
+        assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
+        for m in range(M):
+            g = self._gate if tracks[m].confirmed else self._tentative_gate
+            rows = np.flatnonzero((best == m) & (d2[m] <= g))
+            if rows.size:
+                assigned[rows[np.argmax(w_new[m, rows])]] = m
+        return assigned
+
+
+class ObstacleTracker(PMHTTracker):
+    """Obstacle tracks ``[x, y, vx, vy]`` from sonar detections ``(m, 2)`` (Eq. 6-7, 18)."""
+
+    def __init__(self, settings: TrackerSettings | None = None) -> None:
+        settings = settings or TrackerSettings.paper()
+        if settings.random_walk_q:
+            raise ValueError("ObstacleTracker takes settings without random_walk_q")
+        super().__init__(settings)
+
+
+class VortexTracker(PMHTTracker):
+    """Vortex tracks ``[x, y, vx, vy, Γ, δ]`` (Eq. 25) from H-ADCP rows ``[x, y, Γ, δ]``."""
+
+    def __init__(self, settings: TrackerSettings | None = None) -> None:
+        settings = settings or TrackerSettings.vortices()
+        if len(settings.random_walk_q) != 2:
+            raise ValueError(
+                f"VortexTracker needs random_walk_q for (Γ, δ); got {settings.random_walk_q}"
+            )
+        super().__init__(settings)
