@@ -4,7 +4,10 @@ What is accepted (checked in this order; each failure is one :class:`GriddedData
 line that names the file, the problem and what is accepted):
 
 * velocity variables, the first pair found of ``uo``/``vo`` (Copernicus Marine),
+  ``ugos``/``vgos`` (the Copernicus SEALEVEL altimetry products' geostrophic velocity),
   ``water_u``/``water_v`` (HYCOM) or ``u``/``v``; eastward and northward components;
+  else ``adt`` alone (absolute dynamic topography [m] on a lon/lat grid), turned into the
+  surface geostrophic velocity by :func:`planner.currents.altimetry.geostrophic_velocity`;
 * their ``units``: metres per second (``m s-1``, ``m/s``, ``m s**-1``, ``m.s-1``,
   ``meter second-1``, ``meters/second``) or centimetres per second (``cm s-1``, ``cm/s``,
   scaled by 0.01);
@@ -34,11 +37,12 @@ from pathlib import Path
 import numpy as np
 
 from planner.chart.lonlat import lonlat_to_local
+from planner.currents.altimetry import geostrophic_velocity
 from planner.currents.fields import GriddedCurrent
 
 __all__ = ["GriddedDataError", "check_coverage", "load_netcdf_current"]
 
-VARIABLE_PAIRS = (("uo", "vo"), ("water_u", "water_v"), ("u", "v"))
+VARIABLE_PAIRS = (("uo", "vo"), ("ugos", "vgos"), ("water_u", "water_v"), ("u", "v"))
 _MPS_UNITS = {"m s-1", "m/s", "m s**-1", "m.s-1", "m s^-1", "meter second-1", "meters/second",
               "meter/second", "metre/second", "metres/second", "m sec-1"}  # fmt: skip
 _CMPS_UNITS = {"cm s-1", "cm/s", "cm s**-1", "cm.s-1", "centimeter/second"}
@@ -66,6 +70,134 @@ def _coord(ds, names: tuple[str, ...]):
     return None
 
 
+def _open_dataset(path: Path):
+    import xarray as xr
+
+    if not path.is_file():
+        raise GriddedDataError(f"gridded current file {str(path)!r} does not exist")
+    try:
+        return xr.open_dataset(path)
+    except Exception as exc:  # netCDF4 / h5netcdf raise many types
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise GriddedDataError(f"{path}: not a readable netCDF file ({first})") from None
+
+
+def _velocity_names(path: Path, ds) -> tuple[str, str | None]:
+    """The velocity pair to read, or ``("adt", None)`` for a sea-level map (geostrophy)."""
+    pair = next((p for p in VARIABLE_PAIRS if p[0] in ds and p[1] in ds), None)
+    if pair is not None:
+        return pair
+    if "adt" in ds:
+        return "adt", None
+    found = ", ".join(sorted(str(v) for v in ds.data_vars)) or "none"
+    raise GriddedDataError(
+        f"{path}: no current variables; accepted pairs: "
+        + ", ".join("/".join(p) for p in VARIABLE_PAIRS)
+        + f", or adt alone (geostrophy) (found: {found})"
+    )
+
+
+def _horizontal_dims(path: Path, ds, origin_lonlat) -> tuple[tuple[str, str], bool]:
+    """(y-like, x-like) dimension names and whether they are latitude/longitude."""
+    lon = _coord(ds, ("longitude", "lon"))
+    lat = _coord(ds, ("latitude", "lat"))
+    xn, yn = _coord(ds, ("x",)), _coord(ds, ("y",))
+    if lon and lat:
+        if origin_lonlat is None:
+            raise GriddedDataError(
+                f"{path}: a lon/lat grid needs the chart's origin "
+                "(scenario.chart_origin_lonlat or a named chart)"
+            )
+        return (lat, lon), True
+    if xn and yn:
+        for n in (xn, yn):
+            units = str(ds[n].attrs.get("units", "")).strip().lower()
+            if units not in ("m", "meter", "meters", "metre", "metres"):
+                raise GriddedDataError(
+                    f"{path}: coordinate {n!r} has units {units or None!r}; accepted: m"
+                )
+        return (yn, xn), False
+    raise GriddedDataError(
+        f"{path}: no horizontal coordinates; accepted: longitude/latitude (lon/lat) "
+        "in degrees or x/y in metres"
+    )
+
+
+def _read_map(path: Path, ds, name: str, t_name, h_dims) -> np.ndarray:
+    """Variable ``name`` as a float (nt, ny, nx) array (shallowest depth; nt = 1 if steady)."""
+    da = ds[name]
+    depth = _coord(ds, ("depth", "lev", "z"))
+    if depth and depth in da.dims:
+        da = da.isel({depth: int(np.argmin(np.abs(ds[depth].values)))})
+    dims = ((t_name,) if t_name and t_name in da.dims else ()) + tuple(h_dims)
+    extra = [d for d in da.dims if d not in dims]
+    if extra or len(da.dims) != len(dims):
+        raise GriddedDataError(
+            f"{path}: variable {name!r} has dimensions {tuple(da.dims)}; accepted: "
+            "(time,) (depth,) latitude, longitude or (time,) y, x"
+        )
+    values = np.asarray(da.transpose(*dims).values, dtype=float)
+    return values if len(dims) == 3 else values[None]
+
+
+def _time_axis_s(path: Path, ds, t_name, var: str, start_time: str | None) -> np.ndarray:
+    """Mission time [s] of each slice of ``var`` (t = 0 at ``start_time``)."""
+    if not (t_name and t_name in ds[var].dims):
+        return np.zeros(1)
+    times = ds[t_name].values
+    if np.issubdtype(times.dtype, np.datetime64):
+        t0 = np.datetime64(start_time) if start_time else times[0]
+        return np.asarray((times - t0) / np.timedelta64(1, "s"), dtype=float)
+    if start_time:
+        raise GriddedDataError(f"{path}: start_time needs a CF time axis ('<unit> since <date>')")
+    t_s = times.astype(float)
+    return np.asarray(t_s - t_s[0], dtype=float)
+
+
+def _surface_velocity(path: Path, ds, names, t_name, h_dims, is_lonlat: bool):
+    """(u, v) [m/s] as (nt, ny, nx): the file's pair, or the geostrophy of its ``adt``."""
+    u_name, v_name = names
+    if v_name is None:
+        if not is_lonlat:
+            raise GriddedDataError(f"{path}: adt needs a longitude/latitude grid (geostrophy)")
+        scale = _height_scale(path, ds["adt"].attrs.get("units"))
+        eta = _read_map(path, ds, "adt", t_name, h_dims) * scale
+        lat = np.asarray(ds[h_dims[0]].values, float)
+        lon = np.asarray(ds[h_dims[1]].values, float)
+        return geostrophic_velocity(eta, lon, lat)
+    scale_u = _units_scale(path, u_name, ds[u_name].attrs.get("units"))
+    scale_v = _units_scale(path, v_name, ds[v_name].attrs.get("units"))
+    u = _read_map(path, ds, u_name, t_name, h_dims) * scale_u
+    v = _read_map(path, ds, v_name, t_name, h_dims) * scale_v
+    return u, v
+
+
+def _height_scale(path: Path, units: str | None) -> float:
+    u = (units or "").strip().lower()
+    if u in ("m", "meter", "meters", "metre", "metres"):
+        return 1.0
+    if u in ("cm", "centimeter", "centimeters"):
+        return 0.01
+    raise GriddedDataError(f"{path}: variable 'adt' has units {units!r}; accepted: m or cm")
+
+
+def _sorted_axes(path: Path, u, v, x_m, y_m, t_s):
+    """Sort every axis ascending (latitude is often stored north to south)."""
+    for axis, coord in ((2, x_m), (1, y_m), (0, t_s)):
+        if coord.size > 1 and np.any(np.diff(coord) <= 0):
+            order = np.argsort(coord)
+            if np.any(np.diff(coord[order]) <= 0):
+                raise GriddedDataError(f"{path}: repeated coordinate values on axis {axis}")
+            u, v = np.take(u, order, axis=axis), np.take(v, order, axis=axis)
+            if axis == 2:
+                x_m = x_m[order]
+            elif axis == 1:
+                y_m = y_m[order]
+            else:
+                t_s = t_s[order]
+    return u, v, x_m, y_m, t_s
+
+
 def load_netcdf_current(
     path: str | Path,
     origin_lonlat: tuple[float, float] | None = None,
@@ -84,106 +216,23 @@ def load_netcdf_current(
     Raises:
         GriddedDataError: one line (missing file or variable, wrong units, bad axes).
     """
-    import xarray as xr
-
     path = Path(path)
-    if not path.is_file():
-        raise GriddedDataError(f"gridded current file {str(path)!r} does not exist")
-    try:
-        ds = xr.open_dataset(path)
-    except Exception as exc:  # netCDF4 / h5netcdf raise many types
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise GriddedDataError(f"{path}: not a readable netCDF file ({first})") from None
-    with ds:
-        pair = next((p for p in VARIABLE_PAIRS if p[0] in ds and p[1] in ds), None)
-        if pair is None:
-            found = ", ".join(sorted(str(v) for v in ds.data_vars)) or "none"
-            raise GriddedDataError(
-                f"{path}: no current variables; accepted pairs: uo/vo, water_u/water_v, u/v "
-                f"(found: {found})"
-            )
-        u_name, v_name = pair
-        scale_u = _units_scale(path, u_name, ds[u_name].attrs.get("units"))
-        scale_v = _units_scale(path, v_name, ds[v_name].attrs.get("units"))
-
-        lon = _coord(ds, ("longitude", "lon"))
-        lat = _coord(ds, ("latitude", "lat"))
-        xn, yn = _coord(ds, ("x",)), _coord(ds, ("y",))
-        if lon and lat:
-            if origin_lonlat is None:
-                raise GriddedDataError(
-                    f"{path}: a lon/lat grid needs the chart's origin "
-                    "(scenario.chart_origin_lonlat or a named chart)"
-                )
-            h_dims = (lat, lon)
-        elif xn and yn:
-            for n in (xn, yn):
-                units = str(ds[n].attrs.get("units", "")).strip().lower()
-                if units not in ("m", "meter", "meters", "metre", "metres"):
-                    raise GriddedDataError(
-                        f"{path}: coordinate {n!r} has units {units or None!r}; accepted: m"
-                    )
-            h_dims = (yn, xn)
-        else:
-            raise GriddedDataError(
-                f"{path}: no horizontal coordinates; accepted: longitude/latitude (lon/lat) "
-                "in degrees or x/y in metres"
-            )
+    with _open_dataset(path) as ds:
+        names = _velocity_names(path, ds)
+        h_dims, is_lonlat = _horizontal_dims(path, ds, origin_lonlat)
         t_name = _coord(ds, ("time",))
-        depth = _coord(ds, ("depth", "lev", "z"))
-        data = {}
-        for name, sc in ((u_name, scale_u), (v_name, scale_v)):
-            da = ds[name]
-            if depth and depth in da.dims:
-                da = da.isel({depth: int(np.argmin(np.abs(ds[depth].values)))})
-            dims = ((t_name,) if t_name and t_name in da.dims else ()) + h_dims
-            extra = [d for d in da.dims if d not in dims]
-            if extra or len(da.dims) != len(dims):
-                raise GriddedDataError(
-                    f"{path}: variable {name!r} has dimensions {tuple(da.dims)}; accepted: "
-                    "(time,) (depth,) latitude, longitude or (time,) y, x"
-                )
-            data[name] = np.asarray(da.transpose(*dims).values, dtype=float) * sc
+        u, v = _surface_velocity(path, ds, names, t_name, h_dims, is_lonlat)
         ycoord = np.asarray(ds[h_dims[0]].values, dtype=float)
         xcoord = np.asarray(ds[h_dims[1]].values, dtype=float)
-        if t_name and t_name in ds[u_name].dims:
-            times = ds[t_name].values
-            if np.issubdtype(times.dtype, np.datetime64):
-                t0 = np.datetime64(start_time) if start_time else times[0]
-                t_s = (times - t0) / np.timedelta64(1, "s")
-            else:
-                t_s = times.astype(float)
-                if start_time:
-                    raise GriddedDataError(
-                        f"{path}: start_time needs a CF time axis ('<unit> since <date>')"
-                    )
-                t_s = t_s - t_s[0]
-            t_s = np.asarray(t_s, dtype=float)
-        else:
-            t_s = np.zeros(1)
-            for name in data:
-                data[name] = data[name][None]
-    u, v = data[u_name], data[v_name]
-    if lon and lat:
+        t_s = _time_axis_s(path, ds, t_name, names[0], start_time)
+    if is_lonlat:
         assert origin_lonlat is not None  # checked with the axes above
         o = (float(origin_lonlat[0]), float(origin_lonlat[1]))
         x_m = lonlat_to_local(np.column_stack((xcoord, np.full_like(xcoord, o[1]))), o)[:, 0]
         y_m = lonlat_to_local(np.column_stack((np.full_like(ycoord, o[0]), ycoord)), o)[:, 1]
     else:
         x_m, y_m = xcoord, ycoord
-    # Sort every axis ascending (latitude is often stored north to south).
-    for axis, coord in ((2, x_m), (1, y_m), (0, t_s)):
-        if coord.size > 1 and np.any(np.diff(coord) <= 0):
-            order = np.argsort(coord)
-            if np.any(np.diff(coord[order]) <= 0):
-                raise GriddedDataError(f"{path}: repeated coordinate values on axis {axis}")
-            u, v = np.take(u, order, axis=axis), np.take(v, order, axis=axis)
-            if axis == 2:
-                x_m = x_m[order]
-            elif axis == 1:
-                y_m = y_m[order]
-            else:
-                t_s = t_s[order]
+    u, v, x_m, y_m, t_s = _sorted_axes(path, u, v, x_m, y_m, t_s)
     if x_m.size < 2 or y_m.size < 2:
         raise GriddedDataError(f"{path}: the grid needs at least 2 nodes in x and in y")
     u = np.nan_to_num(u, nan=0.0)

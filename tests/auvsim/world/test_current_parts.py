@@ -102,7 +102,7 @@ def _bad(tmp_path):
         (["scenario=gridded_example", "mission.max_time_s=20000"],
          "the mission needs [-200, 20000] s"),
         (["scenario=gridded_example", f"scenario.current.gridded.file={tmp_path / 'novar.nc'}"],
-         "no current variables; accepted pairs: uo/vo, water_u/water_v, u/v"),
+         "no current variables; accepted pairs: uo/vo, ugos/vgos, water_u/water_v, u/v"),
         (["scenario=open_water", "scenario.current.parts=[tide]"],
          "scenario.current.kind and scenario.current.parts are exclusive"),
         (["scenario.sensors.hadcp.model=doppler"],

@@ -211,7 +211,7 @@ def test_reads_copernicus_lonlat_descending_time_and_depth(tmp_path):
     ("case", "message"),
     [
         ("missing", "does not exist"),
-        ("novar", "no current variables; accepted pairs: uo/vo, water_u/water_v, u/v"),
+        ("novar", "no current variables; accepted pairs: uo/vo, ugos/vgos, water_u/water_v, u/v"),
         ("units", "has units 'knots'; accepted: m s-1"),
         ("coords", "no horizontal coordinates"),
     ],
