@@ -205,6 +205,10 @@ def run_one(overrides: list[str]) -> int:
         run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
         check_planner_target(cfg)
+        if cfg.scenario.long_range.enabled:  # issue 27: days through altimetry maps
+            from auvsim.mission.long_range_outputs import run_long_range_cli
+
+            return run_long_range_cli(cfg, run_dir)
         # The configuration is good: on a first run the hull kernels start compiling in a
         # child now, alongside the world and mission set-up (auvsim.mission.warmup).
         from auvsim.mission.warmup import start_hull_compiler_early

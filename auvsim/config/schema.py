@@ -247,6 +247,31 @@ class SensorsConfig:
 
 
 @dataclass
+class LongRangeSpec:
+    """A long-range mission through daily altimetry maps (issue 27, auvsim/mission/long_range.py).
+
+    The seed is the departure day (index into the file's maps); t = 0 is that day's map time.
+    """
+
+    enabled: bool = False
+    file: str = ""  # L4 altimetry netCDF with adt; absolute, or relative to the repository
+    origin_lonlat: list[float] = field(default_factory=lambda: [4.0, 37.3])  # region's SW corner
+    start_lonlat: list[float] = field(default_factory=lambda: [4.25, 37.5])
+    goal_lonlat: list[float] = field(default_factory=lambda: [6.0, 38.5])
+    grid_spacing_m: float = 5000.0  # tangent-plane grid of the maps
+    margin_m: float = 40000.0  # maps beyond the region (eddies near its edge are fitted whole)
+    latency_days: int = 1  # NRT: the map of day d is known on day d + latency
+    history_days: int = 6  # maps the FCP tracker has seen before departure
+    max_days: float = 8.0  # give up after this long
+    step_s: float = 30.0  # crab model step (auvsim/vehicle/long_range.py)
+    lookahead_m: float = 500.0  # its LOS lookahead
+    goal_radius_m: float = 1000.0
+    interval_s: float = 3600.0  # T_s of the forecast maps
+    n_maps: int = 192  # N (N T_s = the planning horizon)
+    lattice_spacing_m: float = 2000.0  # the testbed optimiser's lattice h
+
+
+@dataclass
 class ScenarioConfig:
     """A world: region, chart, start/goal, vehicle speed, current, obstacles, sensors."""
 
@@ -265,6 +290,7 @@ class ScenarioConfig:
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     replanning: bool = False  # the paper's scenario uses re-planning by default
     resense_unexplored: bool = False  # re-sense when the path ahead leaves the sensed water
+    long_range: LongRangeSpec = field(default_factory=LongRangeSpec)  # issue 27
 
 
 # --------------------------------------------------------------------------- planner schema

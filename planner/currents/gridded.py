@@ -32,15 +32,22 @@ applies beyond the region or past the planner's horizon.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from planner.chart.lonlat import lonlat_to_local
-from planner.currents.altimetry import geostrophic_velocity
+from planner.currents.altimetry import geostrophic_velocity, resample_to_tangent_plane
 from planner.currents.fields import GriddedCurrent
 
-__all__ = ["GriddedDataError", "check_coverage", "load_netcdf_current"]
+__all__ = [
+    "AltimetryMaps",
+    "GriddedDataError",
+    "check_coverage",
+    "load_altimetry_maps",
+    "load_netcdf_current",
+]
 
 VARIABLE_PAIRS = (("uo", "vo"), ("ugos", "vgos"), ("water_u", "water_v"), ("u", "v"))
 _MPS_UNITS = {"m s-1", "m/s", "m s**-1", "m.s-1", "m s^-1", "meter second-1", "meters/second",
@@ -269,3 +276,80 @@ def check_coverage(
             f"{what} spans t [{t[0]:.0f}, {t[-1]:.0f}] s of mission time, the mission needs "
             f"[{t_start_s:.0f}, {t_end_s:.0f}] s"
         )
+
+
+@dataclass(frozen=True)
+class AltimetryMaps:
+    """Daily sea-level maps and their geostrophic current on the region's tangent plane.
+
+    Attributes:
+        x_m, y_m: (nx,), (ny,) plane coordinates of the nodes [m] (about ``origin_lonlat``).
+        t_s: (nt,) mission time of each map [s] (t = 0 at ``start_time``).
+        adt: (nt, ny, nx) absolute dynamic topography [m] (NaN on land).
+        u, v: (nt, ny, nx) geostrophic velocity in the plane's axes [m/s] (NaN on land/coast).
+        dates: (nt,) the maps' dates (numpy datetime64).
+        origin_lonlat: the point of tangency [deg].
+    """
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    t_s: np.ndarray
+    adt: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    dates: np.ndarray
+    origin_lonlat: tuple[float, float]
+
+    def current(self, days: slice | None = None) -> GriddedCurrent:
+        """The maps (all, or ``days``) as a current linear in time between them (land = 0)."""
+        k = slice(None) if days is None else days
+        return GriddedCurrent(
+            self.x_m, self.y_m, self.t_s[k],
+            np.nan_to_num(self.u[k], nan=0.0), np.nan_to_num(self.v[k], nan=0.0),
+        )  # fmt: skip
+
+    def frozen(self, day: int) -> GriddedCurrent:
+        """Map ``day`` held for all time (persistence)."""
+        return GriddedCurrent(
+            self.x_m, self.y_m, np.zeros(1),
+            np.nan_to_num(self.u[day], nan=0.0), np.nan_to_num(self.v[day], nan=0.0),
+        )  # fmt: skip
+
+
+def load_altimetry_maps(
+    path: str | Path,
+    origin_lonlat: tuple[float, float],
+    lower_xy: tuple[float, float],
+    upper_xy: tuple[float, float],
+    spacing_m: float,
+    start_time: str | None = None,
+) -> AltimetryMaps:
+    """ADT maps of an L4 file -> geostrophy on lon/lat -> resampled onto the tangent plane.
+
+    The plane grid spans ``lower_xy`` .. ``upper_xy`` [m] at ``spacing_m``; the geostrophy is
+    computed on the file's own grid first (centred differences in metres on the sphere,
+    :func:`planner.currents.altimetry.geostrophic_velocity`), then interpolated.
+    """
+    path = Path(path)
+    with _open_dataset(path) as ds:
+        if "adt" not in ds:
+            raise GriddedDataError(f"{path}: no 'adt' variable (absolute dynamic topography)")
+        h_dims, is_lonlat = _horizontal_dims(path, ds, origin_lonlat)
+        if not is_lonlat:
+            raise GriddedDataError(f"{path}: adt needs a longitude/latitude grid (geostrophy)")
+        t_name = _coord(ds, ("time",))
+        eta = _read_map(path, ds, "adt", t_name, h_dims)
+        eta = eta * _height_scale(path, ds["adt"].attrs.get("units"))
+        lat = np.asarray(ds[h_dims[0]].values, float)
+        lon = np.asarray(ds[h_dims[1]].values, float)
+        t_s = _time_axis_s(path, ds, t_name, "adt", start_time)
+        dates = np.asarray(ds[t_name].values) if t_name else np.array([], "datetime64[s]")
+    lat_order, lon_order = np.argsort(lat), np.argsort(lon)
+    eta = eta[:, lat_order][:, :, lon_order]
+    lat, lon = lat[lat_order], lon[lon_order]
+    u, v = geostrophic_velocity(eta, lon, lat)
+    x = np.arange(lower_xy[0], upper_xy[0] + 0.5 * spacing_m, spacing_m)
+    y = np.arange(lower_xy[1], upper_xy[1] + 0.5 * spacing_m, spacing_m)
+    plane = resample_to_tangent_plane({"adt": eta, "u": u, "v": v}, lon, lat, origin_lonlat, x, y)
+    o = (float(origin_lonlat[0]), float(origin_lonlat[1]))
+    return AltimetryMaps(x, y, t_s, plane["adt"], plane["u"], plane["v"], dates, o)
