@@ -43,6 +43,7 @@ from planner.currents.gridded import AltimetryMaps, load_altimetry_maps
 __all__ = [
     "ARMS",
     "DAY_S",
+    "FCPKnowledge",
     "LocalCorrection",
     "MedWorld",
     "arm_knowledge",
@@ -159,7 +160,7 @@ def build_med_world(cfg) -> MedWorld:
 _DETECTIONS: dict[tuple[str, int], np.ndarray] = {}
 
 
-class _FCPKnowledge:
+class FCPKnowledge:
     """The FCP arm's eddy tracker, fed each map once, in time order, as it becomes known.
 
     The forecast field is tabulated at the forecast-map times on the maps' grid (the maps
@@ -261,7 +262,7 @@ def run_long_range(cfg, world: MedWorld | None = None) -> dict:
     rng_planner, rng_hadcp = streams.generator("planner"), streams.generator("hadcp")
     fcp = None
     if arm == "fcp":
-        fcp = _FCPKnowledge(world, str(lr.file), float(lr.interval_s), int(lr.n_maps))
+        fcp = FCPKnowledge(world, str(lr.file), float(lr.interval_s), int(lr.n_maps))
     speed, t_max = float(cfg.scenario.speed_mps), float(lr.max_days) * DAY_S
     xy, t, flight = world.start_xy.copy(), 0.0, _Flight()
     flight.t.append(0.0)
