@@ -103,7 +103,9 @@ class _Polyline:
         return float(self.s0[k] + w[k]), float(math.copysign(dist[k], side))
 
     def at(self, s: float) -> np.ndarray:
-        s = min(max(s, 0.0), self.length)
+        """The point at arc length ``s``; past the end, on the last segment's extension (so
+        a lookahead point never lies behind a vehicle that has just passed the end)."""
+        s = max(s, 0.0)
         k = min(int(np.searchsorted(self.s0, s, side="right")) - 1, self.seg_len.size - 1)
         return self.p[k] + self.tangent[k] * (s - self.s0[k])
 
