@@ -13,6 +13,13 @@ per run) is used and ``"mission": "synthetic"`` says so, with the probe's error.
 ``--paper`` adds ``paper_wall_s``: the wall time of ``python -m auvsim.experiment
 experiment=paper workers=2`` (all four experiments at the paper's sizes unless ``--paper-runs``
 shrinks every part), with ``paper_runs`` (missions flown) and ``paper_mission``.
+
+``--med-eddies`` adds ``med_eddies_wall_s``: the wall time of ``experiment=med_eddies``
+(issue 27, the long-range run function, process pool, 2 workers; ``--med-eddies-runs``
+departures, default the experiment's), with ``med_eddies_runs`` and ``med_eddies_errors``
+and a CPU probe (``med_eddies_cpu_probe_s``: a fixed pure-Python loop before and after).
+
+    python benchmarks/bench_experiment.py --med-eddies --no-sweeps
 """
 
 from __future__ import annotations
@@ -83,6 +90,8 @@ def main() -> None:
     ap.add_argument("--no-sweeps", action="store_true", help="skip the backend comparison")
     ap.add_argument("--paper", action="store_true", help="also time experiment=paper")
     ap.add_argument("--paper-runs", type=int, default=None, help="worlds per part (smoke)")
+    ap.add_argument("--med-eddies", action="store_true", help="also time experiment=med_eddies")
+    ap.add_argument("--med-eddies-runs", type=int, default=None, help="departures")
     args = ap.parse_args()
 
     spec = ex.load_experiment(args.experiment).with_sizes(runs=args.runs)
@@ -109,6 +118,8 @@ def main() -> None:
             configs = []
         if args.paper:
             out.update(_paper(Path(tmp) / "paper", run_fn, extra, mission, args.paper_runs))
+        if args.med_eddies:
+            out.update(_med_eddies(Path(tmp) / "med_eddies", args.med_eddies_runs))
         for backend, workers in configs:
             key = f"{backend}_w{workers}"
             d = Path(tmp) / key
@@ -150,6 +161,32 @@ def main() -> None:
         first = next(iter(tables.values()))
         out["identical_results_apart_from_timing"] = all(t == first for t in tables.values())
     print(json.dumps(out))
+
+
+def _cpu_probe() -> float:
+    """Wall seconds of a fixed pure-Python loop (about 0.5 s when the machine is quiet)."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return time.perf_counter() - t0
+
+
+def _med_eddies(out_dir: Path, runs: int | None) -> dict:
+    """Wall time of experiment=med_eddies on the process pool, 2 workers (issue 27)."""
+    spec = ex.load_experiment("med_eddies")
+    if runs is not None:
+        spec = spec.with_sizes(runs=runs)
+    probe0 = _cpu_probe()
+    t0 = time.perf_counter()
+    res = ex.run_sweep(
+        spec, out_dir, run_fn=ex.resolve_run_fn("long_range"), backend="process", workers=2,
+        progress=False, figures=False,
+    )  # fmt: skip
+    return {
+        "med_eddies_wall_s": round(time.perf_counter() - t0, 1),
+        "med_eddies_runs": len(ex.plan_runs(spec)),
+        "med_eddies_errors": sum(r["status"] != "ok" for r in res.records.values()),
+        "med_eddies_cpu_probe_s": [round(probe0, 3), round(_cpu_probe(), 3)],
+    }
 
 
 if __name__ == "__main__":

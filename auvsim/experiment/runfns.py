@@ -15,7 +15,10 @@ from typing import Any
 RunFn = Callable[..., Mapping[str, Any]]
 
 #: Run functions a resume may take from ``sweep.json``, by short name -> ``module:function``.
-RUN_FUNCTIONS = {"mission": "auvsim.mission.loop:run_from_overrides"}
+RUN_FUNCTIONS = {
+    "mission": "auvsim.mission.loop:run_from_overrides",
+    "long_range": "auvsim.mission.long_range:run_from_overrides",  # scenario=med_eddies
+}
 DEFAULT_RUN_FN = RUN_FUNCTIONS["mission"]
 
 

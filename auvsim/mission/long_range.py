@@ -49,6 +49,7 @@ __all__ = [
     "arm_knowledge",
     "build_med_world",
     "newest_known_day",
+    "run_from_overrides",
     "run_long_range",
 ]
 
@@ -174,6 +175,8 @@ class FCPKnowledge:
         self.interval_s, self.n_maps = float(interval_s), int(n_maps)
         self.tracker = EddyTracker()
         self.fed_through = world.first_day - 1
+        #: The confirmed eddy states (k, 6) of the departure plan (for the drift measure).
+        self.departure_states: np.ndarray | None = None
 
     def forecast(self, newest_day: int, t_s: float) -> CurrentField:
         from planner.tracking.eddies import eddy_forecast_current
@@ -189,7 +192,10 @@ class FCPKnowledge:
             self.tracker.add_detections(maps.t_s[k], _DETECTIONS[key])
         self.fed_through = max(self.fed_through, newest_day)
         k = w.local(newest_day)
-        field = eddy_forecast_current(maps.frozen(k), self.tracker.confirmed_states(), maps.t_s[k])
+        states = self.tracker.confirmed_states()
+        if self.departure_states is None:
+            self.departure_states = states
+        field = eddy_forecast_current(maps.frozen(k), states, maps.t_s[k])
         times = t_s + self.interval_s * np.arange(self.n_maps)
         return GriddedCurrent.sample(field, maps.x_m, maps.y_m, times)
 
@@ -297,8 +303,25 @@ def run_long_range(cfg, world: MedWorld | None = None) -> dict:
     end_t = arrival if math.isfinite(arrival) else t
     metrics = _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0)
     metrics["energy_j"] = steady_shaft_power_w(speed) * end_t
+    metrics.update(_eddy_scales(fcp, world, speed))
     metrics["_flight"] = flight
     return metrics
+
+
+def _eddy_scales(fcp: FCPKnowledge | None, world: MedWorld, speed_mps: float) -> dict:
+    """FCP's tracked eddies at departure: median drift [m/s], median δ [m] and the drift per
+    crossing in radii (drift x straight-line crossing time / δ), the sensitivity sweep's axis."""
+    if fcp is None or fcp.departure_states is None or fcp.departure_states.shape[0] == 0:
+        return {"eddy_drift_mps": None, "eddy_delta_m": None, "displacement_delta": None}
+    st = fcp.departure_states
+    drift = float(np.median(np.hypot(st[:, 2], st[:, 3])))
+    delta = float(np.median(st[:, 5]))
+    crossing_s = float(np.hypot(*(world.goal_xy - world.start_xy))) / speed_mps
+    return {
+        "eddy_drift_mps": drift,
+        "eddy_delta_m": delta,
+        "displacement_delta": drift * crossing_s / delta,
+    }
 
 
 def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
@@ -334,3 +357,20 @@ def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
         "departure_date": date,
         "speed_mps": float(cfg.scenario.speed_mps),
     }
+
+
+def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
+    """One long-range mission from override strings (the experiments' run function
+    ``run_fn=long_range``) -> its metrics; with ``run_dir`` its files too."""
+    from auvsim.config.prepare import write_config
+    from auvsim.config.schema import compose
+    from auvsim.mission.long_range_outputs import write_long_range_files
+
+    cfg = compose(list(overrides), with_hydra=False)
+    world = build_med_world(cfg)
+    metrics = run_long_range(cfg, world)
+    flight = metrics.pop("_flight")
+    if run_dir is not None:
+        write_config(cfg, Path(run_dir))
+        write_long_range_files(Path(run_dir), metrics, flight, world)
+    return metrics
