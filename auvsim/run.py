@@ -39,14 +39,14 @@ from omegaconf import OmegaConf
 
 from auvsim.config.prepare import (
     OUTPUT_FILES,
-    _one_line,
     build_world,
     check_planner_target,
     plain_config,
     prepare,
     write_config,
 )
-from auvsim.config.schema import ConfigError, compose
+from auvsim.config.schema import compose
+from auvsim.errors import ConfigError, first_line
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -83,7 +83,7 @@ def build_mission(cfg, world, progress: bool):
     try:
         return Mission(cfg, world, recorder=None, progress=progress)
     except (ValueError, TypeError) as exc:
-        raise ConfigError(f"the configuration cannot build the mission: {_one_line(exc)}") from None
+        raise ConfigError(f"the configuration cannot build the mission: {first_line(exc)}") from None
 
 
 def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
@@ -299,7 +299,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
     try:
         parsed = OverridesParser.create().parse_overrides(overrides)
     except Exception as exc:  # noqa: BLE001 - Hydra's parser errors are many types
-        raise ConfigError(f"bad override: {_one_line(exc)}") from None
+        raise ConfigError(f"bad override: {first_line(exc)}") from None
     choices = []
     for o in parsed:
         key = o.get_key_element()
@@ -422,7 +422,7 @@ def main(argv: list[str] | None = None) -> int:
             if os.environ.get("AUVSIM_TRACEBACK"):
                 raise
             print(
-                f"error: internal error: {type(exc).__name__}: {_one_line(exc)} "
+                f"error: internal error: {type(exc).__name__}: {first_line(exc)} "
                 "(AUVSIM_TRACEBACK=1 shows the traceback)",
                 file=sys.stderr,
             )

@@ -8,7 +8,7 @@ planner"):
 * :class:`ForecastProvider`: the tracks at time ``t`` -> :class:`ForecastMaps` M_1..M_N
   (Kalman N-step prediction for FCP, Eq. 20-24; the static snapshot for SCP/SEP);
 * :class:`PathPlanner`: a :class:`PlanRequest` (start, departure time, forecast, chart, and
-  for a re-plan the warm start of Eq. 34) -> :class:`~planner.planners.PlanResult`.
+  for a re-plan the warm start of Eq. 34) -> :class:`PlanResult`.
 
 Both are structural (``typing.Protocol``): any object with the right method fits, no base
 class needed. Units: SI, ENU frame (x east, y north), headings counter-clockwise from east.
@@ -17,17 +17,17 @@ class needed. Units: SI, ENU frame (x east, y north), headings counter-clockwise
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from planner.forecast.maps import ForecastMaps
-from planner.path.evaluate import SegmentChecker
-from planner.planners import PlanResult
-from planner.tracking.tracks import Track
+if TYPE_CHECKING:  # annotations only: this module imports nothing heavier than numpy
+    from planner.forecast.maps import ForecastMaps
+    from planner.path.evaluate import SegmentChecker
+    from planner.tracking.tracks import Track
 
-__all__ = ["ForecastProvider", "PathPlanner", "PlanRequest"]
+__all__ = ["ForecastProvider", "PathPlanner", "PlanRequest", "PlanResult"]
 
 
 @runtime_checkable
@@ -74,7 +74,7 @@ class PlanRequest:
 
 @runtime_checkable
 class PathPlanner(Protocol):
-    """A :class:`PlanRequest` -> :class:`~planner.planners.PlanResult`.
+    """A :class:`PlanRequest` -> :class:`PlanResult`.
 
     The result's ``path`` (n, 2) [m] runs from ``start_xy`` to ``goal_xy``;
     ``expected_time_s`` is the travel time under the planner's own model (``inf`` and
@@ -84,3 +84,41 @@ class PathPlanner(Protocol):
     """
 
     def plan(self, request: PlanRequest) -> PlanResult: ...
+
+
+@dataclass
+class PlanResult:
+    """Outcome of a plan (:func:`planner.planners.plan_path`, or any :class:`PathPlanner`).
+
+    Attributes:
+        path: (n, 2) planned path [m], start to goal (arc-length samples of the spline).
+        control_points: (r, 2) free control points of the best individual [m].
+        expected_time_s: travel time under the planner's own model [s]; inf if infeasible.
+        feasible: whether the best path satisfies every constraint.
+        population: (P, 2r) final DE population (for a warm start, Eq. 34).
+        costs: (P,) its penalised costs (for a warm start's ranking).
+        cpu_s: CPU time of the plan [s] (process time).
+        n_evaluations: paths evaluated.
+        message: one line for logs; says why when no feasible path was found.
+        violation_m: the best path's violation in metres (0 when feasible).
+        min_radius_m: the best path's tightest turning radius [m].
+        history: (G + 1,) best penalised cost per generation.
+        stages: the testbed optimiser's stage report (``lattice_time_s``: the global route's
+            time on the lattice model [s], ``lattice_nodes``: nodes it settled,
+            ``de_best_s``: the DE stage's best penalised cost [s], ``polish_iterations``);
+            empty for the paper optimiser.
+    """
+
+    path: np.ndarray
+    control_points: np.ndarray
+    expected_time_s: float
+    feasible: bool
+    population: np.ndarray
+    costs: np.ndarray
+    cpu_s: float
+    n_evaluations: int
+    message: str
+    violation_m: float = 0.0
+    min_radius_m: float = np.inf
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    stages: dict = field(default_factory=dict)

@@ -44,13 +44,14 @@ keeps it while nothing better is found.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from planner.chart.geodesic import route_seeds
 from planner.currents.fields import ZeroCurrent
 from planner.forecast.maps import ForecastMaps
+from planner.interfaces import PlanResult
 from planner.path.evaluate import SegmentChecker, evaluate_paths
 from planner.path.spline import (
     chromosome_to_control_points,
@@ -94,44 +95,6 @@ def canonical_planner(name: str) -> str:
 def ignores_current(name: str) -> bool:
     """True for the mode whose evaluation ignores the current (OCIP)."""
     return canonical_planner(name) == "ocip"
-
-
-@dataclass
-class PlanResult:
-    """Outcome of :func:`plan_path`.
-
-    Attributes:
-        path: (n, 2) planned path [m], start to goal (arc-length samples of the spline).
-        control_points: (r, 2) free control points of the best individual [m].
-        expected_time_s: travel time under the planner's own model [s]; inf if infeasible.
-        feasible: whether the best path satisfies every constraint.
-        population: (P, 2r) final DE population (for a warm start, Eq. 34).
-        costs: (P,) its penalised costs (for a warm start's ranking).
-        cpu_s: CPU time of the plan [s] (process time).
-        n_evaluations: paths evaluated.
-        message: one line for logs; says why when no feasible path was found.
-        violation_m: the best path's violation in metres (0 when feasible).
-        min_radius_m: the best path's tightest turning radius [m].
-        history: (G + 1,) best penalised cost per generation.
-        stages: the testbed optimiser's stage report (``lattice_time_s``: the global route's
-            time on the lattice model [s], ``lattice_nodes``: nodes it settled,
-            ``de_best_s``: the DE stage's best penalised cost [s], ``polish_iterations``);
-            empty for the paper optimiser.
-    """
-
-    path: np.ndarray
-    control_points: np.ndarray
-    expected_time_s: float
-    feasible: bool
-    population: np.ndarray
-    costs: np.ndarray
-    cpu_s: float
-    n_evaluations: int
-    message: str
-    violation_m: float = 0.0
-    min_radius_m: float = np.inf
-    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    stages: dict = field(default_factory=dict)
 
 
 def chromosome_bounds(bounds, r: int) -> tuple[np.ndarray, np.ndarray]:

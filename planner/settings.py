@@ -22,9 +22,11 @@ so ``from planner.path.evaluate import EvaluatorSettings`` and the like keep wor
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
+from planner.intervals import check_intervals
 from planner.search.de import DESettings
 from planner.search.jade import JADESettings
 from planner.search.polish import PolishSettings
@@ -74,9 +76,12 @@ class EvaluatorSettings:
     current_sample: str = "midpoint"
     check_no_fly: bool = True
 
+    #: Accepted intervals (the one table; the scenario's ``speed_mps`` is further capped by
+    #: the hull's top speed, ``auvsim.config.validation``).
+    RULES: ClassVar[dict[str, str]] = {"speed_mps": "(0, inf)"}
+
     def __post_init__(self) -> None:
-        if not np.isfinite(self.speed_mps) or self.speed_mps <= 0:
-            raise ValueError(f"speed_mps must be a positive number; got {self.speed_mps}")
+        check_intervals(self, self.RULES, "evaluator")
         if self.time_mode not in TIME_MODES:
             raise ValueError(f"time_mode must be one of {TIME_MODES}; got {self.time_mode!r}")
         if self.current_sample not in CURRENT_SAMPLES:
@@ -123,25 +128,21 @@ class ForecastSettings:
     safety_margin_m: float = 3.0
     max_uncertainty_radius_m: float = 150.0
 
+    #: Accepted intervals (the one table: ``planner.interval_s`` etc. read it too).
+    RULES: ClassVar[dict[str, str]] = {
+        "interval_s": "(0, inf)",
+        "n_maps": "int [1, 100000]",
+        "eta": "(0, 1)",
+        "obstacle_radius_m": "[0, inf)",
+        "safety_margin_m": "[0, inf)",
+        "max_uncertainty_radius_m": "(0, inf]",  # inf: never leave a track out
+    }
+
     def __post_init__(self) -> None:
-        if not self.interval_s > 0:
-            raise ValueError(f"forecast interval_s must be > 0; got {self.interval_s}")
-        if int(self.n_maps) != self.n_maps or self.n_maps < 1:
-            raise ValueError(f"forecast n_maps must be an integer >= 1; got {self.n_maps}")
-        if not 0 < self.eta < 1:
-            raise ValueError(f"forecast eta must be in (0, 1); got {self.eta}")
+        check_intervals(self, self.RULES, "forecast")
         if self.radius_method not in RADIUS_METHODS:
             raise ValueError(
                 f"radius_method must be 'exact' or 'conservative'; got {self.radius_method!r}"
-            )
-        if not self.max_uncertainty_radius_m > 0:
-            raise ValueError(
-                f"max_uncertainty_radius_m must be > 0; got {self.max_uncertainty_radius_m}"
-            )
-        if self.obstacle_radius_m < 0 or self.safety_margin_m < 0:
-            raise ValueError(
-                "obstacle_radius_m and safety_margin_m must be >= 0; got "
-                f"{self.obstacle_radius_m}, {self.safety_margin_m}"
             )
 
     @classmethod
@@ -176,15 +177,16 @@ class TestbedSettings:
     seed_spread_m: float = 20.0
     perturbed_fraction: float = 0.4
 
+    #: Accepted intervals (the one table: ``planner.lattice_spacing_m`` reads it too).
+    RULES: ClassVar[dict[str, str]] = {
+        "lattice_spacing_m": "(0, inf)",
+        "n_polished": "int [0, 1000]",
+        "seed_spread_m": "[0, inf)",
+        "perturbed_fraction": "[0, 1]",
+    }
+
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.lattice_spacing_m) and self.lattice_spacing_m > 0):
-            raise ValueError(f"lattice_spacing_m must be > 0; got {self.lattice_spacing_m}")
-        if int(self.n_polished) != self.n_polished or self.n_polished < 0:
-            raise ValueError(f"n_polished must be an integer >= 0; got {self.n_polished}")
-        if not (np.isfinite(self.seed_spread_m) and self.seed_spread_m >= 0):
-            raise ValueError(f"seed_spread_m must be >= 0; got {self.seed_spread_m}")
-        if not 0.0 <= self.perturbed_fraction <= 1.0:
-            raise ValueError(f"perturbed_fraction must be in [0, 1]; got {self.perturbed_fraction}")
+        check_intervals(self, self.RULES, "testbed")
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from auvsim.config.schema import ConfigError, compose
+from auvsim.config.schema import compose
+from auvsim.errors import ConfigError, first_line
 
 __all__ = [
     "OUTPUT_FILES",
@@ -28,11 +29,6 @@ __all__ = [
 OUTPUT_FILES = ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd")
 
 
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else type(exc).__name__
-
-
 def build_world(cfg):
     """The chart and the seeded truth world of a validated config; ConfigError on bad input."""
     from auvsim.world.truth import TruthWorld, build_chart
@@ -45,7 +41,7 @@ def build_world(cfg):
             f"scenario.chart {sc.chart!r}: the chart does not fit in memory"
         ) from None
     except Exception as exc:  # noqa: BLE001 - a user's chart file can fail in any way
-        why = _one_line(exc)
+        why = first_line(exc)
         if not isinstance(exc, OSError | ValueError):
             why = f"not a readable chart ({type(exc).__name__}: {why})"
         raise ConfigError(f"scenario.chart {sc.chart!r}: {why}") from None
@@ -56,7 +52,7 @@ def build_world(cfg):
     try:
         return TruthWorld.generate(sc, int(cfg.seed), env_seed=cfg.env_seed, chart=chart)
     except ValueError as exc:  # e.g. obstacles that cannot be placed in their spawn box
-        raise ConfigError(f"scenario: {_one_line(exc)}") from None
+        raise ConfigError(f"scenario: {first_line(exc)}") from None
 
 
 def prepare(overrides: list[str]):

@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
@@ -29,6 +28,7 @@ from omegaconf import MISSING, DictConfig
 # load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
 # planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
 # from there too.
+from auvsim.errors import ConfigError, first_line
 from auvsim.onboard.sensors import HADCPSettings, SonarSettings
 from planner.search.de import STRATEGIES, DESettings
 from planner.search.jade import JADESettings
@@ -63,8 +63,6 @@ CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
 
 
-class ConfigError(ValueError):
-    """A configuration the user must fix; its message is one line."""
 
 
 # --------------------------------------------------------------------------- scenario schema
@@ -368,16 +366,11 @@ def known_planners() -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / "planner").glob("*.yaml"))
 
 
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else type(exc).__name__
-
-
 def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
     """Turn a Hydra/OmegaConf error into one actionable line."""
     msg = str(exc)
     cause = str(exc.__cause__ or "")
-    first = _one_line(exc)
+    first = first_line(exc)
     if "Could not find 'hydra/launcher/" in msg:
         name = msg.split("'hydra/launcher/", 1)[1].split("'", 1)[0]
         return (
@@ -396,7 +389,7 @@ def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
     if "not in" in cause and full_key:
         return f"unknown config key {full_key!r} (see auvsim/config/schema.py for the schema)"
     if cause and full_key:
-        return f"wrong type for {full_key}: {_one_line(Exception(cause))}"
+        return f"wrong type for {full_key}: {first_line(Exception(cause))}"
     return first
 
 
@@ -434,12 +427,6 @@ def _check(cond: bool, message: str) -> None:
         raise ConfigError(message)
 
 
-def _finite(name: str, value: Any) -> None:
-    _check(
-        isinstance(value, int | float) and math.isfinite(value), f"{name} must be finite: {value}"
-    )
-
-
 def validate(cfg: DictConfig) -> None:
     """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line).
 
@@ -451,15 +438,12 @@ def validate(cfg: DictConfig) -> None:
     validation.check_numbers(cfg)
     sc = cfg.scenario
     _check(len(sc.region) == 2, f"scenario.region must be [width, height]; got {list(sc.region)}")
+    # Intervals (positive sizes, finite coordinates, ...) were checked by check_numbers
+    # above, from the one rule table; here only what an interval cannot say.
     w, h = float(sc.region[0]), float(sc.region[1])
-    _check(w > 0 and h > 0, f"scenario.region must be positive; got {[w, h]}")
-    _check(sc.speed_mps > 0, f"scenario.speed_mps must be > 0; got {sc.speed_mps}")
-    _check(sc.chart_resolution_m > 0, "scenario.chart_resolution_m must be > 0")
     for name in ("start", "goal"):
         p = list(sc[name])
         _check(len(p) == 2, f"scenario.{name} must be [x, y]; got {p}")
-        for v in p:
-            _finite(f"scenario.{name}", v)
         _check(
             0 <= p[0] <= w and 0 <= p[1] <= h,
             f"scenario.{name} {p} is outside the region [0, {w:g}] x [0, {h:g}]",
@@ -479,31 +463,14 @@ def validate(cfg: DictConfig) -> None:
             f"uniform current {list(cur.velocity)} is not slower than the vehicle "
             f"({sc.speed_mps} m/s): no path can make progress against it",
         )
-    if cur.kind in ("vortices", None):
-        if cur.vortices:
-            for i, v in enumerate(cur.vortices):
-                _check(v.delta > 0, f"scenario.current.vortices[{i}].delta must be > 0")
-        else:
-            g = cur.random
-            _check(g.count >= 0, "scenario.current.random.count must be >= 0")
+    if cur.kind in ("vortices", None) and not cur.vortices:
+        g = cur.random
+        for name in ("gamma_range", "delta_range"):
+            r = list(g[name])
             _check(
-                len(g.gamma_range) == 2 and 0 < g.gamma_range[0] <= g.gamma_range[1],
-                "scenario.current.random.gamma_range must be 0 < lo <= hi; "
-                f"got {list(g.gamma_range)}",
+                len(r) == 2 and r[0] <= r[1],
+                f"scenario.current.random.{name} must be [lo, hi] with lo <= hi; got {r}",
             )
-            _check(
-                len(g.delta_range) == 2 and 0 < g.delta_range[0] <= g.delta_range[1],
-                "scenario.current.random.delta_range must be 0 < lo <= hi; "
-                f"got {list(g.delta_range)}",
-            )
-            _check(g.speed_cap_mps > 0, "scenario.current.random.speed_cap_mps must be > 0")
-    for i, z in enumerate(sc.static_zones):
-        _check(z.radius > 0, f"scenario.static_zones[{i}].radius must be > 0")
-    if sc.obstacles.explicit:
-        for i, o in enumerate(sc.obstacles.explicit):
-            _check(o.radius > 0, f"scenario.obstacles.explicit[{i}].radius must be > 0")
-    for s in sc.obstacles.random.speeds_mps:
-        _check(s >= 0, f"obstacle speeds must be >= 0; got {s}")
 
     pl = cfg.planner
     names = PLANNER_NAMES + tuple(PLANNER_ALIASES)
@@ -521,29 +488,9 @@ def validate(cfg: DictConfig) -> None:
         f"planner.optimizer {pl.optimizer!r} unknown; accepted: {', '.join(OPTIMIZERS)}",
     )
     _check(
-        math.isfinite(pl.lattice_spacing_m) and pl.lattice_spacing_m > 0,
-        f"planner.lattice_spacing_m must be a positive number; got {pl.lattice_spacing_m}",
+        pl.strategy != "rand1" or pl.population >= 4,
+        f"planner.population must be >= 4 with planner.strategy=rand1; got {pl.population}",
     )
-    _check(
-        pl.testbed_population >= 4,
-        f"planner.testbed_population must be >= 4; got {pl.testbed_population}",
-    )
-    _check(
-        pl.testbed_iterations >= 1,
-        f"planner.testbed_iterations must be >= 1; got {pl.testbed_iterations}",
-    )
-    _check(
-        pl.polish_iterations >= 0,
-        f"planner.polish_iterations must be >= 0; got {pl.polish_iterations}",
-    )
-    _check(pl.population >= 4, f"planner.population must be >= 4; got {pl.population}")
-    _check(pl.iterations >= 1, f"planner.iterations must be >= 1; got {pl.iterations}")
-    _check(pl.control_points >= 1, f"planner.control_points must be >= 1; got {pl.control_points}")
-    _check(0 < pl.scale_f <= 2, f"planner.scale_f must be in (0, 2]; got {pl.scale_f}")
-    _check(0 <= pl.crossover <= 1, f"planner.crossover must be in [0, 1]; got {pl.crossover}")
-    _check(0 <= pl.reuse_rate < 1, f"planner.reuse_rate must be in [0, 1); got {pl.reuse_rate}")
-    _check(0 < pl.eta < 1, f"planner.eta must be in (0, 1); got {pl.eta}")
-    _check(pl.interval_s > 0 and pl.n_maps >= 1, "planner.interval_s > 0 and n_maps >= 1 needed")
     _check(
         pl.time_mode in TIME_MODES,
         f"planner.time_mode {pl.time_mode!r} unknown; accepted: {', '.join(TIME_MODES)}",
@@ -559,7 +506,14 @@ def validate(cfg: DictConfig) -> None:
         f"mission.replan.mode {ms.replan.mode!r} unknown; "
         f"accepted: auto, {', '.join(REPLAN_MODES)}",
     )
-    _check(ms.max_time_s > 0, f"mission.max_time_s must be > 0; got {ms.max_time_s}")
-    _check(ms.goal_radius_m > 0, "mission.goal_radius_m must be > 0")
     validation.check_relations(cfg)
     validation.check_memory(cfg)
+
+
+def numeric_keys() -> list[str]:
+    """Dotted patterns of every numeric key of the schema (``[*]`` for list items): the keys
+    that :data:`auvsim.config.validation.NUMERIC_RULES` must give an interval."""
+    from auvsim.config import validation
+
+    keys = validation.numeric_schema_keys(AppConfig)
+    return keys + validation.numeric_schema_keys(ScenarioConfig, "scenario")

@@ -30,6 +30,24 @@ from typing import Any
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from auvsim.errors import ConfigError
+from auvsim.onboard.sensors import HADCPSettings, SonarSettings
+from planner.intervals import in_interval
+from planner.search.de import DESettings
+from planner.search.jade import JADESettings
+from planner.search.polish import PolishSettings
+from planner.settings import ForecastSettings, TestbedSettings
+
+__all__ = [
+    "NUMERIC_RULES",
+    "SETTINGS_RULE_SOURCES",
+    "check_memory",
+    "check_numbers",
+    "check_relations",
+    "in_interval",
+    "numeric_schema_keys",
+]
+
 #: The mission's loop tick [s] (``auvsim.mission.loop.TICK_S``): sensing, threat checks, triggers.
 LOOP_TICK_S = 1.0
 #: Smallest physics step [s] accepted: 0.1 ms is 10x finer than the hull needs (its fastest
@@ -43,7 +61,7 @@ MAX_SPEED_MPS = 2.5
 MEMORY_FRACTION = 0.5
 
 #: Accepted interval of every numeric key of the schema. "int" marks whole numbers.
-NUMERIC_RULES: dict[str, str] = {
+_OWN_RULES: dict[str, str] = {
     "seed": "int [0, inf)",
     "env_seed": "int [0, inf)",
     # scenario
@@ -93,44 +111,7 @@ NUMERIC_RULES: dict[str, str] = {
     "scenario.static_zones[*].x": "(-inf, inf)",
     "scenario.static_zones[*].y": "(-inf, inf)",
     "scenario.static_zones[*].radius": "(0, inf)",
-    "scenario.sensors.sonar.range_m": "(0, inf)",
-    "scenario.sensors.sonar.fov_deg": "(0, 360]",
-    "scenario.sensors.sonar.p_detect": "(0, 1]",
-    "scenario.sensors.sonar.clutter_rate": "[0, inf)",
-    "scenario.sensors.sonar.sigma_m": "(0, inf)",
-    "scenario.sensors.sonar.period_s": "(0, inf)",
-    "scenario.sensors.hadcp.range_m": "(0, inf)",
-    "scenario.sensors.hadcp.influence_factor": "(0, inf)",
-    "scenario.sensors.hadcp.p_detect": "(0, 1]",
-    "scenario.sensors.hadcp.centre_var_m2": "[0, inf)",
-    "scenario.sensors.hadcp.gamma_var": "[0, inf)",
-    "scenario.sensors.hadcp.delta_var": "[0, inf)",
-    "scenario.sensors.hadcp.period_s": "(0, inf)",
     "scenario.sensors.hadcp.presense_bearings": "int [1, 3600]",
-    # the beam model (sensors.hadcp.model=beams)
-    "scenario.sensors.hadcp.background_std_mps": "[0, inf)",
-    "scenario.sensors.hadcp.beam_angles_deg[*]": "[-180, 180]",
-    "scenario.sensors.hadcp.cell_size_m": "(0, inf)",
-    "scenario.sensors.hadcp.n_cells": "int [1, 1000]",
-    "scenario.sensors.hadcp.blanking_m": "[0, inf)",
-    "scenario.sensors.hadcp.cell_noise_mps": "[0, inf)",
-    "scenario.sensors.hadcp.nav_velocity_sigma_mps": "[0, inf)",
-    # planner (caps: far beyond the paper's Table 1, below what would exhaust memory or time)
-    "planner.lattice_spacing_m": "(0, inf)",  # planner.optimizer=testbed (main's keys)
-    "planner.testbed_population": "int [4, 10000]",
-    "planner.testbed_iterations": "int [1, 100000]",
-    "planner.polish_iterations": "int [0, 10000]",
-    "planner.population": "int [4, 10000]",
-    "planner.iterations": "int [1, 100000]",
-    "planner.scale_f": "(0, 2]",
-    "planner.crossover": "[0, 1]",
-    "planner.control_points": "int [1, 100]",
-    "planner.reuse_rate": "[0, 1)",
-    "planner.interval_s": "(0, inf)",
-    "planner.n_maps": "int [1, 100000]",
-    "planner.eta": "(0, 1)",
-    "planner.safety_margin_m": "[0, inf)",
-    "planner.max_uncertainty_radius_m": "(0, inf)",
     # mission
     "mission.presense_s": "[0, inf)",
     "mission.goal_radius_m": "(0, inf)",
@@ -139,7 +120,6 @@ NUMERIC_RULES: dict[str, str] = {
     "mission.emergency_penalty_s": "[0, inf)",
     "mission.physics_dt_s": f"[{MIN_PHYSICS_DT_S:g}, inf)",
     "mission.control_dt_s": f"(0, {LOOP_TICK_S:g})",
-    "mission.chunk_s": "(0, inf)",
     "mission.replan.interval_s": "(0, inf)",
     "mission.replan.trigger_trace_m2": "(0, inf)",
     "mission.replan.max_replans": "int [0, inf)",
@@ -148,6 +128,31 @@ NUMERIC_RULES: dict[str, str] = {
     "mission.replan.unexplored_share": "[0, 1]",
     "mission.replan.max_interval_s": "(0, inf)",
     "mission.replan.coverage_cell_m": "(0, inf)",
+}
+
+#: Config keys that configure a field of a settings class take that class's interval
+#: (``RULES``, the one table of :mod:`planner.intervals`): config key -> (class, field).
+SETTINGS_RULE_SOURCES: dict[str, tuple[type, str]] = {
+    **{f"scenario.sensors.sonar.{f}": (SonarSettings, f) for f in SonarSettings.RULES},
+    **{
+        f"scenario.sensors.hadcp.{f}{'[*]' if f == 'beam_angles_deg' else ''}": (HADCPSettings, f)
+        for f in HADCPSettings.RULES
+    },
+    **{f"planner.{f}": (DESettings, f) for f in DESettings.RULES},
+    **{
+        f"planner.{f}": (ForecastSettings, f)
+        for f in ("interval_s", "n_maps", "eta", "safety_margin_m", "max_uncertainty_radius_m")
+    },
+    "planner.testbed_population": (JADESettings, "population"),
+    "planner.testbed_iterations": (JADESettings, "iterations"),
+    "planner.polish_iterations": (PolishSettings, "iterations"),
+    "planner.lattice_spacing_m": (TestbedSettings, "lattice_spacing_m"),
+}
+
+#: Accepted interval of every numeric key of the schema. "int" marks whole numbers.
+NUMERIC_RULES: dict[str, str] = {
+    **_OWN_RULES,
+    **{key: cls.RULES[name] for key, (cls, name) in SETTINGS_RULE_SOURCES.items()},
 }
 
 #: Why an interval is what it is, appended to the rejection of the keys that need it.
@@ -159,31 +164,12 @@ RULE_REASONS: dict[str, str] = {
     "env_seed": "a NumPy seed",
 }
 
-_INTERVAL = re.compile(r"^(int )?([\[(])\s*(\S+),\s*(\S+)\s*([\])])$")
-
-
 def _error(message: str) -> Exception:
-    from auvsim.config.schema import ConfigError
-
     return ConfigError(message)
 
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def in_interval(value: float, spec: str) -> bool:
-    """Whether ``value`` lies in the interval ``spec`` ("(0, 1]", "int [0, inf)", ...)."""
-    m = _INTERVAL.match(spec)
-    if m is None:
-        raise ValueError(f"bad interval {spec!r}")
-    whole, left, lo, hi, right = m.groups()
-    lo_v, hi_v = float(lo), float(hi)
-    if whole and not float(value).is_integer():
-        return False
-    above = value > lo_v if left == "(" else value >= lo_v
-    below = value < hi_v if right == ")" else value <= hi_v
-    return above and below
 
 
 def _leaves(node: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
@@ -342,13 +328,9 @@ def check_memory(cfg: DictConfig) -> None:
 
 
 # --------------------------------------------------------------------------- schema walk
-def numeric_schema_keys(schema: type | None = None, prefix: str = "") -> list[str]:
-    """Dotted patterns of every numeric field of the schema dataclasses (``[*]`` for lists)."""
-    if schema is None:
-        from auvsim.config.schema import AppConfig, ScenarioConfig
-
-        keys = numeric_schema_keys(AppConfig)
-        return keys + numeric_schema_keys(ScenarioConfig, "scenario")
+def numeric_schema_keys(schema: type, prefix: str = "") -> list[str]:
+    """Dotted patterns of every numeric field of a schema dataclass (``[*]`` for lists), e.g.
+    ``numeric_schema_keys(AppConfig)`` (the scenario group's keys under ``scenario``)."""
     out: list[str] = []
     hints = typing.get_type_hints(schema)
     for f in dataclasses.fields(schema):

@@ -64,7 +64,6 @@ from the environment's generator.
 from __future__ import annotations
 
 import math
-import time
 
 import gymnasium as gym
 import numpy as np
@@ -72,7 +71,9 @@ from gymnasium import spaces
 from omegaconf import OmegaConf
 
 from auvsim.config.schema import ConfigError
-from auvsim.envs.loop import SENSING_MODES, SteppedMission
+from auvsim.envs.loop import SENSING_MODES, STEERING_MODES, SteppedMission
+from auvsim.mission.safeguards import LEFT_REGION
+from auvsim.mission.threats import LAND_FAILURE
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
@@ -80,7 +81,7 @@ ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
 LAND_CLEARANCE_CAP_M = 1000.0
 #: Failures that cost ``land_penalty``: land or a no-go area under the hull, or leaving the
 #: charted region (the world is not defined outside it).
-LAND_FAILURES = ("collision with land or a no-go area", "left_region")
+LAND_FAILURES = (LAND_FAILURE, LEFT_REGION)
 
 
 def _fail(message: str) -> None:
@@ -130,6 +131,8 @@ class AUVOceanEnv(gym.Env):
         land_penalty: float = 3000.0,
         goal_bonus: float = 1000.0,
         render_mode: str | None = None,
+        steering: str = "agent",
+        record: str | None = None,
     ) -> None:
         from auvsim.config.prepare import prepare
 
@@ -147,6 +150,10 @@ class AUVOceanEnv(gym.Env):
             )
         if action not in ACTION_KINDS:
             _fail(f"action must be one of {', '.join(ACTION_KINDS)}; got {action!r}")
+        if steering not in STEERING_MODES:
+            _fail(f"steering must be one of {', '.join(STEERING_MODES)}; got {steering!r}")
+        if steering == "plan" and planner is None:
+            _fail("steering='plan' flies the reference plan: it needs planner= (e.g. 'fcp')")
         if sensing is not None and sensing not in SENSING_MODES:
             _fail(f"sensing must be one of {', '.join(SENSING_MODES)}; got {sensing!r}")
         for name, value in (("n_obstacles", n_obstacles), ("grid_size", grid_size)):
@@ -179,6 +186,8 @@ class AUVOceanEnv(gym.Env):
         self.decision_period_s = float(decision_period_s)
         self.action_kind = action
         self.planner = None if planner is None else str(cfg.planner.name)
+        self.steering = steering
+        self.record = None if record is None else str(record)
         self.sensing = sensing or ("duty_cycle" if planner is not None else "continuous")
         self.n_obstacles = int(n_obstacles)
         self.grid_size = int(grid_size)
@@ -245,12 +254,14 @@ class AUVOceanEnv(gym.Env):
         world_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         cfg = self.cfg.copy()
         OmegaConf.update(cfg, "seed", world_seed)
-        self._wall0 = time.perf_counter()
+        self._close_recorder()
         self.mission = SteppedMission(
             cfg,
             self._world(cfg, world_seed),
             reference_planner=self.planner is not None,
             sensing=self.sensing,
+            steering=self.steering,
+            recorder=self._open_recorder(cfg, world_seed),
         )
         self.mission.start()
         self._ended = False
@@ -305,6 +316,8 @@ class AUVOceanEnv(gym.Env):
             )
         a = np.clip(a, self.action_space.low, self.action_space.high)
         ms = self.mission
+        if self.steering == "plan":  # the plan is flown: the action is checked, not used
+            return
         xy = ms.vehicle.position
         speed = None
         if self.action_kind == "line":
@@ -378,5 +391,34 @@ class AUVOceanEnv(gym.Env):
         }
         if final:
             name = self.planner if self.planner is not None else "policy"
-            info.update(ms.metrics(name, time.perf_counter() - self._wall0))
+            info.update(ms.metrics_record(name))
+            self._close_recorder()
         return info
+
+    # ------------------------------------------------------------------ recording
+    def _open_recorder(self, cfg, seed: int):
+        """``record=DIR``: each episode writes ``DIR/episode-seed<seed>.rrd``, the recording
+        ``python -m auvsim.run`` writes for the same mission."""
+        if self.record is None:
+            return None
+        from pathlib import Path
+
+        from auvsim.recording.process import open_recorder
+
+        out = Path(self.record)
+        out.mkdir(parents=True, exist_ok=True)
+        self._recorder = open_recorder(
+            out / f"episode-seed{seed}.rrd",
+            recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {seed}",
+        )
+        return self._recorder
+
+    def _close_recorder(self) -> None:
+        rec = getattr(self, "_recorder", None)
+        if rec is not None:
+            self._recorder = None
+            rec.close()
+
+    def close(self) -> None:
+        self._close_recorder()
+        super().close()

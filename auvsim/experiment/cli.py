@@ -20,6 +20,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from auvsim.errors import bad_input
 from auvsim.experiment.backends import BACKENDS, connect_ray
 from auvsim.experiment.runfns import resolve_run_fn, run_fn_for_resume
 from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_experiments
@@ -27,9 +28,11 @@ from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
 
 
+PROG = "auvsim.experiment"
+
+
 def _fail(msg: str) -> int:
-    print(f"auvsim.experiment: {msg}", file=sys.stderr)
-    return 2
+    return bad_input(PROG, msg)
 
 
 def check_grid_config(spec: ExperimentSpec) -> None:

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from auvsim.errors import bad_input
 from auvsim.experiment import stats as stats
 from auvsim.experiment.runfns import RunFn, resolve_run_fn, run_fn_name
 from auvsim.experiment.spec import ExperimentSpec, load_experiment
@@ -354,10 +355,8 @@ def render_paper(report: Mapping[str, Any]) -> str:
 
 def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int:
     """The CLI's ``experiment=paper`` branch (arguments already checked by the caller)."""
-    from auvsim.experiment.cli import _fail
-
     if grid is not None:
-        return _fail("experiment=paper takes no grid (run a grid on one experiment instead)")
+        return bad_input("auvsim.experiment", "experiment=paper takes no grid (run a grid on one experiment instead)")
     try:
         run_fn = resolve_run_fn(cfg.run_fn)
         executions = cfg.executions
@@ -365,7 +364,7 @@ def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int
         out_dir = Path(cfg.out_dir) if cfg.out_dir else default_out_dir("paper")
         prepare_out_dir(out_dir)
     except ValueError as e:
-        return _fail(" ".join(str(e).split()))
+        return bad_input("auvsim.experiment", " ".join(str(e).split()))
     print(f"experiment paper: {', '.join(s.name for s in specs)} -> {out_dir}", file=sys.stderr)
     try:
         report = run_paper(
@@ -385,7 +384,7 @@ def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int
         print(f"interrupted; finish with the same command and out_dir={out_dir}", file=sys.stderr)
         return 130
     except ValueError as e:
-        return _fail(" ".join(str(e).split()))
+        return bad_input("auvsim.experiment", " ".join(str(e).split()))
     print((out_dir / "paper.md").read_text(encoding="utf-8"))
     print(f"report: {out_dir / 'paper.md'}  wall time {report['wall_s']:.1f} s")
     return 0

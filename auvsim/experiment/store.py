@@ -24,16 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from auvsim.errors import one_line
+
 #: Keys every stored record has (see ``backends.task_record``); ``metrics`` is a mapping when
 #: ``status == "ok"``.
 RECORD_KEYS = ("run_id", "arm", "world", "execution", "overrides", "status")
 STATUSES = ("ok", "error")
-
-
-def one_line(e: BaseException) -> str:
-    """``"TypeName: message"`` on one line (whitespace runs collapsed)."""
-    msg = " ".join(str(e).split())
-    return f"{type(e).__name__}: {msg}" if msg else type(e).__name__
 
 
 def jsonable(o: Any) -> Any:

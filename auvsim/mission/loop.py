@@ -57,26 +57,32 @@ from auvsim.mission.outputs import (
     write_metrics,
     write_trajectory_csv,
 )
-from auvsim.mission.replanning import LEAD_IN_M, PathRest, ReplanRule, plan_from_here
-from auvsim.mission.threats import EMERGENCY_MAX_S, ThreatMonitor, evasive_path
+from auvsim.mission.replanning import LEAD_IN_M, ReplanRule, plan_from_here
+from auvsim.mission.steering import STEERING_MODES, AgentSteering, PlanSteering
+from auvsim.mission.threats import EMERGENCY_MAX_S, LAND_FAILURE, ThreatMonitor, evasive_path
 from auvsim.onboard.builder import Onboard, build_onboard
 from auvsim.onboard.current_sensing import CurrentSensing
 from auvsim.onboard.resense import ResenseTrigger
 from auvsim.vehicle.simulator import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world.truth import RandomStreams, TruthWorld
 from planner.forecast.maps import ForecastMaps
-from planner.planners import PlanResult
+from planner.forecast.providers import current_estimate_field, predict_tracks
+from planner.interfaces import PlanResult
 
 __all__ = [
     "EMERGENCY_MAX_S",
     "METRIC_KEYS",
     "Mission",
+    "SENSING_MODES",
+    "TickEvents",
     "run_and_report",
     "run_from_overrides",
     "run_mission",
 ]
 
 TICK_S = 1.0  # the loop tick [s]: sensing, threat checks and re-plan triggers
+#: ``duty_cycle``: the mission's (Sec. 4.1); ``continuous``: the sensors never sleep.
+SENSING_MODES = ("duty_cycle", "continuous")
 
 
 @dataclass
@@ -118,11 +124,39 @@ class _NoBar:
         pass
 
 
+@dataclass
+class TickEvents:
+    """What happened in one tick (the environments turn it into reward and termination)."""
+
+    elapsed_s: float = 0.0  # simulated time flown in the tick (to the arrival row at the goal)
+    new_manoeuvres: int = 0
+    new_collisions: int = 0
+    reached_goal: bool = False
+    failure: str | None = None  # land, region left, divergence, stall, timeout, no path
+    emergency_ended: bool = False
+    plan_changed: bool = False  # a new plan (not the kept rest of the old one) is in force
+
+
 class Mission:
     """One run of the paper's strategy in the testbed. See the module docstring.
 
-    ``onboard`` replaces the components built from ``cfg`` (:func:`auvsim.onboard.builder.build_onboard`),
-    e.g. with a stub planner or forecast in a test.
+    ``run()`` is ``start(); while not done: tick(); finish()``; the environments call the same
+    three steps one at a time.
+
+    Args:
+        cfg: the composed config (``auvsim.config.schema.compose``); ``cfg.seed`` is the world's.
+        world: the truth world for that seed.
+        recorder: a Rerun recorder (``auvsim.recording``) or None; ``run_mission`` sets it.
+        progress: a progress bar on the terminal.
+        onboard: replaces the components built from ``cfg``
+            (:func:`auvsim.onboard.builder.build_onboard`), e.g. a stub planner in a test.
+        steering: who supplies the path (:data:`auvsim.mission.steering.STEERING_MODES`):
+            ``"plan"`` (the guidance flies the plan) or ``"agent"`` (an agent's commands, the
+            plan only a reference).
+        planning: keep the configured planner's plan (departure, re-plan triggers, after
+            emergencies, at the path end); False: no plan at all (an agent alone).
+        sensing: :data:`SENSING_MODES`: ``"duty_cycle"`` (Sec. 4.1: before departure, before a
+            re-plan and during an emergency) or ``"continuous"``.
     """
 
     def __init__(
@@ -132,10 +166,21 @@ class Mission:
         recorder=None,
         progress: bool = False,
         onboard: Onboard | None = None,
+        *,
+        steering: str = "plan",
+        planning: bool = True,
+        sensing: str = "duty_cycle",
     ) -> None:
+        if steering not in STEERING_MODES:
+            raise ValueError(f"steering must be one of {STEERING_MODES}; got {steering!r}")
+        if sensing not in SENSING_MODES:
+            raise ValueError(f"sensing must be one of {SENSING_MODES}; got {sensing!r}")
+        if steering == "plan" and not planning:
+            raise ValueError("steering='plan' needs planning=True (nothing else supplies a path)")
         self.cfg = cfg
         self.world = world
         self.progress = progress
+        self.planning, self.sensing = planning, sensing
         sc = cfg.scenario
         # Plain dataclass copy of the mission settings: the loop reads them every tick, and
         # OmegaConf attribute access costs microseconds each.
@@ -168,19 +213,27 @@ class Mission:
             control_dt_s=float(self.ms.control_dt_s),
             start_speed_mps=float(sc.speed_mps),
         )
-        self.start, self.goal = start, goal
+        self.steering = (PlanSteering if steering == "plan" else AgentSteering)(self.vehicle)
+        self.start_xy, self.goal = start, goal
         self.threats = ThreatMonitor(
             world, float(self.ms.safety_distance_m), float(self.ms.emergency_penalty_s)
         )
         self.duty = DutyCycle()
         self.plans: list[PlanLog] = []
         self.trajectory: list[Trajectory] = []
+        self.trajectory_all: Trajectory | None = None
         self.events: list[tuple[float, str]] = []
-        self._last_plan: PlanResult | None = None
-        self._last_forecast: ForecastMaps | None = None
+        self.metrics: dict = {}
+        self.failure: str | None = None
+        self.reached = False
+        self.arrival_t_s = math.nan
+        self.last_plan: PlanResult | None = None
+        self.last_forecast: ForecastMaps | None = None
         self._last_plan_t = 0.0
         self._last_plan_expected_arrival = math.inf
-        self._current_path: PathRest | None = None  # the planned or evasive path being flown
+        self._wall0 = time.perf_counter()
+        self._bar: _NoBar = _NoBar()
+        self._stall = safeguards.StallGuard()  # simulated time that stopped moving ends a run
         #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
         self.timing = dict.fromkeys(
             ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
@@ -204,59 +257,99 @@ class Mission:
         finally:
             self.timing[part] += time.perf_counter() - t0
 
-    # ------------------------------------------------------------------ main loop
+    # ------------------------------------------------------------------ the loop
+    @property
+    def done(self) -> bool:
+        """The goal is reached or the run has failed."""
+        return self.reached or self.failure is not None
+
+    @property
+    def t_s(self) -> float:
+        """Mission time since departure [s] (the vehicle's clock)."""
+        return float(self.vehicle.t_s)
+
     def run(self) -> dict:
         """Paper Fig. 1: sense, forecast and plan; then each tick fly, check threats, sense,
-        re-plan when due, until the goal, a failure or the time limit."""
-        wall0 = time.perf_counter()
-        self.tap.setup(self.world.chart, self.start, self.goal)
+        re-plan when due, until the goal, a failure or the time limit -> ``metrics``."""
+        self.depart()
+        try:
+            while not self.done:
+                self.tick()
+        finally:
+            self._bar.close()
+        return self.finish()
+
+    def depart(self) -> None:
+        """Pre-departure sensing, then (when planning) the departure plan."""
+        self._wall0 = time.perf_counter()
+        self.tap.setup(self.world.chart, self.start_xy, self.goal)
         with self._timed("sensing_tracking"):
             self._presense()
-        first = self._plan(0.0, "departure")
-        self.tap.world(0.0, self.world, self.onboard, self._last_forecast, with_current=True)
-        failure = None if first.feasible else f"no feasible path at departure ({first.message})"
-        arrival_t: float | None = None
-        bar = self._progress_bar(enabled=failure is None)
-        stall = safeguards.StallGuard()  # simulated time that stopped moving ends the run
-        try:
-            while failure is None:
-                if self.vehicle.t_s >= self.ms.max_time_s:
-                    failure = f"timeout after {self.ms.max_time_s:g} s"
-                    break
-                traj = self._fly_tick()
-                t = self.vehicle.t_s
-                failure = stall.check(t)
-                if failure is not None:
-                    break
-                bar.update(TICK_S)
-                self.tap.tick(t, traj, self.world, self.onboard, self._last_forecast)
-                if len(traj.t_s):  # outside the charted region: nothing there is known
-                    failure = safeguards.left_region(
-                        traj.x, traj.y, traj.t_s, self.world.chart.bounds
-                    )
-                    if failure is not None:
-                        break
-                if self.threats.hits_land(traj):
-                    failure = "collision with land or a no-go area"
-                    break
-                self._avoid_obstacles(t, traj)
-                arrival_t = self._arrival_time(traj)
-                if arrival_t is not None:
-                    break
-                if self.threats.emergency_ends(t):  # the obstacle is clear: re-plan from here
-                    self.duty.replan_at(t, "after_emergency")
-                if self.duty.awake(t):
-                    with self._timed("sensing_tracking"):
-                        self._sense(t, self.vehicle.position, self.vehicle.heading_rad)
-                failure = self._replan_if_due(t)
-        except SimulationDiverged as exc:
-            failure = f"divergence: {exc}"
-        finally:
-            bar.close()
-        return self._finish(failure, arrival_t, wall0)
+        self.steering.start()
+        if self.planning:
+            first = self._plan(0.0, "departure")
+            if not first.feasible:
+                self.failure = f"no feasible path at departure ({first.message})"
+        self.tap.world(0.0, self.world, self.onboard, self.last_forecast, with_current=True)
+        self._bar = self._progress_bar(enabled=self.failure is None)
 
-    def _finish(self, failure: str | None, arrival_t: float | None, wall0: float) -> dict:
+    def tick(self) -> TickEvents:
+        """One loop tick (``TICK_S``) -> what happened in it. In order: timeout; the hull flies;
+        stall; leaving the region; land; obstacles (clearance, collisions, an emergency
+        manoeuvre); arrival; the end of an emergency; sensing; re-planning."""
+        ev = TickEvents()
+        if self.done:
+            return ev
+        t_before = self.vehicle.t_s
+        if t_before >= self.ms.max_time_s:
+            return self._fail(ev, f"timeout after {self.ms.max_time_s:g} s")
+        try:
+            traj = self._fly_tick()
+        except SimulationDiverged as exc:
+            return self._fail(ev, f"divergence: {exc}")
+        t = self.vehicle.t_s
+        ev.elapsed_s = t - t_before
+        stalled = self._stall.check(t)
+        if stalled is not None:
+            return self._fail(ev, stalled)
+        self._bar.update(TICK_S)
+        self.tap.tick(t, traj, self.world, self.onboard, self.last_forecast)
+        self.steering.update(self.vehicle.position)
+        if len(traj.t_s):  # outside the charted region: nothing there is known
+            outside = safeguards.left_region(traj.x, traj.y, traj.t_s, self.world.chart.bounds)
+            if outside is not None:
+                return self._fail(ev, outside)
+        if self.threats.hits_land(traj):  # also tracks the land clearance
+            return self._fail(ev, LAND_FAILURE)
+        self._avoid_obstacles(t, traj, ev)
+        arrival_t = self._arrival_time(traj)
+        if arrival_t is not None:
+            self.reached = ev.reached_goal = True
+            self.arrival_t_s = arrival_t
+            ev.elapsed_s = arrival_t - t_before
+            return ev
+        if self.threats.emergency_ends(t):  # the obstacle is clear: re-plan from here
+            ev.emergency_ended = True
+            if self.planning:
+                self.duty.replan_at(t, "after_emergency")
+        if self.sensing == "continuous" or self.duty.awake(t):
+            with self._timed("sensing_tracking"):
+                self._sense(t, self.vehicle.position, self.vehicle.heading_rad)
+        if self.planning:
+            self._replan_if_due(t, ev)
+        if not self.done and t >= self.ms.max_time_s:
+            # Nothing happens before the next tick would notice, so ending now gives the same
+            # metrics and an environment no empty last step.
+            self._fail(ev, f"timeout after {self.ms.max_time_s:g} s")
+        return ev
+
+    def _fail(self, ev: TickEvents, reason: str) -> TickEvents:
+        self.failure = ev.failure = reason
+        return ev
+
+    def finish(self) -> dict:
         """The flown trajectory and ``metrics`` of the run (``metrics.json``)."""
+        self._bar.close()
         self.trajectory_all = Trajectory.concatenate(self.trajectory) if self.trajectory else None
         self.metrics = mission_metrics(
             self.cfg,
@@ -264,11 +357,11 @@ class Mission:
             trajectory=self.trajectory_all,
             threats=self.threats,
             energy_j=self.vehicle.energy_j,
-            reached=arrival_t is not None,
-            arrival_t_s=math.nan if arrival_t is None else arrival_t,
+            reached=self.reached,
+            arrival_t_s=self.arrival_t_s,
             end_t_s=self.vehicle.t_s,
-            failure=failure,
-            wall_s=time.perf_counter() - wall0,
+            failure=self.failure,
+            wall_s=time.perf_counter() - self._wall0,
         )
         return self.metrics
 
@@ -297,17 +390,27 @@ class Mission:
         inside = np.flatnonzero(d_goal <= self.ms.goal_radius_m)
         return float(traj.t_s[inside[0]]) if inside.size else None
 
+    def command_path(self, path_xy: np.ndarray, speed_mps: float | None = None) -> None:
+        """An agent's path (n, 2) [m] (``steering="agent"``); ignored during an emergency."""
+        if not isinstance(self.steering, AgentSteering):
+            raise RuntimeError("command_path needs steering='agent'")
+        if not self.threats.in_emergency:
+            self.steering.command(path_xy, speed_mps)
+
     # ------------------------------------------------------------------ threats
-    def _avoid_obstacles(self, t_s: float, traj: Trajectory) -> None:
+    def _avoid_obstacles(self, t_s: float, traj: Trajectory, ev: TickEvents) -> None:
         """Sec. 5.2: an obstacle within the safety distance -> fly an evasive manoeuvre."""
+        collisions_before = self.threats.collisions
         k = self.threats.check(t_s, traj, self._event)
+        ev.new_collisions = self.threats.collisions - collisions_before
         if k is None:
             return
+        ev.new_manoeuvres = 1
         obstacle_xy = self.world.obstacle_states(t_s)[k, :2]
         evasive = evasive_path(
             self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
         )
-        self._fly(evasive)
+        self.steering.fly_evasive(evasive)
         self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
         safety = self.threats.safety_distance_m
         self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
@@ -347,7 +450,7 @@ class Mission:
         n_bear = max(1, int(self.cfg.scenario.sensors.hadcp.presense_bearings))
         heading0 = self.vehicle.heading_rad
         bearings = heading0 + 2.0 * math.pi * np.arange(n_bear) / n_bear
-        xy = self.start
+        xy = self.start_xy
 
         def seen(x):
             return np.any([ob.hadcp.senses(xy, b, x) for b in bearings], axis=0)
@@ -369,33 +472,51 @@ class Mission:
         if bar is not None:
             bar.close()
 
+    # ------------------------------------------------------------------ estimates
+    def current_estimate(self, xy: np.ndarray) -> np.ndarray:
+        """The onboard current estimate at points (P, 2) [m] -> (P, 2) [m/s].
+
+        The field the forecast provider starts from at the present time
+        (:func:`planner.forecast.providers.current_estimate_field`): the Lamb-Oseen field
+        (Eq. 10) of the confirmed vortex tracks predicted to now, plus the background the
+        vehicle knows or has estimated (prior, mean flow; :class:`CurrentSensing`).
+        """
+        t = self.t_s
+        background = self.currents.forecast_background(t)
+        field = current_estimate_field(self.onboard.vortex_tracker.tracks, t, background)
+        return field.velocity(np.asarray(xy, dtype=float).reshape(-1, 2), t)
+
+    def obstacle_estimates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Confirmed obstacle tracks predicted to now -> states (K, 4) [m, m/s], P (K, 4, 4)."""
+        return predict_tracks(self.onboard.obstacle_tracker.tracks, self.t_s)
+
     # ------------------------------------------------------------------ re-planning
-    def _replan_if_due(self, t_s: float) -> str | None:
-        """Schedule and run re-plans (Sec. 4.1, Eq. 35) -> a failure reason, or None.
+    def _replan_if_due(self, t_s: float, ev: TickEvents) -> None:
+        """Schedule and run re-plans (Sec. 4.1, Eq. 35); a run left with no path fails.
 
         A due re-plan first wakes the sensors for ``replan.sensing_s`` and runs when that
         re-sensing is over; a finished path re-plans at once. None during an emergency.
         """
         if self.threats.in_emergency:
-            return None
+            return
         duty = self.duty
         if duty.replan_at_s is None:
             if self._replan_due(t_s):
                 duty.sensing_until_s = t_s + float(self.ms.replan.sensing_s)
                 duty.replan_at(duty.sensing_until_s, self.replan_mode)
-            elif self.vehicle.path_done:
+            elif self.steering.done:
                 duty.replan_at(t_s, "path_end")
         if duty.replan_at_s is None or t_s < duty.replan_at_s:
-            return None
+            return
         duty.replan_at_s = None
         result = self._plan(t_s, duty.reason)
+        ev.plan_changed = result.feasible and not self.plans[-1].trigger.endswith(":kept")
         if result.feasible:
-            return None
+            return
         self._event(t_s, f"re-plan found no feasible path: {result.message}", "WARN")
-        if self.vehicle.path_done:
+        if not self.steering.has_path or self.steering.done:
             xy = self.vehicle.position
-            return f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})"
-        return None
+            self._fail(ev, f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f})")
 
     def _replan_due(self, t_s: float) -> bool:
         ob = self.onboard
@@ -417,9 +538,12 @@ class Mission:
 
     def _remaining_path(self) -> np.ndarray | None:
         """The rest of the path being flown, from the vehicle's position -> (n, 2), or None."""
-        if self._current_path is None:
-            return None
-        return self._current_path.rest(self.vehicle.progress_m, self.vehicle.position)
+        return self.steering.rest(self.vehicle.position)
+
+    def reference_points(self, lookahead_m: float) -> np.ndarray | None:
+        """The plan's point at the hull's progress and ``lookahead_m`` further -> (2, 2) [m],
+        or None without a plan."""
+        return self.steering.reference_points(lookahead_m) if self.plans else None
 
     def _plan(self, t_s: float, trigger: str) -> PlanResult:
         """Forecast, then plan from here to the goal; the vehicle takes the path if feasible.
@@ -430,15 +554,15 @@ class Mission:
         worse than carrying on.
         """
         ob = self.onboard
-        flying = self._current_path if self.plans else None  # in flight: the path being flown
         v = self.vehicle
+        in_flight = bool(self.plans)  # in flight: the path being flown seeds the search
         with self._timed("planning"):
             result, trigger, forecast = plan_from_here(
                 ob, raw_chart=self.world.chart, goal_xy=self.goal, t_s=t_s, xy=v.position,
-                trigger=trigger, last_plan=self._last_plan,
-                heading_rad=v.heading_rad if self.plans else None,
-                seed_control_points=None if flying is None else flying.control_points(
-                    v.progress_m, LEAD_IN_M, int(self.cfg.planner.control_points)),
+                trigger=trigger, last_plan=self.last_plan,
+                heading_rad=v.heading_rad if in_flight else None,
+                seed_control_points=self.steering.control_points(
+                    LEAD_IN_M, int(self.cfg.planner.control_points)) if in_flight else None,
                 rest=self._remaining_path(),
             )  # fmt: skip
         log = PlanLog(
@@ -460,17 +584,12 @@ class Mission:
         )
         if result.feasible:
             self._last_plan_expected_arrival = t_s + result.expected_time_s
-            self._last_plan = result
-            self._last_forecast = forecast
+            self.last_plan = result
+            self.last_forecast = forecast
             self._last_plan_t = t_s
             if not trigger.endswith(":kept"):
-                self._fly(result.path)
+                self.steering.fly_plan(result.path)
         return result
-
-    def _fly(self, path: np.ndarray) -> None:
-        """Hand a path (planned or evasive) to the guidance; it is the path being flown."""
-        self._current_path = PathRest(path)
-        self.vehicle.set_path(path)
 
     def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self.events.append((t_s, text))

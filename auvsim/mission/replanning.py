@@ -64,6 +64,10 @@ class PathRest:
         return np.column_stack((np.interp(q, self.s, self.path[:, 0]),
                                 np.interp(q, self.s, self.path[:, 1])))  # fmt: skip
 
+    def point_at(self, s_m: float) -> np.ndarray:
+        """The point at arc length ``s_m`` (clamped to the ends) -> (2,) [m]."""
+        return self._at(np.array([min(max(s_m, 0.0), self.length_m)]))[0]
+
     def rest(self, progress_m: float, from_xy: np.ndarray) -> np.ndarray | None:
         """The path beyond ``progress_m``, starting at ``from_xy`` -> (m, 2), or None when less
         than ``MIN_REMAINING_PATH_M`` is left."""

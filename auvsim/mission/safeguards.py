@@ -43,6 +43,9 @@ INTERRUPTED = "interrupted"
 #: Exit status of an interrupted run (128 + SIGINT, the shell convention).
 EXIT_INTERRUPTED = 130
 
+#: The failure of a run whose hull leaves the charted region (the world is not defined there).
+LEFT_REGION = "left_region"
+
 
 class RunInterrupted(KeyboardInterrupt):
     """SIGINT or SIGTERM arrived; ``signum`` says which."""
@@ -112,7 +115,7 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
         return None
     i = int(out[0])
     return (
-        f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
+        f"{LEFT_REGION}: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
     )
 

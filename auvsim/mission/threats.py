@@ -24,7 +24,7 @@ import numpy as np
 from auvsim.vehicle.trajectory import Trajectory
 from auvsim.world.truth import TruthWorld
 
-__all__ = ["EMERGENCY_MAX_S", "REARM_MARGIN_M", "ThreatMonitor", "evasive_path"]
+__all__ = ["EMERGENCY_MAX_S", "LAND_FAILURE", "REARM_MARGIN_M", "ThreatMonitor", "evasive_path"]
 
 EMERGENCY_MAX_S = 30.0  # longest evasive run [s]; the sensors work throughout it
 #: An obstacle this far [m] beyond the safety distance is clear: the emergency ends, and the
@@ -38,6 +38,9 @@ HEADING_WEIGHT = 0.5
 #: A cell whose centre is more than this many cell sizes (√2, the diagonal, with a rounding
 #: allowance) from the nearest land-cell centre has eight water neighbours.
 _ALL_NEIGHBOURS_WATER = math.sqrt(2.0) * (1.0 + 1e-9)
+
+#: The failure of a run whose hull meets land or a no-go area (ends the run).
+LAND_FAILURE = "collision with land or a no-go area"
 
 
 def evasive_path(

@@ -30,10 +30,12 @@ bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
 from __future__ import annotations
 
 import atexit
+import inspect
 import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -153,19 +155,31 @@ def kernels_cached() -> bool:
     from planner.search import lattice as lattice
 
     planner_kernels = (
-        evaluate_kernel._algorithm1_compiled,
-        lattice._search,
-        lattice._close_edges_on_land,
-        spline._curvature_and_resample,
+        *evaluate_kernel.COMPILED_KERNELS,
+        *lattice.COMPILED_KERNELS,
+        *spline.COMPILED_KERNELS,
     )
     return hull_kernels_cached() and _in_cache(planner_kernels)
 
 
 def _in_cache(kernels) -> bool:
-    try:
-        return all(bool(k._cache._cache_file._load_index()) for k in kernels)
-    except Exception:  # noqa: BLE001 - a private numba detail; the safe answer is "cached"
-        return True
+    """Whether each kernel's cache index is on disk and newer than its source file.
+
+    numba writes one index per function, ``<module>.<qualname>-<first line>.py<ver>.nbi``, in
+    the dispatcher's cache directory (``stats.cache_path``: ``__pycache__`` beside the source,
+    or the user's cache when that is read-only), and drops an index whose source changed
+    since; an index older than its source is therefore stale.
+    """
+    for kernel in kernels:
+        source = Path(inspect.getsourcefile(kernel.py_func) or "")
+        name = f"{source.stem}.{kernel.py_func.__qualname__}-*.nbi"
+        try:
+            stamps = [p.stat().st_mtime for p in Path(kernel.stats.cache_path).glob(name)]
+            if not stamps or max(stamps) < source.stat().st_mtime:
+                return False
+        except OSError:  # a cache directory or source that cannot be read: not cached
+            return False
+    return True
 
 
 def _start_hull_compiler() -> subprocess.Popen | None:

@@ -28,9 +28,11 @@ Units: SI, ENU frame (x east, y north), headings counter-clockwise from east [ra
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
+
+from planner.intervals import check_intervals
 
 __all__ = [
     "HADCP",
@@ -104,19 +106,19 @@ class SonarSettings:
     sigma_m: float = 1.0
     period_s: float = 2.0
 
+    #: Accepted intervals (the one table: ``scenario.sensors.sonar.*`` reads it too). A sonar
+    #: that never detects, or detects without noise, would make the PMHT likelihoods singular.
+    RULES: ClassVar[dict[str, str]] = {
+        "range_m": "(0, inf)",
+        "fov_deg": "(0, 360]",
+        "p_detect": "(0, 1]",
+        "clutter_rate": "[0, inf)",
+        "sigma_m": "(0, inf)",
+        "period_s": "(0, inf)",
+    }
+
     def __post_init__(self) -> None:
-        if not self.range_m > 0:
-            raise ValueError(f"sonar range_m must be > 0; got {self.range_m}")
-        if not 0 < self.fov_deg <= 360:
-            raise ValueError(f"sonar fov_deg must be in (0, 360]; got {self.fov_deg}")
-        if not 0 <= self.p_detect <= 1:
-            raise ValueError(f"sonar p_detect must be in [0, 1]; got {self.p_detect}")
-        if self.clutter_rate < 0:
-            raise ValueError(f"sonar clutter_rate must be >= 0; got {self.clutter_rate}")
-        if self.sigma_m < 0:
-            raise ValueError(f"sonar sigma_m must be >= 0; got {self.sigma_m}")
-        if not self.period_s > 0:
-            raise ValueError(f"sonar period_s must be > 0; got {self.period_s}")
+        check_intervals(self, self.RULES, "sonar")
 
     @classmethod
     def paper(cls) -> SonarSettings:
@@ -266,6 +268,24 @@ class HADCPSettings:
     nav_velocity_sigma_mps: float = 0.01
     mean_flow: str = "auto"
 
+    #: Accepted intervals (the one table: ``scenario.sensors.hadcp.*`` reads it too).
+    RULES: ClassVar[dict[str, str]] = {
+        "range_m": "(0, inf)",
+        "influence_factor": "(0, inf)",
+        "p_detect": "(0, 1]",
+        "centre_var_m2": "[0, inf)",
+        "gamma_var": "[0, inf)",
+        "delta_var": "[0, inf)",
+        "period_s": "(0, inf)",
+        "background_std_mps": "[0, inf)",
+        "beam_angles_deg": "[-180, 180]",
+        "cell_size_m": "(0, inf)",
+        "n_cells": "int [1, 1000]",
+        "blanking_m": "[0, inf)",
+        "cell_noise_mps": "[0, inf)",
+        "nav_velocity_sigma_mps": "[0, inf)",
+    }
+
     def __post_init__(self) -> None:
         if self.mean_flow not in ("auto", "on", "off"):
             raise ValueError(
@@ -282,30 +302,7 @@ class HADCPSettings:
             raise ValueError(
                 f"H-ADCP beam_angles_deg needs 1 to 4 beams; got {list(self.beam_angles_deg)}"
             )
-        if not (self.cell_size_m > 0 and int(self.n_cells) == self.n_cells and self.n_cells >= 1):
-            raise ValueError(
-                f"H-ADCP needs cell_size_m > 0 and an integer n_cells >= 1; got "
-                f"{self.cell_size_m}, {self.n_cells}"
-            )
-        for name in (
-            "background_std_mps",
-            "blanking_m",
-            "cell_noise_mps",
-            "nav_velocity_sigma_mps",
-        ):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"H-ADCP {name} must be >= 0; got {getattr(self, name)}")
-        if not self.range_m >= 0:
-            raise ValueError(f"H-ADCP range_m must be >= 0; got {self.range_m}")
-        if not self.influence_factor >= 0:
-            raise ValueError(f"H-ADCP influence_factor must be >= 0; got {self.influence_factor}")
-        if not 0 <= self.p_detect <= 1:
-            raise ValueError(f"H-ADCP p_detect must be in [0, 1]; got {self.p_detect}")
-        for name in ("centre_var_m2", "gamma_var", "delta_var"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"H-ADCP {name} must be >= 0; got {getattr(self, name)}")
-        if not self.period_s > 0:
-            raise ValueError(f"H-ADCP period_s must be > 0; got {self.period_s}")
+        check_intervals(self, self.RULES, "H-ADCP")
 
     @classmethod
     def paper(cls) -> HADCPSettings:

@@ -56,7 +56,7 @@ def open_recorder(path: Path | None, *, recording_name: str = "auvsim", spawn_vi
     core (the mission then never waits for Rerun), else an in-process ``MissionRecorder``."""
     if (os.cpu_count() or 1) >= 2:
         return RecorderProcess(path, recording_name=recording_name, spawn_viewer=spawn_viewer)
-    from auvsim.recording import MissionRecorder
+    from auvsim.recording.recorder import MissionRecorder
 
     return MissionRecorder(path, recording_name=recording_name, spawn_viewer=spawn_viewer)
 
@@ -234,7 +234,7 @@ def serve() -> None:
     os.dup2(2, 1)
     sys.stdout = sys.stderr
     _import_ahead()
-    from auvsim.recording import MissionRecorder
+    from auvsim.recording.recorder import MissionRecorder
 
     error = None
     rec = None

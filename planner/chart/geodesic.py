@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import dijkstra
 
 __all__ = ["control_points_along", "grid_route", "route_seeds"]
 
-_CACHE: dict[tuple[int, float], tuple[object, object, np.ndarray]] = {}
+#: Water-route graphs a chart keeps at once (one per margin asked for).
 _CACHE_SIZE = 8
 
 
@@ -51,7 +51,7 @@ def _water_with_margin(chart, margin_m: float) -> np.ndarray:
     water = np.asarray(chart.water, dtype=bool)
     if margin_m <= 0:
         return water
-    edt = getattr(chart, "_edt_m", None)  # planner.chart.grid.Chart caches its distance transform
+    edt = getattr(chart, "clearance_grid_m", None)  # a planner.chart.grid.Chart caches it
     if edt is None:
         from scipy.ndimage import distance_transform_edt
 
@@ -67,14 +67,17 @@ def grid_route(chart, start_xy, goal_xy, margin_m: float = 0.0) -> np.ndarray | 
     (cells nearer are treated as land; the start and goal cells are always allowed). None when
     either end is on land or no route exists.
     """
-    key = (id(chart), float(margin_m))
-    cached = _CACHE.get(key)
+    # Held by the chart (Chart.derived); a chart object without that cache is not cached.
+    key = ("water_route_graph", float(margin_m))
+    cache = getattr(chart, "derived", None)
+    cached = None if cache is None else cache.get(key)
     if cached is None or cached[2] is not chart.water:
         water = _water_with_margin(chart, margin_m)
         g, node = _graph(water)
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = (g, node, chart.water)
+        if cache is not None:
+            if len(cache) >= _CACHE_SIZE:
+                cache.pop(next(iter(cache)))
+            cache[key] = (g, node, chart.water)
     else:
         g, node = cached[0], cached[1]
     water = node >= 0

@@ -239,12 +239,26 @@ class Chart:
         return np.asarray(self.segment_free(p[..., :-1, :], p[..., 1:, :]).all(axis=-1))
 
     @cached_property
-    def _edt_m(self) -> np.ndarray:
+    def clearance_grid_m(self) -> np.ndarray:
+        """(ny, nx) distance [m] from each cell to the nearest land cell (0 on land, inf when
+        there is none): the Euclidean distance transform, computed once per chart."""
         if self.water.all():
             return np.full(self.water.shape, np.inf)
         from scipy.ndimage import distance_transform_edt  # here: unpickling a chart needs no scipy
 
         return distance_transform_edt(self.water) * self.resolution_m
+
+    @cached_property
+    def derived(self) -> dict:
+        """Results other modules compute from this chart (the lattice's open edges, the water
+        routes' graph), held here so they live and die with it; keyed by what they depend
+        on besides the chart. Not pickled (:meth:`__getstate__`)."""
+        return {}
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("derived", None)  # caches are rebuilt on demand, never sent through a pipe
+        return state
 
     def clearance(self, xy: np.ndarray) -> np.ndarray:
         """Distance to the nearest land cell [m]: (..., 2) -> (...).
@@ -263,10 +277,10 @@ class Chart:
             # u, v >= 0 here, so truncation is the floor; the far edge maps to the last cell.
             i = np.minimum(u.astype(np.intp), nx - 1)
             j = np.minimum(v.astype(np.intp), ny - 1)
-            return self._edt_m[j, i]
+            return self.clearance_grid_m[j, i]
         i = np.clip(np.floor(np.where(inside, u, 0.0)).astype(np.intp), 0, nx - 1)
         j = np.clip(np.floor(np.where(inside, v, 0.0)).astype(np.intp), 0, ny - 1)
-        return np.where(inside, self._edt_m[j, i], 0.0)
+        return np.where(inside, self.clearance_grid_m[j, i], 0.0)
 
     # ---- builders ----------------------------------------------------------------------
 

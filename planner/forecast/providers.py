@@ -34,6 +34,7 @@ from planner.tracking.tracks import Track
 
 __all__ = [
     "ForecastSettings",
+    "current_estimate_field",
     "kalman_forecast",
     "no_fly_radius",
     "oracle_forecast",
@@ -209,6 +210,31 @@ def _with_background(current: CurrentField, background: CurrentField | None) -> 
     return SumCurrent((current, *parts))
 
 
+def current_estimate_field(
+    vortex_tracks: Sequence[Track],
+    t0_s: float,
+    background: CurrentField | None = None,
+    until_s: float | None = None,
+) -> CurrentField:
+    """The current the vehicle believes in at ``t0_s``, the field FCP's forecast starts from.
+
+    The Lamb-Oseen field (Eq. 10) of the vortex tracks predicted to ``t0_s`` (CV centres, held
+    Γ and δ, drifting on after it), plus ``background`` (the onboard prior and the mean-flow
+    estimate); valid at ``t0_s`` and, as the forecast, after it. Zero without tracks or
+    background.
+    """
+    if vortex_tracks:
+        xv, _ = predict_tracks(vortex_tracks, t0_s)
+        current: CurrentField = _vortex_field(xv, t0_s, t0_s + _ESTIMATE_HORIZON_S)
+    else:
+        current = ZeroCurrent()
+    return _with_background(current, background)
+
+
+#: How far past ``t0_s`` :func:`current_estimate_field`'s CV drift is represented [s].
+_ESTIMATE_HORIZON_S = 1.0
+
+
 def _radii(tracks: Sequence[Track], radii, settings: ForecastSettings) -> np.ndarray:
     if radii is None:
         return np.full(len(tracks), settings.obstacle_radius_m)
@@ -265,13 +291,8 @@ def kalman_forecast(
     else:
         xy = v = np.zeros((n, 0, 2))
         rad = np.zeros((n, 0))
-    # Vortices: mean prediction to t0, CV drift afterwards.
-    if vortex_tracks:
-        xv, _ = predict_tracks(vortex_tracks, t0_s)
-        current = _vortex_field(xv, t0_s, horizon)
-    else:
-        current = ZeroCurrent()
-    current = _with_background(current, background)
+    # Vortices: mean prediction to t0, CV drift afterwards; plus the background.
+    current = current_estimate_field(vortex_tracks, t0_s, background, until_s=horizon)
     return ForecastMaps(current, float(t0_s), s.interval_s, xy, v, rad, kind="kalman")
 
 

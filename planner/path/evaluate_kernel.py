@@ -30,7 +30,7 @@ from planner.currents.fields import (
     ZeroCurrent,
 )
 
-__all__ = ["HAVE_NUMBA", "evaluate_compiled", "grid_segment_free", "vortex_table"]
+__all__ = ["COMPILED_KERNELS", "HAVE_NUMBA", "evaluate_compiled", "grid_segment_free", "vortex_table"]
 
 
 try:  # numba compiles the per-path loop of Algorithm 1 (declared dependency; optional here)
@@ -299,6 +299,10 @@ if HAVE_NUMBA:
     _point_cells_water = _jit(_point_cells_water)
     grid_segment_free = _jit(grid_segment_free)
     _algorithm1_compiled = _jit(_algorithm1_loop)
+    #: The numba kernels a mission calls from Python (the warm-up and its cache check).
+    COMPILED_KERNELS: tuple = (_algorithm1_compiled,)
+else:
+    COMPILED_KERNELS = ()
 
 
 def evaluate_compiled(
@@ -324,7 +328,7 @@ def evaluate_compiled(
         seg_free = np.ones((n_paths, m), dtype=np.bool_)
     if use_grid:
         water, (gx0, gy0), gres = chart.water, chart.origin_xy, chart.resolution_m
-        clear_m = chart._edt_m  # cached on the (frozen) chart
+        clear_m = chart.clearance_grid_m  # cached on the (frozen) chart
     else:
         water, gx0, gy0, gres = np.ones((1, 1), dtype=np.bool_), 0.0, 0.0, 1.0
         water.setflags(write=False)  # read-only like Chart.water: one compiled signature

@@ -33,6 +33,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 __all__ = [
+    "COMPILED_KERNELS",
     "SampledPaths",
     "basis_matrices",
     "chromosome_to_control_points",
@@ -262,6 +263,8 @@ def _curvature_and_resample_loop(x, y, x1, y1, x2, y2, n, r_min, du, pts, kmax, 
 
 # Compiled with numba (a declared dependency); the numpy path stays as the test reference.
 _curvature_and_resample = numba.njit(cache=True, nogil=True)(_curvature_and_resample_loop)
+#: The numba kernels a mission calls from Python (the warm-up and its cache check).
+COMPILED_KERNELS = (_curvature_and_resample,)
 
 
 def sample_paths(

@@ -28,8 +28,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
+
+from planner.intervals import check_intervals
 
 __all__ = [
     "STRATEGIES",
@@ -66,25 +69,25 @@ class DESettings:
     reuse_rate: float = 0.3
     strategy: str = "paper"
 
+    #: Accepted intervals (the one table: ``planner.population`` etc. read it too). The caps
+    #: are far beyond Table 1 and below what would exhaust memory or time.
+    RULES: ClassVar[dict[str, str]] = {
+        "population": "int [3, 10000]",
+        "iterations": "int [0, 100000]",
+        "scale_f": "(0, 2]",
+        "crossover": "[0, 1]",
+        "control_points": "int [1, 100]",
+        "reuse_rate": "[0, 1)",
+    }
+
     def __post_init__(self) -> None:
-        need = 4 if self.strategy == "rand1" else 3
         if self.strategy not in STRATEGIES:
             raise ValueError(f"strategy must be one of {STRATEGIES}; got {self.strategy!r}")
-        if int(self.population) != self.population or self.population < need:
+        check_intervals(self, self.RULES, "DE")
+        if self.strategy == "rand1" and self.population < 4:  # three distinct donors + target
             raise ValueError(
-                f"population must be an integer >= {need} for strategy {self.strategy!r}; "
-                f"got {self.population}"
+                f"DE population must be >= 4 for strategy 'rand1'; got {self.population}"
             )
-        if int(self.iterations) != self.iterations or self.iterations < 0:
-            raise ValueError(f"iterations must be an integer >= 0; got {self.iterations}")
-        if not 0.0 < self.scale_f <= 2.0:
-            raise ValueError(f"scale_f (F) must be in (0, 2]; got {self.scale_f}")
-        if not 0.0 <= self.crossover <= 1.0:
-            raise ValueError(f"crossover (K) must be in [0, 1]; got {self.crossover}")
-        if int(self.control_points) != self.control_points or self.control_points < 1:
-            raise ValueError(f"control_points must be an integer >= 1; got {self.control_points}")
-        if not 0.0 <= self.reuse_rate < 1.0:
-            raise ValueError(f"reuse_rate (lambda) must be in [0, 1); got {self.reuse_rate}")
 
     @classmethod
     def paper(cls) -> DESettings:

@@ -23,9 +23,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from planner.intervals import check_intervals
 from planner.search.de import DEResult, crossover_and_bounce
 
 __all__ = ["JADESettings", "jade"]
@@ -53,19 +55,19 @@ class JADESettings:
     mu_cr: float = 0.6
     archive: bool = True
 
+    #: Accepted intervals (the one table: ``planner.testbed_population`` and
+    #: ``planner.testbed_iterations`` read it too).
+    RULES: ClassVar[dict[str, str]] = {
+        "population": "int [4, 10000]",
+        "iterations": "int [0, 100000]",
+        "p_best": "(0, 1]",
+        "adaptation": "[0, 1]",
+        "mu_f": "(0, 1]",
+        "mu_cr": "[0, 1]",
+    }
+
     def __post_init__(self) -> None:
-        if int(self.population) != self.population or self.population < 4:
-            raise ValueError(f"population must be an integer >= 4; got {self.population}")
-        if int(self.iterations) != self.iterations or self.iterations < 0:
-            raise ValueError(f"iterations must be an integer >= 0; got {self.iterations}")
-        if not 0.0 < self.p_best <= 1.0:
-            raise ValueError(f"p_best must be in (0, 1]; got {self.p_best}")
-        if not 0.0 <= self.adaptation <= 1.0:
-            raise ValueError(f"adaptation (c) must be in [0, 1]; got {self.adaptation}")
-        if not 0.0 < self.mu_f <= 1.0:
-            raise ValueError(f"mu_f must be in (0, 1]; got {self.mu_f}")
-        if not 0.0 <= self.mu_cr <= 1.0:
-            raise ValueError(f"mu_cr must be in [0, 1]; got {self.mu_cr}")
+        check_intervals(self, self.RULES, "JADE")
 
 
 def _costs(objective, x: np.ndarray) -> np.ndarray:

@@ -39,7 +39,7 @@ from planner.chart.grid import Chart
 from planner.forecast.maps import ForecastMaps
 from planner.path.evaluate_kernel import grid_segment_free
 
-__all__ = ["LatticeRoute", "fastest_lattice_route"]
+__all__ = ["COMPILED_KERNELS", "LatticeRoute", "fastest_lattice_route"]
 
 #: The 16-connected stencil (di, dj) in lattice steps.
 _STENCIL = np.array(
@@ -53,6 +53,8 @@ _STENCIL = np.array(
 #: The goal joins the lattice from nodes this many lattice steps away or closer.
 _GOAL_REACH_STEPS = 2.5
 
+#: Open-water lattices (no chart) keyed by their geometry alone; a chart keeps its own
+#: (``Chart.derived``). At most this many of each.
 _EDGE_CACHE: dict[tuple, tuple[object, np.ndarray]] = {}
 _EDGE_CACHE_SIZE = 8
 
@@ -252,6 +254,10 @@ def _close_edges_on_land(water, clear_m, gx0, gy0, gres, x0, y0, h, stencil, ok)
                     ok[j, i, d] = False
 
 
+#: The numba kernels a mission calls from Python (the warm-up and its cache check).
+COMPILED_KERNELS = (_search, _close_edges_on_land)
+
+
 def _lattice(start, bounds, spacing_m):
     """Lattice aligned on the start: origin (x0, y0), counts (nx, ny), start indices."""
     (xmin, ymin), (xmax, ymax) = np.asarray(bounds, float)
@@ -266,9 +272,12 @@ def _lattice(start, bounds, spacing_m):
 
 def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
     """(ny, nx, 16) bool: the edge stays on the lattice and (with a chart) off land. Cached."""
+    # Cached on the chart (a Chart holds its derived results), or by the lattice alone in open
+    # water; another kind of chart object is not cached.
     water = getattr(chart, "water", None) if chart is not None else None
-    key = (id(chart), id(water), float(x0), float(y0), float(h), nx, ny)
-    hit = _EDGE_CACHE.get(key)
+    key = ("lattice_edges", float(x0), float(y0), float(h), nx, ny)
+    cache = _EDGE_CACHE if chart is None else getattr(chart, "derived", None)
+    hit = None if cache is None else cache.get(key)
     if hit is not None and hit[0] is water:
         return hit[1]
     jj, ii = np.mgrid[0:ny, 0:nx]
@@ -277,7 +286,7 @@ def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
     ok = (ti >= 0) & (ti < nx) & (tj >= 0) & (tj < ny)
     if isinstance(chart, Chart):
         # Compiled: the numpy path below took 26 ms per luxi plan, this one 3 ms.
-        clear_m = np.ascontiguousarray(chart._edt_m, dtype=float)  # cached on the chart
+        clear_m = np.ascontiguousarray(chart.clearance_grid_m, dtype=float)  # cached on the chart
         gx0, gy0 = (float(c) for c in chart.origin_xy)
         _close_edges_on_land(
             chart.water, clear_m, gx0, gy0, float(chart.resolution_m),
@@ -304,9 +313,10 @@ def _open_edges(chart, x0, y0, h, nx, ny) -> np.ndarray:
             verdict[exact] = np.asarray(chart.segment_free(sa[exact], sb[exact]), bool)
         free[ok] = verdict
         ok &= free
-    if len(_EDGE_CACHE) >= _EDGE_CACHE_SIZE:
-        _EDGE_CACHE.pop(next(iter(_EDGE_CACHE)))
-    _EDGE_CACHE[key] = (water, ok)
+    if cache is not None:
+        if len(cache) >= _EDGE_CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+        cache[key] = (water, ok)
     return ok
 
 

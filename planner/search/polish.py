@@ -24,8 +24,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
+
+from planner.intervals import check_intervals
 
 __all__ = ["PolishResult", "PolishSettings", "polish"]
 
@@ -53,13 +56,17 @@ class PolishSettings:
     tolerance_s: float = 1e-3
     feasible_below: float = 1e9
 
+    #: Accepted intervals (the one table: ``planner.polish_iterations`` reads it too).
+    RULES: ClassVar[dict[str, str]] = {
+        "iterations": "int [0, 10000]",
+        "fd_step_m": "(0, inf)",
+        "first_step_m": "(0, inf)",
+        "tolerance_s": "(0, inf)",
+        "feasible_below": "(0, inf)",
+    }
+
     def __post_init__(self) -> None:
-        if int(self.iterations) != self.iterations or self.iterations < 0:
-            raise ValueError(f"polish iterations must be an integer >= 0; got {self.iterations}")
-        for name in ("fd_step_m", "first_step_m", "tolerance_s", "feasible_below"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"polish {name} must be a positive number; got {v}")
+        check_intervals(self, self.RULES, "polish")
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,7 @@ def test_every_key_reaches_the_settings():
     [
         ("planner.optimizer=cmaes", "testbed, paper"),
         ("planner.testbed_population=0", "testbed_population"),
-        ("planner.testbed_iterations=0", "testbed_iterations"),
+        ("planner.testbed_iterations=-1", "testbed_iterations"),
         ("planner.polish_iterations=-1", "polish_iterations"),
         ("planner.lattice_spacing_m=0", "lattice_spacing_m"),
     ],

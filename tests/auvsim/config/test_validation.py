@@ -5,12 +5,14 @@ import math
 
 import pytest
 
+from auvsim.config import schema as schema
 from auvsim.config import validation as validation
 from auvsim.config.schema import ConfigError, compose, known_scenarios
+from planner.intervals import parse_interval
 
 
 def test_every_numeric_key_of_the_schema_has_a_rule():
-    keys = set(validation.numeric_schema_keys())
+    keys = set(schema.numeric_keys())
     # a few we know must be there (nested, list items, optional)
     assert {
         "seed",
@@ -55,14 +57,13 @@ def test_the_shipped_scenarios_and_planners_pass(name):
 
 def test_every_rule_rejects_a_value_just_outside_it():
     """For each scalar key with a finite bound, a value just past the bound is refused."""
-    schema_keys = set(validation.numeric_schema_keys())
+    schema_keys = set(schema.numeric_keys())
     tried = 0
     for key, spec in validation.NUMERIC_RULES.items():
         if "[*]" in key or key in ("env_seed",) or key not in schema_keys:
             continue
-        m = validation._INTERVAL.match(spec)
-        whole, left, lo, hi, right = m.groups()
-        for bound, inclusive, step in ((lo, left == "[", -1), (hi, right == "]", +1)):
+        whole, lo, hi, lo_closed, hi_closed = parse_interval(spec)
+        for bound, inclusive, step in ((lo, lo_closed, -1), (hi, hi_closed, +1)):
             b = float(bound)
             if math.isinf(b):
                 continue

@@ -17,8 +17,7 @@ from auvsim.config.planner_settings import planner_settings
 from auvsim.config.prepare import prepare
 from auvsim.mission.loop import Mission
 from auvsim.onboard.builder import build_onboard
-from planner.interfaces import PlanRequest
-from planner.planners import PlanResult
+from planner.interfaces import PlanRequest, PlanResult
 
 
 def test_the_builder_takes_every_planner_key_through_planner_config():

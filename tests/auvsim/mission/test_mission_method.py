@@ -21,8 +21,7 @@ import pytest
 from auvsim.config.prepare import prepare
 from auvsim.mission.loop import Mission
 from auvsim.onboard.builder import build_onboard
-from planner.interfaces import PathPlanner, PlanRequest
-from planner.planners import PlanResult
+from planner.interfaces import PathPlanner, PlanRequest, PlanResult
 
 N_PATH = 101
 

@@ -16,8 +16,8 @@ from auvsim.mission.replanning import (
 from planner.chart.grid import Chart
 from planner.currents.fields import UniformCurrent
 from planner.forecast.providers import ForecastSettings, oracle_forecast
+from planner.interfaces import PlanResult
 from planner.path.evaluate import EvaluatorSettings
-from planner.planners import PlanResult
 
 
 def test_the_rest_of_a_path_and_its_control_points():
