@@ -83,7 +83,9 @@ def build_mission(cfg, world, progress: bool):
     try:
         return Mission(cfg, world, recorder=None, progress=progress)
     except (ValueError, TypeError) as exc:
-        raise ConfigError(f"the configuration cannot build the mission: {first_line(exc)}") from None
+        raise ConfigError(
+            f"the configuration cannot build the mission: {first_line(exc)}"
+        ) from None
 
 
 def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
@@ -358,7 +360,8 @@ def app_help(overrides: list[str]) -> str:
             "== Config (override anything: key=value) ==",
             OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
             "",
-            "Every key with its unit: auvsim/config/schema.py; accepted ranges: auvsim/config/validation.py.",
+            "Every key with its unit: auvsim/config/schema.py; "
+            "accepted ranges: auvsim/config/validation.py.",
         ]
     )
 

@@ -2,7 +2,8 @@
 
 Four settings classes live here instead of beside the code they configure:
 
-* :class:`EvaluatorSettings` - Algorithm 1, the travel time of a path (:mod:`planner.path.evaluate`);
+* :class:`EvaluatorSettings` - Algorithm 1, the travel time of a path
+(:mod:`planner.path.evaluate`);
 * :class:`ForecastSettings` - the forecast-map series (:mod:`planner.forecast`);
 * :class:`TestbedSettings` - the testbed optimiser's stages (:mod:`planner.search.testbed`);
 * :class:`PlannerSettings` - :func:`planner.planners.plan_path`, which holds the other three;
@@ -14,7 +15,8 @@ Why a module of their own: those four modules load scipy and numba, while the co
 schema (``auvsim/config/schema.py``) takes its defaults from these classes and must answer a bad
 command-line override before any of that loads (``tests/test_import_cost.py``). This module
 imports only the standard library, numpy and the other light settings modules
-(:mod:`planner.search.de`, :mod:`planner.search.jade`, :mod:`planner.search.polish`), so every default is written
+(:mod:`planner.search.de`, :mod:`planner.search.jade`, :mod:`planner.search.polish`), so every
+default is written
 once, here, and the schema reads it. Each class is re-exported from the module it configures,
 so ``from planner.path.evaluate import EvaluatorSettings`` and the like keep working.
 """

@@ -17,7 +17,7 @@ hydra:
     dir: runs/${scenario.name}/${planner.name}-seed${seed}-${now:%Y%m%d-%H%M%S}
   # python -m auvsim.run -m planner=ocip,fcp seed=0,1: one directory per job of the sweep.
   sweep:
-    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: runs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}-${scenario.name}-${planner.name}-seed${seed}
   help:
     app_name: auvsim.run  # `python -m auvsim.run --help` is written by auvsim/run.py (app_help)

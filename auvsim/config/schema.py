@@ -23,7 +23,8 @@ from omegaconf import MISSING, DictConfig
 # component it configures, never written here (tests/auvsim/config/test_defaults.py compares every
 # pair, so a literal that creeps back in, or a key mapped onto the wrong field, is caught).
 # All of those classes live in light modules (no scipy, no numba: a bad override is answered
-# before any simulator code loads, tests/test_import_cost.py): the sensors' in auvsim.onboard.sensors,
+# before any simulator code loads, tests/test_import_cost.py): the sensors' in
+# auvsim.onboard.sensors,
 # DE's, JADE's and the polish's in their own planner modules, and those of the modules that
 # load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
 # planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
@@ -61,8 +62,6 @@ __all__ = [
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
-
-
 
 
 # --------------------------------------------------------------------------- scenario schema
@@ -124,7 +123,8 @@ class TideSpec:
 
 @dataclass
 class GriddedSpec:
-    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the rules)."""
+    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the
+    rules)."""
 
     file: str = ""  # absolute, or relative to the working directory or the repository
     start_time: str | None = None  # ISO date-time of mission t = 0; None = the file's first
@@ -196,7 +196,8 @@ class StaticZone:
 
 @dataclass
 class SonarConfig:
-    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these are)."""
+    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these
+    are)."""
 
     range_m: float = SonarSettings.range_m
     fov_deg: float = SonarSettings.fov_deg
@@ -271,7 +272,8 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
-    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class" or an
+    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class"
+    # or an
     # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
     _target_: str | None = None
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the

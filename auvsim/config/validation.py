@@ -1,14 +1,17 @@
 """Checks of every number in the configuration, before anything is written (issue 14).
 
-:func:`auvsim.config.schema.validate` calls :func:`check_numbers` first, then its own semantic checks,
+:func:`auvsim.config.schema.validate` calls :func:`check_numbers` first, then its own semantic
+checks,
 then :func:`check_relations` and :func:`check_memory`. Every rejection is one
 :class:`auvsim.config.schema.ConfigError` line naming the key, the value and what is accepted.
 
-* :data:`NUMERIC_RULES` gives each numeric key of the schema (``auvsim.config.schema.AppConfig``) its
+* :data:`NUMERIC_RULES` gives each numeric key of the schema (``auvsim.config.schema.AppConfig``)
+its
   accepted interval, written as in mathematics: ``"(0, 1]"``, ``"[0, inf)"``; ``[*]`` stands for
   every item of a list. Every number must also be finite (NaN and ±inf are refused anywhere in
   the tree, including keys a newer schema adds before they get a rule here).
-  ``tests/auvsim/config/test_validation.py`` walks the schema and fails when a numeric key has no rule.
+  ``tests/auvsim/config/test_validation.py`` walks the schema and fails when a numeric key has no
+  rule.
 * Relations between keys: the clocks nest (physics step <= control step < the mission's 1 s
   loop tick, each a whole multiple of the one inside it; a control step of 2.5 s used to make
   ``advance(1 s)`` round to zero steps, so simulated time never moved), start and goal more
@@ -163,6 +166,7 @@ RULE_REASONS: dict[str, str] = {
     "seed": "a NumPy seed",
     "env_seed": "a NumPy seed",
 }
+
 
 def _error(message: str) -> Exception:
     return ConfigError(message)

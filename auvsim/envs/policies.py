@@ -33,7 +33,8 @@ class _LinePolicy:
     """Fly a line given as two points a -> b relative to the hull (east, north) [m].
 
     ``course`` actions get the LOS course to that line, χ = π_ab - atan(y_e/Δ) (the
-    guidance's law, ``auvsim.vehicle.guidance``; y_e the hull's signed offset left of the line, Δ the
+    guidance's law, ``auvsim.vehicle.guidance``; y_e the hull's signed offset left of the line, Δ
+    the
     lookahead); ``waypoint`` actions get b; ``line`` actions get (a, b).
     """
 

@@ -27,7 +27,6 @@ from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_exp
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
 
-
 PROG = "auvsim.experiment"
 
 

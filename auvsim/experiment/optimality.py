@@ -1,4 +1,5 @@
-"""The optimality gap of the DE planner: ``python -m auvsim.experiment.optimality scenario=open_water seed=0``.
+"""The optimality gap of the DE planner: ``python -m auvsim.experiment.optimality
+scenario=open_water seed=0``.
 
 For one seeded truth world the command plans with FCP against a *perfect* forecast (the
 truth oracle: the true current and the true obstacle states, evaluated in the evaluator's

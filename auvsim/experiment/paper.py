@@ -356,7 +356,10 @@ def render_paper(report: Mapping[str, Any]) -> str:
 def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int:
     """The CLI's ``experiment=paper`` branch (arguments already checked by the caller)."""
     if grid is not None:
-        return bad_input("auvsim.experiment", "experiment=paper takes no grid (run a grid on one experiment instead)")
+        return bad_input(
+            "auvsim.experiment",
+            "experiment=paper takes no grid (run a grid on one experiment instead)",
+        )
     try:
         run_fn = resolve_run_fn(cfg.run_fn)
         executions = cfg.executions

@@ -25,8 +25,9 @@ def resolve_run_fn(spec: str | None) -> RunFn:
     Raises:
         ValueError: one line (bad form, module not importable, no such function).
     """
-    spec = RUN_FUNCTIONS.get(spec or "mission", spec)
-    mod, sep, fn = spec.partition(":")
+    name = spec or "mission"
+    target = RUN_FUNCTIONS.get(name, name)
+    mod, sep, fn = target.partition(":")
     if not sep or not mod or not fn:
         raise ValueError(
             f"run_fn must be one of {sorted(RUN_FUNCTIONS)} or 'package.module:function',"

@@ -250,7 +250,7 @@ class ExperimentSpec:
             if isinstance(executions, bool) or not isinstance(executions, int):
                 raise ValueError(f"executions must be a whole number >= 1, got {executions!r}")
             d["executions"] = executions
-        return ExperimentSpec.from_mapping(d)
+        return ExperimentSpec.from_mapping({str(k): v for k, v in d.items()})
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any]) -> ExperimentSpec:
@@ -392,6 +392,8 @@ def load_experiment(name: str) -> ExperimentSpec:
         raise ValueError(f"unknown experiment {name!r}; known experiments: {', '.join(names)}")
     cfg = OmegaConf.load(EXPERIMENT_DIR / f"{name}.yaml")
     d = OmegaConf.to_container(cfg, resolve=True)
+    if not isinstance(d, dict):
+        raise ValueError(f"experiment {name!r}: the YAML file must hold a mapping")
     if "suite" in d:
         raise ValueError(
             f"experiment {name!r} is a suite of experiments; run it with "

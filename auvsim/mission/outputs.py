@@ -1,7 +1,8 @@
 """What a mission leaves behind: metrics, files, the recording and the summary table.
 
 * :func:`mission_metrics`: the ``metrics.json`` record of a finished run (keys in
-  :data:`auvsim.mission.metrics.METRIC_KEYS`; definitions in :mod:`auvsim.mission.loop`; a run stopped
+  :data:`auvsim.mission.metrics.METRIC_KEYS`; definitions in :mod:`auvsim.mission.loop`; a run
+  stopped
   early gets :func:`auvsim.mission.safeguards.record_stop`'s);
 * :func:`write_trajectory_csv`, :func:`write_metrics`: the run directory's files, each
   written to a temporary file, flushed to disk and renamed, so an interrupted run never

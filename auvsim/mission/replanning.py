@@ -6,7 +6,8 @@ whether carrying on is better. One implementation for the mission loop
 * :class:`ReplanRule`: each tick, is a re-plan due? ``interval`` mode: every
   ``replan.interval_s``; ``trigger`` mode: the trace of a reachable track's predicted position
   covariance exceeds S (Eq. 35, :func:`trace_trigger`), or the path ahead leaves the sensed
-  water / the plan is old (:class:`auvsim.onboard.resense.ResenseTrigger`, issue 11). Never more than
+  water / the plan is old (:class:`auvsim.onboard.resense.ResenseTrigger`, issue 11). Never more
+  than
   ``replan.max_replans``, and not in the last ``replan.min_remaining_s`` of the plan.
 * :class:`PathRest`: a path with its arc length, and the part still ahead of a progress along
   it (the rest flown by "carrying on", and control points spread over it to seed a re-plan).

@@ -1,6 +1,7 @@
 """What a run does when something goes wrong: interruption, a crash, leaving the region (issue 14).
 
-The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they survive a
+The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they
+survive a
 restructuring of the loop:
 
 * :func:`left_region` after each loop tick: a hull pushed out of the chart's bounds ends the run
@@ -152,7 +153,8 @@ def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
     """``metrics.json`` of a run that stopped early: what was flown up to the stop.
 
     Times, energy, path length and clearances come from the trajectory rows recorded so far
-    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the vehicle;
+    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the
+    vehicle;
     the goal counts as not reached.
     """
     from auvsim.vehicle.trajectory import Trajectory

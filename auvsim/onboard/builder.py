@@ -1,7 +1,8 @@
 """The builder of the vehicle's onboard components from the config (paper Fig. 1).
 
 One place turns ``cfg.scenario`` / ``cfg.planner`` into the parts the mission loop uses, and
-the mission (:mod:`auvsim.mission.loop`), the optimality command (:mod:`auvsim.experiment.optimality`) and the
+the mission (:mod:`auvsim.mission.loop`), the optimality command
+(:mod:`auvsim.experiment.optimality`) and the
 experiments (through the mission) all build them here, so they cannot drift apart:
 
 * the sensors: detecting sonar and H-ADCP (:mod:`auvsim.onboard.sensors`), each on its own stream;
@@ -162,7 +163,8 @@ def settings_from(cls: type[_S], section, **extra) -> _S:
 
 
 def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
-    """The planner's settings of the composed config: :func:`auvsim.config.planner_settings.planner_settings`
+    """The planner's settings of the composed config:
+    :func:`auvsim.config.planner_settings.planner_settings`
     on ``cfg.planner`` at the scenario's speed (optimizer, testbed budgets, DE, evaluator).
 
     ``time_mode`` overrides ``planner.time_mode`` (the optimality command's continuous mode).

@@ -1,7 +1,8 @@
 """The onboard sensors and trackers as the mission loop sees them (paper Sec. 3.2, 4.1).
 
 Structural protocols (``typing.Protocol``): :class:`auvsim.onboard.sensors.Sonar`,
-:class:`auvsim.onboard.sensors.HADCP` and the PMHT trackers of :mod:`planner.tracking.tracks` fit them
+:class:`auvsim.onboard.sensors.HADCP` and the PMHT trackers of :mod:`planner.tracking.tracks` fit
+them
 without inheriting; a stub in a test only needs the same methods. The planning side (the
 forecast provider and the path planner) is in :mod:`planner.interfaces`.
 
@@ -68,7 +69,8 @@ class CurrentSensor(Protocol):
 
 @runtime_checkable
 class Tracker(Protocol):
-    """A multi-target tracker fed one scan at a time (the PMHT of :mod:`planner.tracking.tracks`)."""
+    """A multi-target tracker fed one scan at a time (the PMHT of
+    :mod:`planner.tracking.tracks`)."""
 
     @property
     def tracks(self) -> Sequence[Track]:

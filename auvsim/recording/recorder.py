@@ -62,7 +62,8 @@ class MissionRecorder:
             (the application id is always ``"auvsim"``, so every mission shares one
             blueprint family).
         spawn_viewer: also stream live to a Rerun viewer: one already listening, or one
-            started now (:func:`auvsim.recording.viewer.open_live_viewer`). If none can show, one line
+            started now (:func:`auvsim.recording.viewer.open_live_viewer`). If none can show, one
+            line
             on stderr says why and the file is still written.
         vehicle_flush_rows: vehicle rows buffered before they are sent (default 1000 =
             100 s at 10 Hz to a file, 50 when a viewer watches live); see :meth:`log_vehicle`.
@@ -209,7 +210,8 @@ class MissionRecorder:
           (from the forecast's current field) and obstacle centres, and under
           ``.../vortex_cov`` and ``.../obstacle_cov`` their 2-sigma ellipses. The
           covariances come from the tracks at plan time (``vortex_tracks``,
-          ``obstacle_tracks``: :class:`planner.tracking.tracks.Track` lists in the forecast's order):
+          ``obstacle_tracks``: :class:`planner.tracking.tracks.Track` lists in the forecast's
+          order):
           predicted to ``t_j`` for a Kalman forecast (Eq. 20-24: the circles grow), held at
           their plan-time value for the static snapshot (SCP/SEP freeze the environment);
           none for the oracle. ``truth_obstacle_xy`` (K, 2), the true obstacle centres at

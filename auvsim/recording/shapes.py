@@ -67,7 +67,8 @@ def coastline(chart) -> list[np.ndarray]:
     res = float(chart.resolution_m)
     xs = x0 + (np.arange(nx) + 0.5) * res
     ys = y0 + (np.arange(ny) + 0.5) * res
-    return [ln for ln in contourpy.contour_generator(xs, ys, water).lines(0.5) if len(ln) > 1]
+    lines = contourpy.contour_generator(xs, ys, water).lines(0.5)
+    return [np.asarray(ln, float) for ln in lines if len(ln) > 1]  # type: ignore[arg-type]
 
 
 def vortex_field_states(field, t_s: float) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Compiled (numba) path-following law: the arithmetic of :class:`auvsim.vehicle.guidance.PathFollower`.
+"""Compiled (numba) path-following law: the arithmetic of
+:class:`auvsim.vehicle.guidance.PathFollower`.
 
 One control period of the guidance, heading autopilot and speed loop documented in
 :mod:`auvsim.vehicle.guidance`, on plain float arrays so that the hull's control loop can call it

@@ -5,7 +5,8 @@ mass of a prolate spheroid, drag, rudder and propeller; sources in
 ``models/th_b050r/README.md``), and :func:`load_physics` loads ``models/th_b050r/scene.xml``
 with MuJoCo's own model-editing API (``mujoco.MjSpec``), writing the inertial and actuator
 settings from the parameters so the MJCF and the Python model cannot disagree. The dynamics
-that use them are in :mod:`auvsim.vehicle.hydro_kernels` and the simulator in :mod:`auvsim.vehicle.simulator`.
+that use them are in :mod:`auvsim.vehicle.hydro_kernels` and the simulator in
+:mod:`auvsim.vehicle.simulator`.
 """
 
 from __future__ import annotations

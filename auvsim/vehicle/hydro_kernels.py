@@ -397,7 +397,8 @@ def sampled_nodes(times, states, t0, offsets, out):
 
 
 # -- one control interval of the hull loop, fused (auvsim.vehicle.simulator.VehicleSimulator._run)
-#: Columns of a trajectory row written by :func:`finish_interval` (auvsim.vehicle.trajectory.Trajectory).
+#: Columns of a trajectory row written by :func:`finish_interval`
+#: (auvsim.vehicle.trajectory.Trajectory).
 N_ROW = 17
 #: Status codes of :func:`finish_interval`.
 STATUS_OK = 0
@@ -444,7 +445,8 @@ def finish_interval(
     ``curbuf`` and the aux slots (current, water-relative surge u_r), checks that the state is
     finite, the speed over ground below ``max_speed_mps`` and the yaw rate below
     ``max_yaw_rate``, and writes ``rows[row]`` in the column order of
-    :class:`auvsim.vehicle.trajectory.Trajectory` (``g`` the follower state, None-free: zeros when the
+    :class:`auvsim.vehicle.trajectory.Trajectory` (``g`` the follower state, None-free: zeros when
+    the
     loop flies open loop). Returns :data:`STATUS_OK` or :data:`STATUS_DIVERGED` (row unwritten).
     """
     x = qpos[0]

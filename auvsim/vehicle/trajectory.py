@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class Trajectory:
     def empty(cls) -> Trajectory:
         z = np.zeros(0)
         z2 = np.zeros((0, 2))
-        kw = {k: (z2 if k in ("vg", "current") else z) for k in cls._ARRAYS}
+        kw: dict[str, Any] = {k: (z2 if k in ("vg", "current") else z) for k in cls._ARRAYS}
         return cls(**kw)
 
     @classmethod

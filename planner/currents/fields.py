@@ -362,16 +362,16 @@ class MovingVortexField:
         times, states = self.times_s, self.states
         if np.ndim(t_s) == 0 and times.shape[0] > 1:
             # Scalar fast path (the hull asks once per control step): plain float arithmetic.
-            t = float(t_s)
-            k = min(max(bisect.bisect_right(self._times_list, t) - 1, 0), times.shape[0] - 2)
-            t_lo, t_hi = self._times_list[k], self._times_list[k + 1]
-            w = min(max((t - t_lo) / (t_hi - t_lo), 0.0), 1.0)
-            out = states[k] * (1.0 - w) + states[k + 1] * w
-            extra = t - min(max(t, self._times_list[0]), self._times_list[-1])
+            tf = float(t_s)
+            ks = min(max(bisect.bisect_right(self._times_list, tf) - 1, 0), times.shape[0] - 2)
+            lo, hi = self._times_list[ks], self._times_list[ks + 1]
+            wf = min(max((tf - lo) / (hi - lo), 0.0), 1.0)
+            at = states[ks] * (1.0 - wf) + states[ks + 1] * wf
+            extra = tf - min(max(tf, self._times_list[0]), self._times_list[-1])
             if extra:
-                out[:, 0] += out[:, 2] * extra
-                out[:, 1] += out[:, 3] * extra
-            return out
+                at[:, 0] += at[:, 2] * extra
+                at[:, 1] += at[:, 3] * extra
+            return at
         t = np.asarray(t_s, dtype=float)
         if times.shape[0] == 1:
             base = np.broadcast_to(states[0], t.shape + states[0].shape)

@@ -30,7 +30,13 @@ from planner.currents.fields import (
     ZeroCurrent,
 )
 
-__all__ = ["COMPILED_KERNELS", "HAVE_NUMBA", "evaluate_compiled", "grid_segment_free", "vortex_table"]
+__all__ = [
+    "COMPILED_KERNELS",
+    "HAVE_NUMBA",
+    "evaluate_compiled",
+    "grid_segment_free",
+    "vortex_table",
+]
 
 
 try:  # numba compiles the per-path loop of Algorithm 1 (declared dependency; optional here)
@@ -149,7 +155,8 @@ def _algorithm1_loop(
     """Algorithm 1 for each row of (P, n) coordinates: the reference loop, compiled.
 
     Same arithmetic as :func:`path_travel_time_reference` with the current written out as
-    ``uniform + Σ Lamb-Oseen`` (Eq. 10, regular core as in ``planner.currents.fields``), but it keeps
+    ``uniform + Σ Lamb-Oseen`` (Eq. 10, regular core as in ``planner.currents.fields``), but it
+    keeps
     walking after an infeasible segment (clocked at still-water speed) to grade the path.
 
     Land test shortcut: ``clear_m`` is the chart's distance transform (cell centre to the

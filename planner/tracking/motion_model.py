@@ -7,7 +7,8 @@ gap equals many short ones (a track may coast any time). :func:`kalman_update` i
 measurement update after such a prediction (Eq. 32-33), in the Joseph form.
 
 Used by the trackers (:mod:`planner.tracking.tracks`), the forecast (:mod:`planner.forecast`), the
-mean-flow filter (:mod:`planner.tracking.background`) and the simulated truth (``auvsim.world.truth``);
+mean-flow filter (:mod:`planner.tracking.background`) and the simulated truth
+(``auvsim.world.truth``);
 numpy only.
 """
 

@@ -45,7 +45,8 @@ prediction is :mod:`planner.tracking.motion_model`; their public functions are r
 
 **Why not filterpy's ``KalmanFilter``.** Each track's filter is two arrays (x, P) and the
 two textbook steps: ``x = Φ x, P = Φ P Φᵀ + Q`` and the update of Eq. 32-33. filterpy's
-``KalmanFilter`` computes the same (``tests/planner/tracking/test_tracking.py`` holds the two equal),
+``KalmanFilter`` computes the same (``tests/planner/tracking/test_tracking.py`` holds the two
+equal),
 but importing it imports all of ``scipy.stats`` (about 0.3 s, a tenth of the main job's
 warm wall time, paid again by the recorder's child process, which unpickles tracks), so the
 tracker keeps the arrays itself and filterpy is the tests' reference. The chi-square gates

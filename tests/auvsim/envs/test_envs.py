@@ -8,8 +8,8 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 
 import auvsim.envs  # noqa: E402, F401  (registers the ids)
-from auvsim.config.schema import ConfigError  # noqa: E402
-from auvsim.envs import ENV_IDS, GreedyHeadingPolicy, PlanFollowingPolicy  # noqa: E402
+from auvsim.config.schema import ConfigError, known_scenarios  # noqa: E402
+from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy  # noqa: E402
 from auvsim.envs.loop import PlanCursor  # noqa: E402
 from auvsim.mission.metrics import METRIC_KEYS  # noqa: E402
 from auvsim.vehicle.guidance import PathFollower  # noqa: E402
@@ -30,18 +30,7 @@ def _episode(env, policy, seed, max_steps=10_000):
     raise AssertionError("episode did not end")
 
 
-@pytest.mark.parametrize("env_id", list(ENV_IDS))
-# The checker's advice (a normalised Box action, finite observation bounds) is a UserWarning;
-# the spaces are physical units on purpose (ocean_env's docstring). Errors still fail.
-@pytest.mark.filterwarnings("ignore:.*WARN.*:UserWarning:gymnasium")
-def test_check_env_passes_for_every_registered_id(env_id):
-    from gymnasium.utils.env_checker import check_env
-
-    kwargs = {"scenario": "dynamic_obstacles"} if ENV_IDS[env_id] is None else {}
-    # A short pre-departure sensing keeps the checker's dozen resets fast; the API is the same.
-    env = gym.make(env_id, overrides=["mission.presense_s=20"], **kwargs)
-    check_env(env.unwrapped, skip_render_check=True)
-    assert env.unwrapped.scenario == (ENV_IDS[env_id] or "dynamic_obstacles")
+# check_env over every registered id: tests/test_registry.py (read from the gym registry).
 
 
 def test_bad_arguments_raise_one_clear_error():
@@ -299,6 +288,35 @@ def test_plan_following_reproduces_the_mission_within_one_percent(scenario, seed
     assert info["replans"] == mission["replans"]
 
 
+def _without_timing(metrics: dict) -> dict:
+    out = {k: v for k, v in metrics.items() if k not in ("wall_s", "compile_s", "planning_cpu_s")}
+    out["plans"] = [{k: v for k, v in p.items() if k != "cpu_s"} for p in out["plans"]]
+    return out
+
+
+def _plan_steered_episode(scenario: str, seed: int) -> dict:
+    """An episode whose plan is flown (``steering="plan"``): the mission's own tick."""
+    env = gym.make("auvsim/Scenario-v0", scenario=scenario, planner="fcp", steering="plan")
+    env.reset(seed=seed)
+    while True:
+        *_, term, trunc, info = env.step(env.action_space.sample())
+        if term or trunc:
+            env.close()
+            return {k: info[k] for k in METRIC_KEYS}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("scenario", known_scenarios())
+def test_the_plan_steered_env_is_the_mission_to_the_tick(scenario, seed):
+    """One tick for both: the env's plan-following run gives ``auvsim.run planner=fcp``'s
+    metrics.json exactly (timing keys aside), emergencies included."""
+    from auvsim.mission.loop import run_from_overrides
+
+    mission = run_from_overrides([f"scenario={scenario}", f"seed={seed}", "planner=fcp"])
+    assert _without_timing(_plan_steered_episode(scenario, seed)) == _without_timing(mission)
+
+
 @pytest.mark.slow
 def test_async_vector_env_matches_single_envs():
     from gymnasium.vector import AsyncVectorEnv
@@ -353,3 +371,36 @@ def test_unseeded_resets_start_at_the_configured_seed_then_draw_reproducibly():
     assert seeds[0] == seeds[1]
     with pytest.raises(ValueError, match=r"finite array of shape \(1,\)"):
         env.step(np.array([np.nan], np.float32))
+
+
+def test_the_env_runs_the_missions_stall_guard():
+    """One tick for both: a hull whose clock stops ends the episode as ``stalled``."""
+    env = gym.make("auvsim/OpenWater-v0", overrides=STILL + ["mission.presense_s=0"])
+    env.reset(seed=0)
+    mission = env.unwrapped.mission
+    vehicle = mission.vehicle
+    empty = vehicle.advance(0.0)  # no rows: simulated time does not move
+    vehicle.advance = lambda dt: empty
+    for _ in range(20):
+        *_, term, trunc, info = env.step(env.action_space.sample())
+        if term or trunc:
+            break
+    assert term and info["failure"].startswith("stalled")
+
+
+def test_the_current_observation_is_the_forecasts_field_background_included():
+    """``obs["current"]`` is the field the FCP forecast starts from: vortex tracks plus the
+    onboard prior (the gridded forecast the vehicle carries) and the mean-flow estimate."""
+    env = gym.make("auvsim/Scenario-v0", scenario="gridded_example", planner="fcp")
+    obs, _ = env.reset(seed=0)
+    m = env.unwrapped.mission
+    ob = m.onboard
+    maps = ob.forecast(ob.obstacle_tracker.tracks, ob.vortex_tracker.tracks, m.t_s)
+    xy = np.array(obs["pose"][:2], dtype=float)[None]
+    expected = maps.current.velocity(m.vehicle.position[None], m.t_s)[0]
+    np.testing.assert_allclose(obs["current"], expected, rtol=1e-5, atol=1e-6)
+    # The prior is not small here, so a vortex-only estimate would miss it.
+    background = m.currents.forecast_background(m.t_s).velocity(m.vehicle.position[None], m.t_s)
+    assert np.hypot(*background[0]) > 0.05
+    assert xy.shape == (1, 2)
+    env.close()
