@@ -135,7 +135,7 @@ _OWN_RULES: dict[str, str] = {
 
 #: Config keys that configure a field of a settings class take that class's interval
 #: (``RULES``, the one table of :mod:`planner.intervals`): config key -> (class, field).
-SETTINGS_RULE_SOURCES: dict[str, tuple[type, str]] = {
+SETTINGS_RULE_SOURCES: dict[str, tuple[Any, str]] = {
     **{f"scenario.sensors.sonar.{f}": (SonarSettings, f) for f in SonarSettings.RULES},
     **{
         f"scenario.sensors.hadcp.{f}{'[*]' if f == 'beam_angles_deg' else ''}": (HADCPSettings, f)
@@ -179,7 +179,8 @@ def _is_number(value: Any) -> bool:
 def _leaves(node: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
     """(dotted key, value) of every leaf of a config tree; list items as ``key[i]``."""
     if isinstance(node, DictConfig):
-        for key in node:
+        for raw_key in node:
+            key = str(raw_key)
             if prefix == "" and key == "hydra":
                 continue  # Hydra's own section is Hydra's to check
             if OmegaConf.is_missing(node, key):
@@ -318,7 +319,7 @@ def check_memory(cfg: DictConfig) -> None:
     parts = estimate_memory_bytes(cfg)
     total, limit = sum(parts.values()), memory_limit_bytes()
     if total > limit:
-        worst = max(parts, key=parts.get)
+        worst = max(parts, key=lambda k: parts[k])
         hint = {
             "chart": "a smaller scenario.region or a coarser scenario.chart_resolution_m",
             "truth": "a shorter mission.max_time_s, fewer vortices/obstacles or a longer "
@@ -351,7 +352,7 @@ def _numeric_keys_of_type(tp: Any, key: str) -> list[str]:
     if args and origin is not None:  # Optional[...] / X | None
         return [k for a in args for k in _numeric_keys_of_type(a, key)]
     if dataclasses.is_dataclass(tp):
-        return numeric_schema_keys(tp, key)
+        return numeric_schema_keys(tp if isinstance(tp, type) else type(tp), key)
     if tp in (int, float):
         return [key]
     return []

@@ -294,6 +294,11 @@ class AUVOceanEnv(gym.Env):
         return self._observation(), float(reward), terminated, truncated, self._info(self._ended)
 
     # ------------------------------------------------------------------ internals
+    def _live(self) -> SteppedMission:
+        if self.mission is None:
+            raise RuntimeError("call reset() before step()")
+        return self.mission
+
     def _world(self, cfg, seed: int):
         world = self._world_cache.get(seed)
         if world is None:
@@ -315,7 +320,7 @@ class AUVOceanEnv(gym.Env):
                 f"action must be a finite array of shape {self.action_space.shape}; got {action!r}"
             )
         a = np.clip(a, self.action_space.low, self.action_space.high)
-        ms = self.mission
+        ms = self._live()
         if self.steering == "plan":  # the plan is flown: the action is checked, not used
             return
         xy = ms.vehicle.position
@@ -343,7 +348,7 @@ class AUVOceanEnv(gym.Env):
         ms.command_path(path, speed)
 
     def _observation(self) -> dict:
-        ms = self.mission
+        ms = self._live()
         v = ms.vehicle
         xy = v.position
         vg = v.ground_velocity
@@ -382,7 +387,7 @@ class AUVOceanEnv(gym.Env):
         }
 
     def _info(self, final: bool) -> dict:
-        ms = self.mission
+        ms = self._live()
         info = {
             "t_s": ms.t_s,
             "emergency": ms.in_emergency,

@@ -44,10 +44,12 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
+from auvsim.config.schema import MissionConfig
 from auvsim.mission import safeguards as safeguards
 from auvsim.mission.metrics import METRIC_KEYS
 from auvsim.mission.outputs import (
@@ -63,6 +65,7 @@ from auvsim.mission.threats import EMERGENCY_MAX_S, LAND_FAILURE, ThreatMonitor,
 from auvsim.onboard.builder import Onboard, build_onboard
 from auvsim.onboard.current_sensing import CurrentSensing
 from auvsim.onboard.resense import ResenseTrigger
+from auvsim.onboard.sensors import HADCP
 from auvsim.vehicle.simulator import SimulationDiverged, Trajectory, VehicleSimulator
 from auvsim.world.truth import RandomStreams, TruthWorld
 from planner.forecast.maps import ForecastMaps
@@ -161,7 +164,7 @@ class Mission:
 
     def __init__(
         self,
-        cfg,
+        cfg: DictConfig,
         world: TruthWorld,
         recorder=None,
         progress: bool = False,
@@ -184,14 +187,15 @@ class Mission:
         sc = cfg.scenario
         # Plain dataclass copy of the mission settings: the loop reads them every tick, and
         # OmegaConf attribute access costs microseconds each.
-        self.ms = OmegaConf.to_object(cfg.mission)
+        self.ms = cast(MissionConfig, OmegaConf.to_object(cfg.mission))
         self.onboard = onboard if onboard is not None else build_onboard(cfg, world)
         # Issue 11: the H-ADCP's scan model, mean flow and sensed-water map; the re-sensing
         # trigger (unexplored water ahead, or an old plan) reads its coverage map.
-        self.currents = self.onboard.currents
-        if self.currents is None:  # a hand-built Onboard: the default around its H-ADCP
+        currents = self.onboard.currents
+        if currents is None:  # a hand-built Onboard: the default around its H-ADCP
             streams = RandomStreams(int(cfg.seed), cfg.env_seed)
-            self.currents = CurrentSensing(cfg, world, self.onboard.hadcp, streams)
+            currents = CurrentSensing(cfg, world, cast(HADCP, self.onboard.hadcp), streams)
+        self.currents: CurrentSensing = currents
         self.resense = ResenseTrigger.from_config(cfg, float(cfg.scenario.sensors.hadcp.range_m))
         self.replan_mode = self.ms.replan.mode
         if self.replan_mode == "auto":

@@ -12,6 +12,8 @@ importing this module does not import Rerun.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from auvsim.recording.entities import TIMELINE, path_for
@@ -29,7 +31,7 @@ class WorldRows:
         self._by_key: dict[str, tuple[type, list]] = {}
         self.count = 0  # rows waiting, over every entity
 
-    def add(self, key: str, t: float, archetype, **components) -> None:
+    def add(self, key: str, t: float, archetype: Any, **components) -> None:
         """One row of ``archetype`` for the entity ``key`` at time ``t`` [s] (already checked)."""
         n = None
         for name in ("positions", "centers", "strips"):
@@ -46,7 +48,7 @@ class WorldRows:
                 continue
             times = np.array([t for t, _, _ in rows])
             lengths = np.array([n for _, n, _ in rows], dtype=np.int64)
-            columns = {}
+            columns: dict[str, Any] = {}
             for name in rows[0][2]:
                 parts = []
                 for _, n, comp in rows:

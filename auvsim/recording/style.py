@@ -7,6 +7,8 @@ imported only when a blueprint is built, so importing this module stays cheap.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from auvsim.recording.entities import ENTITY_PATHS, SPATIAL_ROOTS, TIMELINE, Bounds
@@ -67,7 +69,7 @@ def blueprint(bounds: Bounds | None = None, speed: float = 1.0):
             end=rrb.TimeRangeBoundary.cursor_relative(),
         )
     )
-    map_kwargs = {}
+    map_kwargs: dict[str, Any] = {}
     if bounds is not None:
         (x0, y0), (x1, y1) = bounds
         # Display coordinates are mirrored in y (north-up), hence the negated range.

@@ -300,6 +300,7 @@ class VehicleSimulator:
     def _guidance_commands(self) -> tuple[float, float]:
         q = self._qpos
         v = self._qvel
+        assert self.follower is not None, "no path to follow: set_path first"
         return self.follower.update(
             q[0], q[1], q[2], v[2], self._aux[hk.A_UR], v[0], v[1], self.control_dt_s
         )
@@ -334,6 +335,7 @@ class VehicleSimulator:
         fol = self.follower
         fast = commands == self._guidance_commands and not per_step and not generic
         if fast:
+            assert fol is not None  # the guidance's own commands need its follower
             g, gs, cmd, table = fol.state, fol.settings_vector, np.zeros(2), fol.table
         g_row = fol.state if fol is not None else gk.new_state(0.0)  # zeros in the row
         wc = self._warning_counts
