@@ -30,7 +30,13 @@ from planner.currents.fields import (
     ZeroCurrent,
 )
 
-__all__ = ["HAVE_NUMBA", "evaluate_compiled", "grid_segment_free", "vortex_table"]
+__all__ = [
+    "COMPILED_KERNELS",
+    "HAVE_NUMBA",
+    "evaluate_compiled",
+    "grid_segment_free",
+    "vortex_table",
+]
 
 
 try:  # numba compiles the per-path loop of Algorithm 1 (declared dependency; optional here)
@@ -149,7 +155,8 @@ def _algorithm1_loop(
     """Algorithm 1 for each row of (P, n) coordinates: the reference loop, compiled.
 
     Same arithmetic as :func:`path_travel_time_reference` with the current written out as
-    ``uniform + Σ Lamb-Oseen`` (Eq. 10, regular core as in ``planner.currents.fields``), but it keeps
+    ``uniform + Σ Lamb-Oseen`` (Eq. 10, regular core as in ``planner.currents.fields``), but it
+    keeps
     walking after an infeasible segment (clocked at still-water speed) to grade the path.
 
     Land test shortcut: ``clear_m`` is the chart's distance transform (cell centre to the
@@ -299,6 +306,10 @@ if HAVE_NUMBA:
     _point_cells_water = _jit(_point_cells_water)
     grid_segment_free = _jit(grid_segment_free)
     _algorithm1_compiled = _jit(_algorithm1_loop)
+    #: The numba kernels a mission calls from Python (the warm-up and its cache check).
+    COMPILED_KERNELS: tuple = (_algorithm1_compiled,)
+else:
+    COMPILED_KERNELS = ()
 
 
 def evaluate_compiled(
@@ -324,7 +335,7 @@ def evaluate_compiled(
         seg_free = np.ones((n_paths, m), dtype=np.bool_)
     if use_grid:
         water, (gx0, gy0), gres = chart.water, chart.origin_xy, chart.resolution_m
-        clear_m = chart._edt_m  # cached on the (frozen) chart
+        clear_m = chart.clearance_grid_m  # cached on the (frozen) chart
     else:
         water, gx0, gy0, gres = np.ones((1, 1), dtype=np.bool_), 0.0, 0.0, 1.0
         water.setflags(write=False)  # read-only like Chart.water: one compiled signature
