@@ -2,11 +2,11 @@
 
 The atlas (pyEddyTracker's network of the Mediterranean DT product) holds, for 1 April -
 30 June 2005, 675 observations on 26 segments, nearly all in the Levantine basin (24-35 E,
-32-35.5 N). Over that box this script runs our chain (:mod:`planner.tracking.eddies`:
-Okubo-Weiss cores on the geostrophy of each daily map, the Lamb-Oseen fit, the PMHT/Kalman
-vortex tracker) on the tangent plane about (24 E, 31.5 N), and matches each atlas
-observation to the nearest of our confirmed tracks updated that day within the atlas
-eddy's effective radius. It reports:
+32-35.5 N; the few elsewhere are left out). Over that box this script runs our chain
+(:mod:`planner.tracking.eddies`: Okubo-Weiss cores on the geostrophy of each daily map,
+the Lamb-Oseen fit, the PMHT/Kalman vortex tracker) on the tangent plane about
+(24 E, 31.5 N), and matches each atlas observation to the nearest of our confirmed tracks
+updated that day within the atlas eddy's effective radius. It reports:
 
 * matched share of the atlas observations;
 * centre distance [km] (median, p90);
@@ -50,7 +50,7 @@ def atlas_2005(maps) -> dict:
         keep = (t >= maps.dates[0]) & (t <= maps.dates[-1])
         lonlat = np.stack((ds.longitude.values[keep], ds.latitude.values[keep]), -1)
         day = ((t[keep] - maps.dates[0]) / np.timedelta64(1, "D")).astype(int)
-        return {
+        out = {
             "day": day,
             "xy": lonlat_to_tangent_plane(lonlat, ORIGIN_LONLAT),
             "segment": ds.segment.values[keep].astype(int),
@@ -58,6 +58,11 @@ def atlas_2005(maps) -> dict:
             "effective_radius_m": ds.effective_radius.values[keep].astype(float),
             "amplitude_m": ds.amplitude.values[keep].astype(float),
         }
+    # Only the observations inside the box our tracker covers (a few lie elsewhere in the Med).
+    (x0, y0), (x1, y1) = BOX_M
+    inside = (out["xy"][:, 0] >= x0) & (out["xy"][:, 0] <= x1)
+    inside &= (out["xy"][:, 1] >= y0) & (out["xy"][:, 1] <= y1)
+    return {k: v[inside] for k, v in out.items()}
 
 
 def our_tracks(maps) -> list[list[tuple[int, np.ndarray, float]]]:
