@@ -85,3 +85,15 @@ def test_fcp_moves_the_eddy_where_persistence_holds_it():
 def test_bad_arm_is_named():
     with pytest.raises(ValueError, match="accepted: ocip, scp, fcp, oracle"):
         arm_knowledge("magic", _world(), 0.0, 1)
+
+
+def test_hadcp_correction_is_the_measured_error_at_the_hull_and_fades():
+    from auvsim.mission.long_range import CORRECTION_LENGTH_M, CORRECTION_TIME_S, LocalCorrection
+
+    c = LocalCorrection((1000.0, 2000.0), (0.1, -0.05), 3600.0)
+    np.testing.assert_allclose(c.velocity(np.array([1000.0, 2000.0]), 3600.0), [0.1, -0.05])
+    far = np.array([1000.0 + CORRECTION_LENGTH_M, 2000.0])
+    np.testing.assert_allclose(c.velocity(far, 3600.0), np.array([0.1, -0.05]) / np.e)
+    later = c.velocity(np.array([1000.0, 2000.0]), 3600.0 + CORRECTION_TIME_S)
+    np.testing.assert_allclose(later, np.array([0.1, -0.05]) / np.e)
+    np.testing.assert_allclose(c.velocity(np.array([1000.0, 2000.0]), 0.0), 0.0)  # not before
