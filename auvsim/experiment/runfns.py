@@ -17,7 +17,7 @@ RunFn = Callable[..., Mapping[str, Any]]
 #: Run functions a resume may take from ``sweep.json``, by short name -> ``module:function``.
 RUN_FUNCTIONS = {
     "mission": "auvsim.mission.loop:run_from_overrides",
-    "long_range": "auvsim.mission.long_range:run_from_overrides",  # scenario=med_eddies
+    "long_range": "auvsim.mission.long_range_outputs:run_from_overrides",  # scenario=med_eddies
 }
 DEFAULT_RUN_FN = RUN_FUNCTIONS["mission"]
 

@@ -49,7 +49,6 @@ __all__ = [
     "arm_knowledge",
     "build_med_world",
     "newest_known_day",
-    "run_from_overrides",
     "run_long_range",
 ]
 
@@ -357,20 +356,3 @@ def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
         "departure_date": date,
         "speed_mps": float(cfg.scenario.speed_mps),
     }
-
-
-def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
-    """One long-range mission from override strings (the experiments' run function
-    ``run_fn=long_range``) -> its metrics; with ``run_dir`` its files too."""
-    from auvsim.config.prepare import write_config
-    from auvsim.config.schema import compose
-    from auvsim.mission.long_range_outputs import write_long_range_files
-
-    cfg = compose(list(overrides), with_hydra=False)
-    world = build_med_world(cfg)
-    metrics = run_long_range(cfg, world)
-    flight = metrics.pop("_flight")
-    if run_dir is not None:
-        write_config(cfg, Path(run_dir))
-        write_long_range_files(Path(run_dir), metrics, flight, world)
-    return metrics

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["draw_map", "run_long_range_cli", "write_long_range_files"]
+__all__ = ["draw_map", "run_from_overrides", "run_long_range_cli", "write_long_range_files"]
 
 
 def draw_map(world, flight, metrics: dict, path: Path) -> None:
@@ -111,3 +111,20 @@ def run_long_range_cli(cfg, run_dir: Path) -> int:
     for name in ("config.yaml", "metrics.json", "trajectory.csv", "map.png"):
         print(f"  {name}")
     return 0
+
+
+def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
+    """One long-range mission from override strings (the experiments' run function
+    ``run_fn=long_range``) -> its metrics; with ``run_dir`` its files too."""
+    from auvsim.config.prepare import write_config
+    from auvsim.config.schema import compose
+    from auvsim.mission.long_range import build_med_world, run_long_range
+
+    cfg = compose(list(overrides), with_hydra=False)
+    world = build_med_world(cfg)
+    metrics = run_long_range(cfg, world)
+    flight = metrics.pop("_flight")
+    if run_dir is not None:
+        write_config(cfg, Path(run_dir))
+        write_long_range_files(Path(run_dir), metrics, flight, world)
+    return metrics
