@@ -145,7 +145,8 @@ def summary_lines(cfg, world) -> list[str]:
 # --------------------------------------------------------------------------- one run
 def _fly(cfg, world, mission, run_dir: Path) -> int:
     """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
-    from auvsim.mission.loop import run_mission, summary_table
+    from auvsim.mission.outputs import summary_table
+    from auvsim.mission.runner import run_mission
 
     try:
         try:
@@ -190,7 +191,7 @@ def _write_interrupted_before_start(mission, run_dir: Path) -> None:
     writing its config and starting the mission."""
     import json
 
-    from auvsim.mission.loop import write_trajectory_csv
+    from auvsim.mission.outputs import write_trajectory_csv
     from auvsim.mission.safeguards import INTERRUPTED, partial_metrics, signals_deferred
 
     with signals_deferred():

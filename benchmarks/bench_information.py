@@ -18,7 +18,7 @@ import argparse
 import json
 import time
 
-from auvsim.mission.loop import run_from_overrides
+from auvsim.mission.runner import run_from_overrides
 
 OPTIMISERS = ("testbed", "paper")
 

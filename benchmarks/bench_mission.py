@@ -11,7 +11,7 @@ Prints one JSON object (seconds unless named otherwise):
   ``luxi_wall_no_recording_s``: the same with ``mission.record=false``, run in ABBA order
   with a second recorded run (``--rounds`` CLI pairs), and ``cli_recording_cost_ratio`` the
   ratio of their means: what recording costs the main job;
-* ``import_s``: ``import auvsim.mission.loop`` in a fresh process, less an empty interpreter;
+* ``import_s``: ``import auvsim.mission.runner`` in a fresh process, less an empty interpreter;
 * in this process, after :func:`auvsim.mission.warmup.warm_up` and ``import rerun`` (timed as
   ``rerun_import_s``), the mission with and without recording in ABBA order over
   ``--rounds`` (recorded, bare, bare, recorded, ...: warm caches and a drifting machine load
@@ -72,7 +72,7 @@ def _python_wall(code: str) -> float:
 
 
 def _mission(seed: int, run_dir: Path | None, record: bool):
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.run import prepare
 
     over = ["scenario=luxi", f"seed={seed}", f"mission.record={str(record).lower()}"]
@@ -97,7 +97,7 @@ def main() -> None:
         for k in range(2 * args.rounds - 1):  # warm (recorded) first: A B B A A B ...
             record = (k % 4) in (2, 3)
             cli_walls[record].append(_cli(args.seed, tmp / f"cli{k}", env, record)[0])
-        import_s = _python_wall("import auvsim.mission.loop") - _python_wall("pass")
+        import_s = _python_wall("import auvsim.mission.runner") - _python_wall("pass")
 
         from auvsim.mission.warmup import warm_up
 

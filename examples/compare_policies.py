@@ -55,7 +55,7 @@ def main() -> None:
                 f" {m['emergency_maneuvers']:>7} {m['collisions']:>4} {ret:>9.1f}"
             )
         if args.mission:
-            from auvsim.mission.loop import run_from_overrides
+            from auvsim.mission.runner import run_from_overrides
 
             m = run_from_overrides([f"scenario={args.scenario}", f"seed={seed}", "planner=fcp"])
             print(

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from auvsim.mission.loop import run_from_overrides
+from auvsim.mission.runner import run_from_overrides
 
 UNIFORM = [(0.3, 0.1), (-0.45, 0.2), (0.0, -0.5), (0.35, 0.35)]
 

@@ -220,10 +220,26 @@ def test_the_protocol_module_imports_nothing_heavy():
 
 def test_no_cache_is_keyed_on_an_object_id():
     # id() of a dead object is recycled: a cache keyed on it can serve another chart's edges.
-    bad = [
-        f"{m}:{node.lineno}"
-        for m, path in MODULES.items()
-        for node in ast.walk(ast.parse(path.read_text()))
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "id"
-    ]
+    # A function that both calls id() and touches a module-level cache is flagged (id() as a
+    # within-call identity map, e.g. matching survivors to their old index, is fine).
+    bad = []
+    for m, path in MODULES.items():
+        tree = ast.parse(path.read_text())
+        caches = {
+            t.id
+            for node in tree.body
+            if isinstance(node, (ast.Assign, ast.AnnAssign))
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+            if isinstance(t, ast.Name) and "CACHE" in t.id.upper()
+        }
+        for fn in ast.walk(tree):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            names = {n.id for n in ast.walk(fn) if isinstance(n, ast.Name)}
+            calls_id = any(
+                isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "id"
+                for n in ast.walk(fn)
+            )
+            if calls_id and (names & caches or "cache" in fn.name.lower()):
+                bad.append(f"{m}.{fn.name}")
     assert bad == []

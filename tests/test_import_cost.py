@@ -19,7 +19,7 @@ def _loaded_after(module: str, depth: int = 1) -> set[str]:
 
 
 @pytest.mark.parametrize(
-    "module", ["auvsim.mission.loop", "auvsim.world.truth", "planner.planners"]
+    "module", ["auvsim.mission.runner", "auvsim.world.truth", "planner.planners"]
 )
 def test_the_mission_loads_no_plotting_jax_ray_or_rerun(module):
     assert _loaded_after(module).isdisjoint(HEAVY), _loaded_after(module) & set(HEAVY)
@@ -28,7 +28,7 @@ def test_the_mission_loads_no_plotting_jax_ray_or_rerun(module):
 def test_the_mission_loads_neither_scipy_stats_nor_dm_control():
     """The main job's start-up: the tracker keeps its own Kalman arrays (filterpy imports all
     of scipy.stats, ~0.3 s) and the hull is edited with mujoco.MjSpec (no dm_control)."""
-    loaded = _loaded_after("auvsim.mission.loop", depth=2)
+    loaded = _loaded_after("auvsim.mission.runner", depth=2)
     assert loaded.isdisjoint({"scipy.stats", "filterpy", "dm_control"}), loaded
 
 

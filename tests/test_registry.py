@@ -51,7 +51,7 @@ def test_every_scenario_composes_and_builds_its_world(scenario):
 @pytest.mark.parametrize("planner", PLANNER_NAMES)
 @pytest.mark.parametrize("scenario", known_scenarios())
 def test_every_scenario_flies_seed_0_with_every_planner_deterministically(scenario, planner):
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     over = [f"scenario={scenario}", f"planner={planner}", "seed=0", *CAP]
     first = run_from_overrides(over)

@@ -1,7 +1,7 @@
 """Run preparation: the composed config and its truth world, and the run's ``config.yaml``.
 
 Shared by the CLI (:mod:`auvsim.run`), the experiments' entry point
-(:func:`auvsim.mission.loop.run_from_overrides`) and the Gymnasium env, so none imports another.
+(:func:`auvsim.mission.runner.run_from_overrides`) and the Gymnasium env, so none imports another.
 Every user error is a :class:`auvsim.config.schema.ConfigError` with one line, raised before
 anything is written.
 """

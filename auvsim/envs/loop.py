@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from auvsim.mission.loop import SENSING_MODES, Mission, TickEvents
+from auvsim.mission.metrics import METRIC_KEYS
 from auvsim.mission.steering import STEERING_MODES, PlanCursor
 from auvsim.world.truth import TruthWorld
 
@@ -91,7 +92,8 @@ class SteppedMission(Mission):
     def metrics_record(self, planner_name: str | None = None) -> dict:
         """The ``metrics.json`` record of the episode so far (the mission's one builder);
         ``planner_name`` names who flew when it is not the configured planner."""
-        out = dict(self.finish())
+        out = dict.fromkeys(METRIC_KEYS)  # every key, None where this run measured nothing
+        out.update(self.finish())
         if planner_name is not None:
             out["planner"] = planner_name
         return out

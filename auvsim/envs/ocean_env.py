@@ -44,9 +44,10 @@ key                       shape        meaning [unit]
 ``time``                  (1,)         mission time since departure [s]
 ========================  ===========  ==================================================
 
-The estimates are the onboard ones (tracks, never the truth): the current is the Lamb-Oseen
-field (Eq. 10) of the vortex tracks predicted to now, the obstacles the Kalman tracks
-predicted to now (Eq. 6-7).
+The estimates are the onboard ones (tracks, never the truth): the current is the field the
+FCP forecast starts from (:func:`planner.forecast.providers.current_estimate_field`: the
+Lamb-Oseen field, Eq. 10, of the vortex tracks predicted to now, plus the onboard prior and
+mean-flow estimate), the obstacles the Kalman tracks predicted to now (Eq. 6-7).
 
 Reward, in seconds of mission time (so that minus the return is the paper's execution time
 plus the penalties): ``-elapsed`` each step, ``-emergency_penalty_s`` (30 s) per emergency
@@ -108,6 +109,11 @@ class AUVOceanEnv(gym.Env):
         speed_range_mps: (v_min, v_max) of the ``course_speed`` action [m/s].
         waypoint_range_m: R of the ``waypoint`` action [m].
         collision_penalty, land_penalty, goal_bonus: reward terms [s].
+        steering: ``"agent"`` (the action steers; the default) or ``"plan"`` (the reference
+            plan is flown and the action ignored: the episode is ``auvsim.run``'s mission
+            tick for tick; needs ``planner``).
+        record: a directory: each episode writes ``episode-seed<seed>.rrd`` there (the Rerun
+            recording ``auvsim.run`` writes); None: no recording.
     """
 
     metadata = {"render_modes": []}

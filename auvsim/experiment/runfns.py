@@ -15,8 +15,14 @@ from typing import Any
 RunFn = Callable[..., Mapping[str, Any]]
 
 #: Run functions a resume may take from ``sweep.json``, by short name -> ``module:function``.
-RUN_FUNCTIONS = {"mission": "auvsim.mission.loop:run_from_overrides"}
+RUN_FUNCTIONS = {"mission": "auvsim.mission.runner:run_from_overrides"}
 DEFAULT_RUN_FN = RUN_FUNCTIONS["mission"]
+#: Where the mission's run function lived before the tree had rooms: a ``sweep.json`` written
+#: then still resumes with the same function.
+FORMER_NAMES = {
+    "auvsim.mission:run_from_overrides": DEFAULT_RUN_FN,
+    "auvsim.mission.loop:run_from_overrides": DEFAULT_RUN_FN,
+}
 
 
 def resolve_run_fn(spec: str | None) -> RunFn:
@@ -54,7 +60,7 @@ def run_fn_for_resume(command_line: str | None, saved: str | None) -> RunFn:
     if command_line:
         return resolve_run_fn(command_line)
     saved = saved or DEFAULT_RUN_FN
-    allowed = {**RUN_FUNCTIONS, **{v: v for v in RUN_FUNCTIONS.values()}}
+    allowed = {**RUN_FUNCTIONS, **{v: v for v in RUN_FUNCTIONS.values()}, **FORMER_NAMES}
     if saved not in allowed:
         raise ValueError(
             f"sweep.json names run_fn {saved!r}, which is not in the registry "

@@ -21,8 +21,8 @@ from auvsim.experiment import stats as stats
 from auvsim.experiment.spec import ExperimentSpec
 from auvsim.experiment.table import grid_cell_text
 
-#: The run function of the testbed itself (``auvsim.mission.loop.run_from_overrides``).
-MISSION_RUN_FN = "auvsim.mission.loop:run_from_overrides"
+#: The run function of the testbed itself (``auvsim.mission.runner.run_from_overrides``).
+MISSION_RUN_FN = "auvsim.mission.runner:run_from_overrides"
 
 
 def _num(v: Any) -> float:

@@ -78,7 +78,7 @@ def run_sweep(
         out_dir: sweep directory; an existing one is resumed (its finished runs are kept).
         run_fn: ``run_fn(overrides: list[str], run_dir: Path | None) -> metrics dict``; a
             picklable module-level function (or ``functools.partial`` of one) for the process
-            and ray backends. ``None`` -> ``auvsim.mission.loop.run_from_overrides``.
+            and ray backends. ``None`` -> ``auvsim.mission.runner.run_from_overrides``.
         backend: ``process``, ``ray`` or ``serial``.
         workers: processes (process) or CPUs of a local Ray instance (ray).
         ray_address: an existing Ray cluster (``"auto"``, ``"ray://host:10001"``); None = local.

@@ -1,10 +1,17 @@
-"""The closed loop of the paper's Fig. 1: ``Mission`` and its tick (``loop``), when to re-plan
-(``replanning``), clearances and the emergency manoeuvre (``threats``), stops, signals and the
-stall guard (``safeguards``), the ``metrics.json`` contract (``metrics``), the run's files
-(``outputs``) and the kernels' warm-up (``warmup``).
+"""The closed loop of the paper's Fig. 1.
+
+- ``loop``: ``Mission`` and its one tick (``depart``, ``tick``, ``finish``);
+- ``records``: the loop tick, plan logs, the sensors' duty cycle, a tick's events;
+- ``steering``: who supplies the path (the plan, or an agent);
+- ``replanning``: when to re-plan (Eq. 35, interval, unexplored water) and the request;
+- ``threats``: clearances, collisions and the emergency manoeuvre;
+- ``safeguards``: stops, signals, leaving the region, the stall guard;
+- ``metrics``, ``outputs``: the ``metrics.json`` contract and the run's files;
+- ``runner``: the entry points that fly a mission and write its run directory;
+- ``warmup``: the numba kernels compiled (or loaded) before a mission.
 
 ``auvsim.mission.run_from_overrides`` and ``auvsim.mission.run_mission`` (documented entry
-points) are the ``loop`` module's, imported on first use.
+points) are the ``runner`` module's, ``Mission`` the ``loop`` module's, imported on first use.
 """
 
 from __future__ import annotations
@@ -13,8 +20,12 @@ from typing import Any
 
 
 def __getattr__(name: str) -> Any:
-    if name in ("run_from_overrides", "run_mission", "Mission"):
+    if name in ("run_from_overrides", "run_mission", "run_and_report"):
+        from auvsim.mission import runner
+
+        return getattr(runner, name)
+    if name == "Mission":
         from auvsim.mission import loop
 
-        return getattr(loop, name)
+        return loop.Mission
     raise AttributeError(f"module 'auvsim.mission' has no attribute {name!r}")

@@ -42,8 +42,6 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import cast
 
 import numpy as np
@@ -52,12 +50,14 @@ from omegaconf import DictConfig, OmegaConf
 from auvsim.config.schema import MissionConfig
 from auvsim.mission import safeguards as safeguards
 from auvsim.mission.metrics import METRIC_KEYS
-from auvsim.mission.outputs import (
-    RecordingTap,
-    mission_metrics,
-    summary_table,
-    write_metrics,
-    write_trajectory_csv,
+from auvsim.mission.outputs import RecordingTap, mission_metrics
+from auvsim.mission.records import (
+    SENSING_MODES,
+    TICK_S,
+    DutyCycle,
+    NoProgressBar,
+    PlanLog,
+    TickEvents,
 )
 from auvsim.mission.replanning import LEAD_IN_M, ReplanRule, plan_from_here
 from auvsim.mission.steering import STEERING_MODES, AgentSteering, PlanSteering
@@ -75,75 +75,18 @@ from planner.interfaces import PlanResult
 __all__ = [
     "EMERGENCY_MAX_S",
     "METRIC_KEYS",
-    "Mission",
     "SENSING_MODES",
+    "TICK_S",
+    "Mission",
+    "PlanLog",
     "TickEvents",
-    "run_and_report",
-    "run_from_overrides",
-    "run_mission",
 ]
-
-TICK_S = 1.0  # the loop tick [s]: sensing, threat checks and re-plan triggers
-#: ``duty_cycle``: the mission's (Sec. 4.1); ``continuous``: the sensors never sleep.
-SENSING_MODES = ("duty_cycle", "continuous")
-
-
-@dataclass
-class PlanLog:
-    """One plan of the mission: when, its CPU cost [s], expected travel time [s], why."""
-
-    t_s: float
-    cpu_s: float
-    expected_time_s: float
-    trigger: str
-    feasible: bool
-    path: np.ndarray = field(repr=False)
-
-
-@dataclass
-class DutyCycle:
-    """When the sensors are awake and when the next re-plan is due (Sec. 4.1).
-
-    ``sensing_until_s``: the sensors scan while the clock is at or before it;
-    ``replan_at_s``: the pending re-plan's time (None: none pending) and ``reason`` its trigger.
-    """
-
-    sensing_until_s: float = -math.inf
-    replan_at_s: float | None = None
-    reason: str = ""
-
-    def awake(self, t_s: float) -> bool:
-        return t_s <= self.sensing_until_s
-
-    def replan_at(self, t_s: float, reason: str) -> None:
-        self.replan_at_s, self.reason = t_s, reason
-
-
-class _NoBar:
-    def update(self, n: float) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-@dataclass
-class TickEvents:
-    """What happened in one tick (the environments turn it into reward and termination)."""
-
-    elapsed_s: float = 0.0  # simulated time flown in the tick (to the arrival row at the goal)
-    new_manoeuvres: int = 0
-    new_collisions: int = 0
-    reached_goal: bool = False
-    failure: str | None = None  # land, region left, divergence, stall, timeout, no path
-    emergency_ended: bool = False
-    plan_changed: bool = False  # a new plan (not the kept rest of the old one) is in force
 
 
 class Mission:
     """One run of the paper's strategy in the testbed. See the module docstring.
 
-    ``run()`` is ``start(); while not done: tick(); finish()``; the environments call the same
+    ``run()`` is ``depart(); while not done: tick(); finish()``; the environments call the same
     three steps one at a time.
 
     Args:
@@ -205,20 +148,10 @@ class Mission:
             self.replan_mode, self.ms.replan, self.resense,
             ob.sonar.settings.range_m, ob.hadcp.settings.range_m,
         )  # fmt: skip
-        start = np.asarray(sc.start, float)
-        goal = np.asarray(sc.goal, float)
-        heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
-        self.vehicle = VehicleSimulator(
-            world.current,
-            start,
-            heading,
-            t0_s=0.0,
-            physics_dt_s=float(self.ms.physics_dt_s),
-            control_dt_s=float(self.ms.control_dt_s),
-            start_speed_mps=float(sc.speed_mps),
-        )
+        self.start_xy = np.asarray(sc.start, float)
+        self.goal = np.asarray(sc.goal, float)
+        self.vehicle = self._vehicle_at_start(world, float(sc.speed_mps))
         self.steering = (PlanSteering if steering == "plan" else AgentSteering)(self.vehicle)
-        self.start_xy, self.goal = start, goal
         self.threats = ThreatMonitor(
             world, float(self.ms.safety_distance_m), float(self.ms.emergency_penalty_s)
         )
@@ -236,13 +169,26 @@ class Mission:
         self._last_plan_t = 0.0
         self._last_plan_expected_arrival = math.inf
         self._wall0 = time.perf_counter()
-        self._bar: _NoBar = _NoBar()
+        self._bar: NoProgressBar = NoProgressBar()
         self._stall = safeguards.StallGuard()  # simulated time that stopped moving ends a run
         #: Wall time [s] spent per part of the loop (for benchmarks/bench_mission.py).
         self.timing = dict.fromkeys(
             ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
         )
         self.tap = RecordingTap(recorder, self.timing)
+
+    def _vehicle_at_start(self, world: TruthWorld, speed_mps: float) -> VehicleSimulator:
+        """The hull at the start, heading for the goal, in the true current."""
+        d = self.goal - self.start_xy
+        return VehicleSimulator(
+            world.current,
+            self.start_xy,
+            math.atan2(d[1], d[0]),
+            t0_s=0.0,
+            physics_dt_s=float(self.ms.physics_dt_s),
+            control_dt_s=float(self.ms.control_dt_s),
+            start_speed_mps=speed_mps,
+        )
 
     @property
     def recorder(self):
@@ -371,7 +317,7 @@ class Mission:
 
     def _progress_bar(self, enabled: bool):
         if not (self.progress and enabled):
-            return _NoBar()
+            return NoProgressBar()
         from tqdm import tqdm
 
         return tqdm(total=float(self.ms.max_time_s), unit="sim s", leave=False, mininterval=0.5)
@@ -598,90 +544,3 @@ class Mission:
     def _event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self.events.append((t_s, text))
         self.tap.event(t_s, text, level)
-
-
-# ---------------------------------------------------------------------- entry points
-def run_mission(
-    cfg,
-    world: TruthWorld,
-    run_dir: Path | None = None,
-    progress: bool = False,
-    onboard: Onboard | None = None,
-    mission: Mission | None = None,
-) -> Mission:
-    """Fly one mission; with ``run_dir`` write metrics.json, trajectory.csv, recording.rrd.
-
-    Returns the :class:`Mission` (``.metrics``, ``.trajectory_all``, ``.plans``). A failure inside
-    the run is recorded in ``metrics["failure"]``; files written so far are never lost. The CLI
-    passes a ``mission`` it built before writing anything (a setup error is then bad input);
-    otherwise one is built here with ``onboard`` (None: from ``cfg``). On SIGINT/SIGTERM
-    (``KeyboardInterrupt``) the files are written with failure ``interrupted`` and the
-    interruption is re-raised.
-    """
-    if mission is None:
-        mission = Mission(cfg, world, recorder=None, progress=progress, onboard=onboard)
-    recorder = None
-    stop: BaseException | None = None  # an internal error, or SIGINT/SIGTERM
-    compile_s = None
-    run_dir = None if run_dir is None else Path(run_dir)
-    try:  # from here on, whatever stops the run, its files are written
-        from auvsim.mission.warmup import warm_up
-
-        if run_dir is not None:
-            run_dir.mkdir(parents=True, exist_ok=True)
-        compile_s = warm_up()  # numba kernels compiled or loaded before any timed part
-        if run_dir is not None and (cfg.mission.record or cfg.get("viewer", False)):
-            from auvsim.recording.process import open_recorder
-
-            # After the warm-up: a recorder child starting up meanwhile (Rerun's import,
-            # about 0.5 s of CPU) took a core from a first run's compilation (first luxi run
-            # 5.8-6.0 s against 5.5-5.7 s); during the mission the second core is idle, and
-            # the child catches up with the messages queued while it starts.
-            recorder = open_recorder(
-                run_dir / "recording.rrd" if cfg.mission.record else None,
-                recording_name=f"auvsim {cfg.scenario.name} {cfg.planner.name} seed {cfg.seed}",
-                spawn_viewer=bool(cfg.get("viewer", False)),
-            )
-        mission.recorder = recorder
-        mission.run()
-    except (Exception, KeyboardInterrupt) as exc:  # record, never lose what was flown
-        stop = exc
-    with safeguards.signals_deferred():
-        if stop is not None:
-            safeguards.record_stop(mission, stop)
-        if recorder is not None:
-            recorder.close()
-        mission.metrics["compile_s"] = compile_s
-        if run_dir is not None:
-            write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
-            write_metrics(mission.metrics, run_dir / "metrics.json")
-    if isinstance(stop, KeyboardInterrupt):
-        raise stop
-    return mission
-
-
-def run_and_report(cfg, world: TruthWorld, run_dir: Path) -> int:
-    """The CLI's end: fly, write the files, print the summary table and where the files are."""
-    mission = run_mission(cfg, world, run_dir, progress=not cfg.quiet)
-    if not cfg.quiet:
-        print(summary_table(mission.metrics))
-        print(f"run directory: {run_dir}")
-        for name in ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd"):
-            if (run_dir / name).exists():
-                print(f"  {name}")
-        if (run_dir / "recording.rrd").exists():
-            print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
-    return 0
-
-
-def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
-    """Run one mission from Hydra-style overrides (the experiments' entry point) -> metrics."""
-    from auvsim.config.prepare import prepare, write_config
-
-    over = list(overrides)
-    if run_dir is None and not any(o.startswith("mission.record=") for o in over):
-        over.append("mission.record=false")
-    cfg, world, _ = prepare(over)
-    if run_dir is not None:
-        write_config(cfg, Path(run_dir))
-    return run_mission(cfg, world, run_dir).metrics

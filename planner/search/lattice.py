@@ -357,24 +357,9 @@ def fastest_lattice_route(
     edge_open = _open_edges(chart, x0, y0, h, nx, ny)
     nodes = np.stack(np.meshgrid(x0 + np.arange(nx) * h, y0 + np.arange(ny) * h), axis=-1)
 
-    # Maps that can matter: up to a generous bound on the arrival time (3x the still-water
-    # time of the straight line, at least two maps), the last one staying in force after.
-    t_straight = float(np.hypot(*(b - a))) / float(speed_mps)
-    j_first = int(forecast.map_index(t_start_s))
-    j_last = int(forecast.map_index(t_start_s + 3.0 * t_straight + 2 * forecast.interval_s))
-    maps = np.arange(j_first, j_last + 1)
-    current = np.empty((maps.size, ny, nx, 2))
-    for k, j in enumerate(maps):
-        current[k] = forecast.current.velocity(
-            nodes, forecast.start_time_s + float(j) * forecast.interval_s
-        )
-    if check_no_fly and forecast.n_obstacles:
-        disk_xy = np.ascontiguousarray(forecast.obstacle_xy[maps])
-        disk_r = np.ascontiguousarray(forecast.no_fly_radius[maps])
-    else:
-        disk_xy = np.zeros((maps.size, 0, 2))
-        disk_r = np.zeros((maps.size, 0))
-
+    j_first, current, disk_xy, disk_r = _maps_on_the_lattice(
+        forecast, nodes, a, b, t_start_s, speed_mps, check_no_fly
+    )
     reach = _GOAL_REACH_STEPS * h
     near = np.hypot(nodes[..., 0] - b[0], nodes[..., 1] - b[1]) <= reach
     goal_open = near.copy()
@@ -403,3 +388,27 @@ def fastest_lattice_route(
     if np.hypot(*(pts[-1] - b)) > 1e-9:
         pts = np.vstack((pts, b))
     return LatticeRoute(pts, float(t_goal - t_start_s), h, int(settled))
+
+
+def _maps_on_the_lattice(forecast, nodes, a, b, t_start_s, speed_mps, check_no_fly):
+    """The maps that can matter, sampled at the lattice nodes (ny, nx, 2) [m]: up to a
+    generous bound on the arrival time (3x the still-water time of the straight line, at
+    least two maps), the last one staying in force after -> (first map index, current
+    (M, ny, nx, 2) [m/s], no-fly centres (M, K, 2) [m] and radii (M, K) [m])."""
+    t_straight = float(np.hypot(*(b - a))) / float(speed_mps)
+    j_first = int(forecast.map_index(t_start_s))
+    j_last = int(forecast.map_index(t_start_s + 3.0 * t_straight + 2 * forecast.interval_s))
+    maps = np.arange(j_first, j_last + 1)
+    ny, nx = nodes.shape[:2]
+    current = np.empty((maps.size, ny, nx, 2))
+    for k, j in enumerate(maps):
+        current[k] = forecast.current.velocity(
+            nodes, forecast.start_time_s + float(j) * forecast.interval_s
+        )
+    if check_no_fly and forecast.n_obstacles:
+        disk_xy = np.ascontiguousarray(forecast.obstacle_xy[maps])
+        disk_r = np.ascontiguousarray(forecast.no_fly_radius[maps])
+    else:
+        disk_xy = np.zeros((maps.size, 0, 2))
+        disk_r = np.zeros((maps.size, 0))
+    return j_first, current, disk_xy, disk_r

@@ -105,63 +105,93 @@ def testbed_search(
         (the DE result with the polished best in ``best_x``/``best_cost``, stage report).
     """
     r = int(de_settings.control_points)
-    n = int(settings.de.population)
-    dim = 2 * r
     route = fastest_lattice_route(
-        lead_point if lead_point is not None else start_xy,
-        goal_xy,
-        t_start_s,
-        forecast,
-        chart,
-        bounds,
-        speed_mps,
-        settings.lattice_spacing_m,
-        check_no_fly=check_no_fly,
-    )
-    lattice_seed = None
-    if route.found:
-        pts = route.points
-        if lead_point is not None:  # the spline runs start -> lead -> free points -> goal
-            pts = np.vstack((start_xy, pts))
-        lattice_seed = control_points_to_chromosome(
-            fit_control_points(pts, start_xy, goal_xy, r, lead_xy=lead_point)
-        )
-
-    # First generation: warm-start survivors (Eq. 34), seeds, perturbations, random.
-    if warm_start is not None:
-        init = warm_start_population(
-            warm_start[0], warm_start[1], replace(de_settings, population=n), lower, upper, rng
-        )
-        first = min(replace(de_settings, population=n).n_reused, warm_start[0].shape[0])
-    else:
-        init = rng.uniform(lower, upper, size=(n, dim))
-        first = 0
-    rows = []
-    if lattice_seed is not None:
-        rows.append(lattice_seed)
-    for cp in seeds or []:
-        rows.append(control_points_to_chromosome(np.asarray(cp, float).reshape(r, 2)))
+        lead_point if lead_point is not None else start_xy, goal_xy, t_start_s, forecast,
+        chart, bounds, speed_mps, settings.lattice_spacing_m, check_no_fly=check_no_fly,
+    )  # fmt: skip
+    lattice_seed = _lattice_seed(route, start_xy, goal_xy, r, lead_point)
     straight = control_points_to_chromosome(straight_line_control_points(start_xy, goal_xy, r))
+    rows = [] if lattice_seed is None else [lattice_seed]
+    rows += [
+        control_points_to_chromosome(np.asarray(cp, float).reshape(r, 2)) for cp in seeds or []
+    ]
     if straight_line:
         rows.append(straight)
-    k = first
+    centre = lattice_seed if lattice_seed is not None else straight
+    init = _first_generation(
+        rows, centre, lower, upper, de_settings, settings, rng, warm_start=warm_start
+    )
+    result = jade(objective, lower, upper, settings.de, rng, init)
+    best_x, best_cost, n_eval, polished = _polish_the_best(
+        objective, result, lower, upper, settings, feasible_below
+    )
+    pop, costs = result.population.copy(), result.costs.copy()
+    worst = int(np.argmax(costs))
+    if best_cost < costs.min():  # the polished best joins the population (for Eq. 34)
+        pop[worst], costs[worst] = best_x, best_cost
+    report = {
+        "lattice_time_s": route.time_s,
+        "lattice_nodes": route.nodes_settled,
+        "de_best_s": result.best_cost,
+        "polish_iterations": polished,
+    }
+    return (
+        DEResult(np.asarray(best_x).copy(), float(best_cost), pop, costs, n_eval, result.history),
+        report,
+    )
+
+
+def _lattice_seed(route, start_xy, goal_xy, r: int, lead_point) -> np.ndarray | None:
+    """The chromosome (2r,) whose spline fits the lattice route, or None without a route."""
+    if not route.found:
+        return None
+    pts = route.points
+    if lead_point is not None:  # the spline runs start -> lead -> free points -> goal
+        pts = np.vstack((start_xy, pts))
+    return control_points_to_chromosome(
+        fit_control_points(pts, start_xy, goal_xy, r, lead_xy=lead_point)
+    )
+
+
+def _first_generation(
+    rows: list[np.ndarray],
+    centre: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    de_settings: DESettings,
+    settings: TestbedSettings,
+    rng: np.random.Generator,
+    *,
+    warm_start: tuple[np.ndarray, np.ndarray] | None,
+) -> np.ndarray:
+    """JADE's first generation (n, 2r): the warm-start survivors of Eq. 34 first, then the
+    seed ``rows`` (lattice route, given seeds, straight line), then Gaussian perturbations of
+    ``centre`` (``seed_spread_m``), the rest uniform in the gene bounds; clipped to them."""
+    n = int(settings.de.population)
+    dim = lower.shape[0]
+    if warm_start is not None:
+        sized = replace(de_settings, population=n)
+        init = warm_start_population(warm_start[0], warm_start[1], sized, lower, upper, rng)
+        k = min(sized.n_reused, warm_start[0].shape[0])
+    else:
+        init = rng.uniform(lower, upper, size=(n, dim))
+        k = 0
     for row in rows:
         if k >= n:
             break
         init[k] = row
         k += 1
-    n_perturbed = int(round(settings.perturbed_fraction * n))
-    centre = lattice_seed if lattice_seed is not None else straight
-    for _ in range(n_perturbed):
+    for _ in range(int(round(settings.perturbed_fraction * n))):
         if k >= n:
             break
         init[k] = centre + settings.seed_spread_m * rng.standard_normal(dim)
         k += 1
-    init = np.clip(init, lower, upper)
+    return np.clip(init, lower, upper)
 
-    result = jade(objective, lower, upper, settings.de, rng, init)
 
-    # Local stage from the best distinct feasible individuals.
+def _polish_the_best(objective, result, lower, upper, settings: TestbedSettings, feasible_below):
+    """The local stage from the best distinct feasible individuals of JADE's last generation
+    -> (best x, its cost, evaluations in all, polish iterations run)."""
     best_x, best_cost = result.best_x, result.best_cost
     n_eval = result.n_evaluations
     polished = 0
@@ -181,17 +211,4 @@ def testbed_search(
         polished += out.iterations
         if out.cost < best_cost:
             best_x, best_cost = out.x, out.cost
-    pop, costs = result.population.copy(), result.costs.copy()
-    worst = int(np.argmax(costs))
-    if best_cost < costs.min():  # the polished best joins the population (for Eq. 34)
-        pop[worst], costs[worst] = best_x, best_cost
-    report = {
-        "lattice_time_s": route.time_s,
-        "lattice_nodes": route.nodes_settled,
-        "de_best_s": result.best_cost,
-        "polish_iterations": polished,
-    }
-    return (
-        DEResult(np.asarray(best_x).copy(), float(best_cost), pop, costs, n_eval, result.history),
-        report,
-    )
+    return best_x, best_cost, n_eval, polished

@@ -201,7 +201,7 @@ def _short_mission(tmp_path):
 
 def test_interrupted_mission_writes_what_was_flown(tmp_path):
     """KeyboardInterrupt on the 60th tick: files written, failure interrupted, re-raised."""
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.recording import ENTITY_PATHS, read_entity_rows, read_trajectory
 
     cfg, world, mission = _short_mission(tmp_path)
@@ -229,7 +229,7 @@ def test_interrupted_mission_writes_what_was_flown(tmp_path):
 
 
 def test_internal_error_inside_the_mission_is_a_failed_run(tmp_path):
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
 
     cfg, world, mission = _short_mission(tmp_path)
     advance, ticks = mission.vehicle.advance, []
@@ -302,7 +302,7 @@ def test_stall_guard():
 
 def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     """The hull flies nothing from the 5th tick on (for 40 ticks): the run must end, stalled."""
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.vehicle.simulator import Trajectory
 
     cfg, world, mission = _short_mission(None)

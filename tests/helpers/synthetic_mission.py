@@ -68,7 +68,7 @@ def synthetic_run(
     counter_dir: str | None = None,
     fail_seeds: Sequence[int] = (),
 ) -> dict[str, Any]:
-    """A deterministic stand-in for ``auvsim.mission.loop.run_from_overrides`` (no physics).
+    """A deterministic stand-in for ``auvsim.mission.runner.run_from_overrides`` (no physics).
 
     Returns the metrics.json keys with travel times shaped like Table 2 (the world's seed sets a
     base time ~ 571 s; planners scale it, the static planners' excess scaled by

@@ -180,7 +180,7 @@ def test_current_observation_is_the_lamb_oseen_field_of_the_tracks_and_near_the_
     env = gym.make("auvsim/OpenWater-v0", grid_size=3, grid_spacing_m=40.0)
     obs, _ = env.reset(seed=2)
     ms = env.unwrapped.mission
-    tracks = ms.m.onboard.vortex_tracker.tracks
+    tracks = ms.onboard.vortex_tracker.tracks
     assert len(tracks) == 4  # four vortices, all confirmed after pre-departure sensing
     xy = obs["pose"][:2].astype(float)
     pts = xy + np.array([[dx, dy] for dy in (-40.0, 0.0, 40.0) for dx in (-40.0, 0.0, 40.0)])
@@ -221,7 +221,7 @@ def test_sensing_duty_cycle_keeps_the_pre_departure_estimates_continuous_updates
         for _ in range(6):
             obs, *_ = env.step(np.array([0.7], np.float32))
         last_scan[sensing] = max(
-            tr.t_s for tr in env.unwrapped.mission.m.onboard.vortex_tracker.tracks
+            tr.t_s for tr in env.unwrapped.mission.onboard.vortex_tracker.tracks
         )
     assert last_scan["duty_cycle"] < 0.0  # the last H-ADCP scan was before departure
     assert last_scan["continuous"] >= 20.0  # 10 s H-ADCP period: scans at 20 s and 30 s
@@ -272,7 +272,7 @@ def test_policies_accept_batched_observations():
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario,seed", [("open_water", 0), ("dynamic_obstacles", 0)])
 def test_plan_following_reproduces_the_mission_within_one_percent(scenario, seed):
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     mission = run_from_overrides([f"scenario={scenario}", f"seed={seed}", "planner=fcp"])
     env = gym.make("auvsim/Scenario-v0", scenario=scenario, planner="fcp", action="line")
@@ -311,7 +311,7 @@ def _plan_steered_episode(scenario: str, seed: int) -> dict:
 def test_the_plan_steered_env_is_the_mission_to_the_tick(scenario, seed):
     """One tick for both: the env's plan-following run gives ``auvsim.run planner=fcp``'s
     metrics.json exactly (timing keys aside), emergencies included."""
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     mission = run_from_overrides([f"scenario={scenario}", f"seed={seed}", "planner=fcp"])
     assert _without_timing(_plan_steered_episode(scenario, seed)) == _without_timing(mission)
@@ -344,7 +344,7 @@ def test_async_vector_env_matches_single_envs():
 
 @pytest.mark.slow
 def test_plan_following_through_an_emergency_manoeuvre_matches_the_mission():
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     # An obstacle crossing the straight route: SCP plans on its snapshot at departure and
     # meets it near (250, 225) at about 270 s.
@@ -404,3 +404,27 @@ def test_the_current_observation_is_the_forecasts_field_background_included():
     assert np.hypot(*background[0]) > 0.05
     assert xy.shape == (1, 2)
     env.close()
+
+
+@pytest.mark.slow
+def test_a_recorded_episode_is_the_recording_auvsim_run_writes(tmp_path):
+    """``record=DIR``: the env's recording holds the same entities and the same flown rows as
+    ``auvsim.run``'s for the same mission (the plan flown)."""
+    from auvsim.mission.runner import run_from_overrides
+    from auvsim.recording import entity_paths, read_trajectory
+
+    run_dir = tmp_path / "run"
+    run_from_overrides(["scenario=open_water", "seed=1", "planner=fcp"], run_dir=run_dir)
+    env = gym.make(
+        "auvsim/OpenWater-v0", planner="fcp", steering="plan", record=str(tmp_path / "env")
+    )
+    env.reset(seed=1)
+    while True:
+        *_, term, trunc, _ = env.step(env.action_space.sample())
+        if term or trunc:
+            break
+    env.close()
+    mine = tmp_path / "env" / "episode-seed1.rrd"
+    theirs = run_dir / "recording.rrd"
+    assert entity_paths(mine) == entity_paths(theirs)
+    np.testing.assert_array_equal(read_trajectory(mine), read_trajectory(theirs))

@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from auvsim.mission.loop import METRIC_KEYS, run_from_overrides
+from auvsim.mission.loop import METRIC_KEYS
+from auvsim.mission.runner import run_from_overrides
 
 SCENARIOS = ["open_water", "dynamic_obstacles", "replanning", "luxi"]
 TIMING_KEYS = {"wall_s", "planning_cpu_s", "compile_s"}

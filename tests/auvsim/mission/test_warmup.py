@@ -17,7 +17,7 @@ from auvsim.mission.warmup import numba_kernels, warm_up
 compile_s = warm_up()
 kernels = numba_kernels()
 before = {name: set(map(str, k.signatures)) for name, k in kernels.items()}
-from auvsim.mission.loop import run_from_overrides
+from auvsim.mission.runner import run_from_overrides
 metrics = [run_from_overrides(over.split()) for over in sys.argv[1:]]
 added = {name: sorted(set(map(str, k.signatures)) - before[name]) for name, k in kernels.items()}
 print(json.dumps({"compile_s": compile_s, "added": {k: v for k, v in added.items() if v},
@@ -211,7 +211,7 @@ def test_the_recorder_opens_after_the_warm_up(monkeypatch, tmp_path):
     run_mission warms up first (then the second core is idle for the recorder)."""
     import auvsim.mission.warmup as w
     import auvsim.recording.process as rp
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.run import prepare
 
     order = []

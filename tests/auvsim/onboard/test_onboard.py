@@ -1,7 +1,7 @@
 """The onboard builder (auvsim.onboard.builder): DE warm start, optimality settings, a user's planner.
 
 The README's "Bring your own planner" example is taken from the README itself and flown
-through ``auvsim.run`` (the CLI), ``auvsim.mission.loop.run_from_overrides`` and
+through ``auvsim.run`` (the CLI), ``auvsim.mission.runner.run_from_overrides`` and
 ``auvsim.experiment.run_sweep`` unchanged.
 """
 
@@ -126,7 +126,7 @@ STRAIGHT_S = math.hypot(400.0, 350.0)  # open_water start -> goal at 1 m/s
 
 def test_readme_planner_runs_through_the_mission_and_the_experiments(tmp_path, monkeypatch):
     from auvsim import experiment as ex
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     monkeypatch.syspath_prepend(str(_readme_planner(tmp_path)))
     cfg, world, _ = prepare(["scenario=open_water", TARGET])

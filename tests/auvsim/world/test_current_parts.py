@@ -177,7 +177,7 @@ def test_resense_is_on_for_luxi_and_off_for_the_open_water_tables():
 )
 def test_fcp_in_a_uniform_current_expects_zermelo_and_flies_it(velocity):
     """Through the whole chain (H-ADCP -> mean-flow filter -> forecast -> DE -> hull)."""
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     m = run_from_overrides(
         [
@@ -229,7 +229,7 @@ def test_kalman_forecast_carries_the_background_and_the_snapshot_freezes_it():
 @pytest.mark.slow
 def test_tidal_stream_plus_vortices_fcp_expects_what_it_flies():
     """FCP's expected time within 3 % of the flown time on seeds 0-9 (issue 11 acceptance)."""
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     ratios = []
     for seed in range(10):
@@ -242,7 +242,7 @@ def test_tidal_stream_plus_vortices_fcp_expects_what_it_flies():
 @pytest.mark.slow
 def test_luxi_fcp_median_expected_over_flown_within_3_percent():
     """Seeds 0-9 with re-sensing for the unexplored water (issue 11 acceptance)."""
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     errs, replans = [], []
     for seed in range(10):
