@@ -12,7 +12,8 @@ and only then writes the run directory: ``config.yaml`` (resolved), ``metrics.js
   mission is recorded there the same way (``internal error: ...``) and exits 1;
 * SIGINT/SIGTERM -> ``metrics.json`` with ``failure: "interrupted"``, the trajectory flown so
   far, a closed recording, exit 130;
-* ``quiet=true`` prints only the run directory;
+* ``quiet=true`` prints only the run directory; ``figures=true`` also draws ``map.png`` and
+  ``timeline.png`` (:mod:`auvsim.figures`) from the run's files;
 * Hydra's own flags work: ``-m``/``--multirun`` sweeps (comma lists, ``range(...)``) into
   ``multirun/<date>/<time>/<n>-<scenario>-<planner>-seed<seed>`` with Hydra's launcher
   (``hydra/launcher=joblib`` or ``ray`` when those plugins are installed); ``--cfg job|hydra|all``,
@@ -166,6 +167,8 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         )
         exc.reported = True
         raise
+    if cfg.get("figures", False):
+        _draw_figures(run_dir)
     crashed = str(m.get("failure") or "").startswith("internal error")
     if crashed:
         print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
@@ -181,6 +184,17 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         if (run_dir / "recording.rrd").exists():
             print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
     return 1 if crashed else 0
+
+
+def _draw_figures(run_dir: Path) -> None:
+    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures); a
+    figure that fails says so in one line and the run's other files stand."""
+    from auvsim.figures import draw_run_figures
+
+    try:
+        draw_run_figures(run_dir)
+    except Exception as exc:  # a figure never costs the run its result
+        print(f"figures: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
 
 
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:

@@ -25,7 +25,10 @@ __all__ = [
 ]
 
 #: The files a run writes into its directory.
-OUTPUT_FILES = ("config.yaml", "metrics.json", "trajectory.csv", "recording.rrd")
+OUTPUT_FILES = (
+    "config.yaml", "metrics.json", "trajectory.csv", "recording.rrd",
+    "plans.json", "truth.json", "map.png", "timeline.png",
+)  # fmt: skip
 
 
 def _one_line(exc: BaseException) -> str:

@@ -348,6 +348,7 @@ class AppConfig:
     quiet: bool = False  # no progress bar or summary table (the run directory is still printed)
     overwrite: bool = False  # allow writing into a run directory that already holds files
     viewer: bool = False  # open the Rerun viewer on the recording (never in CI)
+    figures: bool = False  # draw map.png and timeline.png into the run directory (auvsim.figures)
 
 
 def _register() -> None:

@@ -57,6 +57,7 @@ from auvsim.mission.outputs import (
     write_metrics,
     write_trajectory_csv,
 )
+from auvsim.mission.plan_record import PlanRecord, write_plan_files
 from auvsim.mission.replanning import LEAD_IN_M, PathRest, ReplanRule, plan_from_here
 from auvsim.mission.threats import EMERGENCY_MAX_S, ThreatMonitor, evasive_path
 from auvsim.onboard.builder import Onboard, build_onboard
@@ -174,6 +175,7 @@ class Mission:
         )
         self.duty = DutyCycle()
         self.plans: list[PlanLog] = []
+        self.plan_record = PlanRecord()  # plans.json: what the run's figures draw
         self.trajectory: list[Trajectory] = []
         self.events: list[tuple[float, str]] = []
         self._last_plan: PlanResult | None = None
@@ -308,6 +310,7 @@ class Mission:
             self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
         )
         self._fly(evasive)
+        self.plan_record.add_emergency(t_s, self.vehicle.position, k, evasive)
         self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
         safety = self.threats.safety_distance_m
         self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
@@ -445,6 +448,10 @@ class Mission:
             t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
         )
         self.plans.append(log)
+        self.plan_record.add_plan(
+            t_s, v.position, result, trigger, forecast,
+            ob.vortex_tracker.tracks, ob.obstacle_tracker.tracks,
+        )  # fmt: skip
         self.tap.plan(
             t_s,
             len(self.plans) - 1,
@@ -532,6 +539,7 @@ def run_mission(
         if run_dir is not None:
             write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
             write_metrics(mission.metrics, run_dir / "metrics.json")
+            write_plan_files(mission, run_dir)
     if isinstance(stop, KeyboardInterrupt):
         raise stop
     return mission

@@ -24,6 +24,7 @@ from auvsim.resources import models_dir
 from planner.chart.grid import Chart
 
 __all__ = [
+    "LUXI_CAGES_FILE",
     "LUXI_DIR",
     "LUXI_GOAL_XY",
     "LUXI_ORIGIN_LONLAT",
@@ -50,6 +51,8 @@ LUXI_GOAL_XY = (850.0, 500.0)
 
 _LAND_FILES = {"osm": "luxi_land_osm.geojson", "gshhg": "luxi_land_gshhg.geojson"}
 _CAGES_FILE = "luxi_synthetic_cages.geojson"
+#: The synthetic cage polygons (lon/lat GeoJSON; the figures draw them apart from the land).
+LUXI_CAGES_FILE = LUXI_DIR / _CAGES_FILE
 #: The shipped raster of the default chart, and the settings it was made with.
 LUXI_RASTER = LUXI_DIR / "luxi_chart_5m.npz"
 _RASTER_KEY = (5.0, True, "osm")
