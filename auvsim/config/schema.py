@@ -94,6 +94,11 @@ class VortexGenerator:
     # Eddies in a tidal stream are carried by it: add the tide's velocity at each centre at
     # departure to the drawn drift (issue 11; needs the `tide` part).
     drift_with_tide: bool = False
+    # Vortices on the route (issue 23): the first len(route_fractions) of the `count` vortices
+    # are centred on the straight start-goal line at these fractions of its length, shifted
+    # sideways by a uniform draw in [-route_offset_m, route_offset_m] (m); [] = none.
+    route_fractions: list[float] = field(default_factory=list)
+    route_offset_m: float = 0.0
 
 
 @dataclass

@@ -66,6 +66,8 @@ NUMERIC_RULES: dict[str, str] = {
     "scenario.current.random.drift_speed_mps": "[0, inf)",
     "scenario.current.random.speed_cap_mps": "(0, inf)",
     "scenario.current.random.margin_m": "[0, inf)",
+    "scenario.current.random.route_fractions[*]": "(0, 1)",
+    "scenario.current.random.route_offset_m": "[0, inf)",
     "scenario.current.q_centre": "[0, inf)",
     "scenario.current.q_gamma": "[0, inf)",
     "scenario.current.q_delta": "[0, inf)",
@@ -264,6 +266,13 @@ def check_relations(cfg: DictConfig) -> None:
             raise _error(
                 f"scenario.current.random.margin_m ({margin:g}) leaves no room in the "
                 f"{w:g} m x {h:g} m region: it must be < {min(w, h) / 2:g}"
+            )
+        n_route = len(cur.random.route_fractions)
+        if n_route > int(cur.random.count):
+            raise _error(
+                f"scenario.current.random.route_fractions has {n_route} entries but "
+                f"scenario.current.random.count is {cur.random.count}: at most count vortices "
+                "can be placed on the route"
             )
     box = list(sc.obstacles.random.spawn_box)
     if box:

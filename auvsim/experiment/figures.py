@@ -1,6 +1,7 @@
 """Figures of a sweep (matplotlib's object API on the Agg canvas: no pyplot, no display).
 
-``box`` (Fig. 12 / Fig. 15 style), ``safety_rate`` (Fig. 10), and for grid sweeps
+``box`` (Fig. 12 / Fig. 15 style), ``safety_rate`` (Fig. 10), ``paths`` (Figs. 8, 9, 11,
+13/14: the arms' path maps on one world, :mod:`auvsim.experiment.path_maps`), and for grid sweeps
 ``saving_vs_displacement`` (the saving of each comparison against the vortex drift during one
 crossing, in units of the vortex radius δ, with its interval) and ``saving_heatmap`` (the saving
 over the first two grid axes, significant cells marked).
@@ -77,6 +78,12 @@ def draw_figures(
             fig = _saving_vs_displacement(spec, summary, fs)
         elif fs.kind == "saving_heatmap":
             fig = _saving_heatmap(spec, summary, fs)
+        elif fs.kind == "paths":  # Figs. 8, 9, 11, 13/14: the arms' maps on one world
+            from auvsim.experiment.path_maps import draw_paths
+
+            fig = draw_paths(spec, rows, fs, Path(out_dir))
+            if fig is None:  # not a mission sweep: no run to fly again
+                continue
         else:
             saf = summary.get("safety") or {}
             fig = Figure(figsize=(5.5, 4.0), layout="constrained")

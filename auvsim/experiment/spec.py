@@ -19,7 +19,7 @@ CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 EXPERIMENT_DIR = CONF_DIR / "experiment"
 #: Executions per world are numbered inside a block of this size (env_seed = block * seed + j).
 ENV_SEED_BLOCK = 1000
-FIGURE_KINDS = ("box", "safety_rate", "saving_vs_displacement", "saving_heatmap")
+FIGURE_KINDS = ("box", "safety_rate", "saving_vs_displacement", "saving_heatmap", "paths")
 
 
 def _as_float_or_none(v: Any, what: str) -> float | None:
@@ -56,12 +56,17 @@ class Comparison:
 
 @dataclass(frozen=True)
 class FigureSpec:
-    """A figure to draw: ``kind`` is ``box`` (Fig. 12 / Fig. 15) or ``safety_rate`` (Fig. 10)."""
+    """A figure to draw: ``kind`` is ``box`` (Fig. 12 / Fig. 15), ``safety_rate`` (Fig. 10),
+    ``saving_vs_displacement`` / ``saving_heatmap`` (grid sweeps) or ``paths`` (Figs. 8, 9,
+    11, 13/14: the maps of ``arms`` side by side on one world; ``world`` is a world index or
+    ``"median"``, the world of the median paired saving of the first comparison)."""
 
     kind: str
     file: str
     title: str = ""
     metrics: tuple[str, ...] = ()
+    arms: tuple[str, ...] = ()
+    world: int | str = "median"
 
 
 @dataclass(frozen=True)
@@ -213,6 +218,17 @@ class ExperimentSpec:
                 )
             if f.kind in ("saving_vs_displacement", "saving_heatmap") and not self.grid:
                 raise ValueError(f"experiment {self.name!r}: a {f.kind} figure needs a grid")
+            unknown = [a for a in f.arms if a not in names]
+            if unknown:
+                raise ValueError(
+                    f"experiment {self.name!r}: figure {f.file!r} names unknown arms {unknown}"
+                    f" (arms: {names})"
+                )
+            if not (f.world == "median" or (isinstance(f.world, int) and f.world >= 0)):
+                raise ValueError(
+                    f"experiment {self.name!r}: figure {f.file!r} world must be 'median' or a"
+                    f" world index >= 0; got {f.world!r}"
+                )
         if self.fixed_layout and self.executions != 1:
             raise ValueError(
                 f"experiment {self.name!r}: fixed_layout varies env_seed per sample already;"
@@ -300,6 +316,8 @@ class ExperimentSpec:
                 file=str(f.get("file", f"{f['kind']}.png")),
                 title=str(f.get("title", "")),
                 metrics=tuple(str(m) for m in f.get("metrics") or ()),
+                arms=tuple(str(a) for a in f.get("arms") or ()),
+                world=f.get("world", "median"),
             )
             for f in d.get("figures") or ()
         )
@@ -367,6 +385,7 @@ class ExperimentSpec:
             },
             "figures": [
                 {"kind": f.kind, "file": f.file, "title": f.title, "metrics": list(f.metrics)}
+                | ({"arms": list(f.arms), "world": f.world} if f.kind == "paths" else {})
                 for f in self.figures
             ],
             "reached_only": self.reached_only,

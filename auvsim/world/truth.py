@@ -49,6 +49,7 @@ TRUTH_HORIZON_S = 3100.0
 # so adding one never changes the draws of the others.
 STREAM_NAMES = (
     "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
+    "vortex_route",
 )  # fmt: skip
 
 
@@ -199,6 +200,7 @@ class TruthWorld:
         parts = build_parts(scenario, chart)
         if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
+            _place_on_route(vortex0, cur, start, goal, streams.generator("vortex_route"), chart)
             if len(vortex0) and "tide" in parts and bool(cur.random.get("drift_with_tide", False)):
                 # The stream carries the eddies; over a mission (minutes) the tide is nearly
                 # steady, so the CV model of Eq. 11 with this drift stays a good model.
@@ -318,6 +320,32 @@ def _initial_vortices(
     gamma = sign * rng.uniform(g.gamma_range[0], g.gamma_range[1], size=n)
     delta = rng.uniform(g.delta_range[0], g.delta_range[1], size=n)
     return np.column_stack((xy, vel, gamma, delta))
+
+
+def _place_on_route(
+    vortex0: np.ndarray, cur, start: np.ndarray, goal: np.ndarray, rng, chart: Chart
+) -> None:
+    """Centre the first ``len(random.route_fractions)`` drawn vortices (V, 6) on the straight
+    start-goal line (in place), at those fractions of its length, shifted sideways by a uniform
+    draw in ±``route_offset_m`` (redrawn while the centre falls on land; the line itself after
+    100 tries). A vortex near the start is one the H-ADCP tracks before departure; one further
+    along is met by the re-sensing en route. The offsets come from their own stream
+    (``vortex_route``), so every other draw of the layout is what it was without them.
+    """
+    if cur.vortices or not len(cur.random.get("route_fractions", ())):
+        return
+    along = goal - start
+    normal = np.array([-along[1], along[0]]) / max(float(np.hypot(*along)), 1e-9)
+    spread = float(cur.random.get("route_offset_m", 0.0))
+    for i, f in enumerate(cur.random.route_fractions):
+        on_line = start + float(f) * along
+        centre = on_line
+        for _ in range(100):
+            candidate = on_line + rng.uniform(-spread, spread) * normal
+            if bool(chart.is_free(candidate)):
+                centre = candidate
+                break
+        vortex0[i, :2] = centre
 
 
 def _cap_speed(

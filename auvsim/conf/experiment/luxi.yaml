@@ -30,3 +30,7 @@ figures:
     file: execution_box.png
     title: "Fig. 15: execution time (per environment: mean of its executions)"
     metrics: [execution_time_s]
+  - kind: paths
+    file: paths_fig13_14.png
+    title: "Figs. 13/14: SEP and FEP with re-planning at Luxi island"
+    arms: [sep, fep]

@@ -37,6 +37,10 @@ figures:
     file: times_box.png
     title: "Fig. 12: expected and executed time (per world: mean of its executions)"
     metrics: [expected_time_s, execution_time_s]
+  - kind: paths
+    file: paths_fig11.png
+    title: "Fig. 11: the initial and the re-planned paths"
+    arms: [none, once, twice]
 notes: >-
   The paper gives the executed means of the initial path (770.7 s) and of the re-planned path
   (718.3 s); we set them beside `none` and `twice` (its Fig. 11 shows two re-plans).

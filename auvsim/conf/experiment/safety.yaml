@@ -33,3 +33,7 @@ figures:
     file: clearance_box.png
     title: "Minimum obstacle clearance per run"
     metrics: [min_obstacle_clearance_m]
+  - kind: paths
+    file: paths_fig9.png
+    title: "Fig. 9: SEP and FEP among moving obstacles (planned paths flown, no avoidance)"
+    arms: [sep, fep]

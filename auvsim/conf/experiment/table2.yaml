@@ -28,6 +28,10 @@ figures:
     file: times_box.png
     title: "Table 2: expected and executed time per planner (red x: paper mean)"
     metrics: [expected_time_s, execution_time_s]
+  - kind: paths
+    file: paths_fig8.png
+    title: "Fig. 8: the paths of OCIP, SCP and FCP on one world"
+    arms: [ocip, scp, fcp]
 notes: >-
   The paper's CPU times are Matlab R2017b on an i7-8700; ours are Python on a shared 2-core
   machine, so compare their ratios, not their values.

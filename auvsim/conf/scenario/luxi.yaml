@@ -24,6 +24,12 @@ current:
     gamma_range: [250.0, 500.0]
     delta_range: [60.0, 120.0]
     margin_m: 100.0
+    # Issue 23: the chain at work in every world, by design: one vortex on the route 20 % of
+    # the way out (about 190 m from the start, inside the 300 m H-ADCP's reach, so it is
+    # tracked before departure) and one half-way (beyond it, met by the re-sensing en route),
+    # each shifted up to 60 m off the line; the other three anywhere over water.
+    route_fractions: [0.2, 0.5]
+    route_offset_m: 60.0
 obstacles:
   random:
     speeds_mps: [0.08, 0.08, 0.06, 0.1, 0.05]
