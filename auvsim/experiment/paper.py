@@ -140,7 +140,12 @@ def run_paper(
                 "runs": len(p["rows"]),
                 "ran": p["ran"],
                 "wall_s": p["wall_s"],
-                "figures": [f"{p['experiment']}/{f.file}" for f in p["spec"].figures],
+                # The figures drawn (a path map needs missions: none for another run_fn).
+                "figures": [
+                    f"{p['experiment']}/{f.file}"
+                    for f in p["spec"].figures
+                    if (out_dir / p["experiment"] / f.file).is_file()
+                ],
                 "paper_figures": paper_figures(p["spec"], p["summary"]),
             }
             for p in parts

@@ -243,6 +243,9 @@ def test_each_experiment_summary_has_its_rows_and_columns(name, tmp_path):
     else:
         assert s["safety"] is None
     for f in spec.figures:
+        if f.kind == "paths":  # path maps re-fly missions: none with SYN (test_path_maps.py)
+            assert not (tmp_path / f.file).exists()
+            continue
         png = (tmp_path / f.file).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
     if name == "table2":
