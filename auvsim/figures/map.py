@@ -41,6 +41,8 @@ __all__ = [
 ]
 
 G = style.GIDS
+#: The flown path is drawn through every FLOWN_STEP-th trajectory row.
+FLOWN_STEP = 5
 
 
 def draw_chart(ax, run: RunData) -> None:
@@ -174,8 +176,10 @@ def draw_flown(ax, run: RunData):
     manoeuvres, start and goal. Returns the path's LineCollection (its colour scale)."""
     from matplotlib.collections import LineCollection
 
-    x, y = run.traj["x"], run.traj["y"]
-    sog = run.speed_over_ground
+    # Every FLOWN_STEP-th 10 Hz row (0.5 s, under a metre): the same line to the eye, and a
+    # fifth of the segments to draw on a 15-minute luxi run.
+    x, y = run.traj["x"][::FLOWN_STEP], run.traj["y"][::FLOWN_STEP]
+    sog = run.speed_over_ground[::FLOWN_STEP]
     pts = np.column_stack((x, y))
     segs = np.stack((pts[:-1], pts[1:]), axis=1) if len(pts) > 1 else np.zeros((0, 2, 2))
     lc = LineCollection(list(segs), cmap=style.SOG_CMAP, linewidths=3.5, zorder=5.5,
@@ -257,7 +261,7 @@ def draw_map(run: RunData):
     with mpl.rc_context(style.MAP_RC):
         (x0, y0), (x1, y1) = run.chart.bounds
         aspect = (y1 - y0) / (x1 - x0)
-        fig = Figure(figsize=(8.0, 2.9 + 6.6 * aspect), layout="constrained")
+        fig = Figure(figsize=(8.0, 2.3 + 6.6 * aspect), layout="constrained")
         ax = fig.subplots()
         draw_map_axes(ax, run, fig)
         m = run.metrics

@@ -21,6 +21,8 @@ from auvsim.figures.data import RunData
 __all__ = ["draw_timeline"]
 
 G = style.GIDS
+#: Top of the clearance axis [m]: the panel is about the approach to the 2 m threshold.
+CLEARANCE_AXIS_M = 60.0
 
 
 def _speed_panel(ax, run: RunData) -> None:
@@ -30,7 +32,7 @@ def _speed_panel(ax, run: RunData) -> None:
     ax.axhline(float(run.cfg.scenario.speed_mps), color="0.4", ls="--", lw=0.9,
                label="water speed (commanded)")  # fmt: skip
     ax.set_ylabel("speed over\nground (m/s)")
-    ax.legend(loc="lower left", ncols=2, frameon=False)
+    ax.legend(loc="best", ncols=2, framealpha=0.85)
 
 
 def _clearance_panel(ax, run: RunData) -> None:
@@ -40,8 +42,12 @@ def _clearance_panel(ax, run: RunData) -> None:
     if np.isfinite(d).any():
         (ln,) = ax.plot(t, d, lw=1.2, color=style.TRUTH, label="nearest obstacle")
         ln.set_gid(G["clearance"])
-        ax.set_yscale("symlog", linthresh=10.0)
-        ax.set_ylim(bottom=min(0.0, float(np.nanmin(d))) - 0.5)
+        # Linear near the threshold, where the figure matters; far clearances leave the axis.
+        top = CLEARANCE_AXIS_M if float(np.nanmax(d)) > CLEARANCE_AXIS_M else None
+        ax.set_ylim(bottom=min(0.0, float(np.nanmin(d))) - 1.0, top=top)
+        if top is not None:
+            ax.text(0.005, 0.97, f"axis cut at {CLEARANCE_AXIS_M:g} m", transform=ax.transAxes,
+                    va="top", fontsize=style.FONT_SIZE - 2, color="0.4")  # fmt: skip
     else:
         ax.text(0.5, 0.5, "no moving obstacles", transform=ax.transAxes, ha="center",
                 va="center", color="0.4")  # fmt: skip
@@ -52,7 +58,7 @@ def _clearance_panel(ax, run: RunData) -> None:
         ax.axvline(e["t_s"], color=style.TRUTH, lw=2.0, alpha=0.5,
                    label="emergency manoeuvre" if i == 0 else None)  # fmt: skip
     ax.set_ylabel("clearance to\nobstacle (m)")
-    ax.legend(loc="lower right", ncols=3, frameon=False)
+    ax.legend(loc="best", ncols=3, framealpha=0.85)
 
 
 def _expected_panel(ax, run: RunData) -> None:
@@ -69,7 +75,8 @@ def _expected_panel(ax, run: RunData) -> None:
                     label="time really left (arrival - plan time)")  # fmt: skip
     ln.set_gid(G["time_left"])
     ax.set_ylabel("time to the\ngoal (s)")
-    ax.legend(loc="upper right", frameon=False)
+    ax.margins(y=0.25)
+    ax.legend(loc="best", framealpha=0.85)
 
 
 def _cpu_panel(ax, run: RunData, width_s: float) -> None:
@@ -93,7 +100,10 @@ def draw_timeline(run: RunData):
     from matplotlib.figure import Figure
 
     with mpl.rc_context(style.MAP_RC):
-        fig = Figure(figsize=(8.0, 7.5), layout="constrained")
+        # A fixed layout (the panels' labels have known sizes): constrained layout measured
+        # every tick label again and cost about 0.5 s of CPU here.
+        fig = Figure(figsize=(8.0, 7.5))
+        fig.subplots_adjust(left=0.12, right=0.98, top=0.92, bottom=0.07, hspace=0.12)
         axes = fig.subplots(4, 1, sharex=True, height_ratios=(1.0, 1.2, 1.0, 0.8))
         end = max(run.arrival_s, float(run.traj["t_s"][-1]) if len(run.traj["t_s"]) else 0.0)
         _speed_panel(axes[0], run)

@@ -13,7 +13,7 @@ from matplotlib.collections import LineCollection
 import auvsim.figures as figures
 from auvsim.figures import data as figdata
 from auvsim.figures.__main__ import main
-from auvsim.figures.map import draw_map, nice_length
+from auvsim.figures.map import FLOWN_STEP, draw_map, nice_length
 from auvsim.figures.timeline import draw_timeline
 from tests.auvsim.figures import run_dir_helpers as h
 
@@ -125,7 +125,10 @@ def test_truth_tracks_current_chart_and_markers(run, map_ax):
 def test_flown_path_replans_and_emergency(run, map_ax):
     (flown,) = by_gid(map_ax, "flown-path")
     segs = flown.get_segments()
-    assert len(segs) == h.N_ROWS - 1
+    # Every FLOWN_STEP-th row: 3001 rows -> 601 points -> 600 segments, from start to end.
+    assert len(segs) == -(-h.N_ROWS // FLOWN_STEP) - 1 == 600
+    np.testing.assert_allclose(segs[0][0], [50.0, 50.0])
+    np.testing.assert_allclose(segs[-1][1], [50.0 + 1.2 * h.ARRIVAL_S, 50.0])
     np.testing.assert_allclose(flown.get_array(), 1.2)  # speed over ground 1 + 0.2 m/s
     (re,) = by_gid(map_ax, "replan-points")
     np.testing.assert_allclose(np.column_stack(re.get_data()), [[150.0, 50.0], [250.0, 50.0]])
