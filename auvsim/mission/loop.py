@@ -40,6 +40,7 @@ Metric definitions (``metrics.json``, SI units):
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -221,7 +222,6 @@ class Mission:
         )
         self.duty = DutyCycle()
         self.plans: list[PlanLog] = []
-        self.plan_record = PlanRecord()  # plans.json: what the run's figures draw
         self.trajectory: list[Trajectory] = []
         self.trajectory_all: Trajectory | None = None
         self.events: list[tuple[float, str]] = []
@@ -241,6 +241,11 @@ class Mission:
             ("physics_guidance", "sensing_tracking", "planning", "recording"), 0.0
         )
         self.tap = RecordingTap(recorder, self.timing)
+
+    @functools.cached_property
+    def plan_record(self) -> PlanRecord:
+        """plans.json: every plan and manoeuvre, what the run's figures draw."""
+        return PlanRecord()
 
     @property
     def recorder(self):
