@@ -26,9 +26,9 @@ def _panel_title(name: str, run: RunData) -> str:
     tail = f"expected {exp:.1f} s" if exp is not None else "no feasible plan"
     extra = []
     if m["replans"]:
-        extra.append(f"{m['replans']} re-plans")
+        extra.append(style.count_text(m["replans"], "re-plan"))
     if m["emergency_maneuvers"]:
-        extra.append(f"{m['emergency_maneuvers']} manoeuvres")
+        extra.append(style.count_text(m["emergency_maneuvers"], "manoeuvre"))
     if not m["reached_goal"]:
         extra.append(f"failed: {m['failure']}")
     return f"{head}\n{tail}" + (f", {', '.join(extra)}" if extra else "")
@@ -45,7 +45,7 @@ def draw_paths_figure(runs: Sequence[tuple[str, RunData]], title: str):
         (x0, y0), (x1, y1) = runs[0][1].chart.bounds
         aspect = (y1 - y0) / (x1 - x0)
         width = 4.6 * len(runs) + 1.0
-        fig = Figure(figsize=(width, 4.6 * aspect + 2.6), layout="constrained")
+        fig = Figure(figsize=(width, 4.6 * aspect + 1.9), layout="constrained")
         axes = fig.subplots(1, len(runs), squeeze=False)[0]
         sog = np.concatenate([r.speed_over_ground for _, r in runs])
         lo, hi = (float(sog.min()), float(sog.max())) if sog.size else (0.0, 1.0)

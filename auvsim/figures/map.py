@@ -253,10 +253,6 @@ def draw_map_axes(ax, run: RunData, fig=None, colourbars: bool = True) -> None:
                      label="flown path: speed over ground (m/s)")  # fmt: skip
 
 
-def _count(n: int, what: str) -> str:
-    return f"{n} {what}" + ("" if n == 1 else "s")
-
-
 def draw_map(run: RunData):
     """The run's map as a matplotlib Figure (Agg canvas, no pyplot)."""
     import matplotlib as mpl
@@ -274,8 +270,8 @@ def draw_map(run: RunData):
         ax.set_title(
             f"{run.label}: {reached}\nexecuted {m['execution_time_s']:.1f} s"
             + (f" (expected {exp:.1f} s)" if exp is not None else "")
-            + f", {_count(m['replans'], 're-plan')}"
-            + f", {_count(m['emergency_maneuvers'], 'emergency manoeuvre')}"
+            + f", {style.count_text(m['replans'], 're-plan')}"
+            + f", {style.count_text(m['emergency_maneuvers'], 'emergency manoeuvre')}"
         )
         fig.legend(loc="outside lower center", ncols=2, frameon=False)
     return fig

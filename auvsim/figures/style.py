@@ -12,7 +12,7 @@ import numpy as np
 
 from auvsim.recording import style as rec
 
-__all__ = ["FONT_SIZE", "GIDS", "MAP_RC", "current_cmap", "plan_colour", "rgb"]
+__all__ = ["FONT_SIZE", "GIDS", "MAP_RC", "count_text", "current_cmap", "plan_colour", "rgb"]
 
 
 def rgb(c: tuple[int, int, int]) -> tuple[float, float, float]:
@@ -74,6 +74,11 @@ def current_cmap():
     from matplotlib.colors import ListedColormap
 
     return ListedColormap(mpl.colormaps[CURRENT_CMAP](np.linspace(0.3, 1.0, 256)), "current")
+
+
+def count_text(n: int, what: str) -> str:
+    """``"1 re-plan"``, ``"2 re-plans"``."""
+    return f"{n} {what}" + ("" if n == 1 else "s")
 
 
 def plan_colour(k: int) -> tuple[float, float, float]:
