@@ -1,14 +1,17 @@
 """Checks of every number in the configuration, before anything is written (issue 14).
 
-:func:`auvsim.config.schema.validate` calls :func:`check_numbers` first, then its own semantic checks,
+:func:`auvsim.config.schema.validate` calls :func:`check_numbers` first, then its own semantic
+checks,
 then :func:`check_relations` and :func:`check_memory`. Every rejection is one
 :class:`auvsim.config.schema.ConfigError` line naming the key, the value and what is accepted.
 
-* :data:`NUMERIC_RULES` gives each numeric key of the schema (``auvsim.config.schema.AppConfig``) its
+* :data:`NUMERIC_RULES` gives each numeric key of the schema (``auvsim.config.schema.AppConfig``)
+its
   accepted interval, written as in mathematics: ``"(0, 1]"``, ``"[0, inf)"``; ``[*]`` stands for
   every item of a list. Every number must also be finite (NaN and ±inf are refused anywhere in
   the tree, including keys a newer schema adds before they get a rule here).
-  ``tests/auvsim/config/test_validation.py`` walks the schema and fails when a numeric key has no rule.
+  ``tests/auvsim/config/test_validation.py`` walks the schema and fails when a numeric key has no
+  rule.
 * Relations between keys: the clocks nest (physics step <= control step < the mission's 1 s
   loop tick, each a whole multiple of the one inside it; a control step of 2.5 s used to make
   ``advance(1 s)`` round to zero steps, so simulated time never moved), start and goal more
@@ -134,7 +137,7 @@ _OWN_RULES: dict[str, str] = {
 
 #: Config keys that configure a field of a settings class take that class's interval
 #: (``RULES``, the one table of :mod:`planner.intervals`): config key -> (class, field).
-SETTINGS_RULE_SOURCES: dict[str, tuple[type, str]] = {
+SETTINGS_RULE_SOURCES: dict[str, tuple[Any, str]] = {
     **{f"scenario.sensors.sonar.{f}": (SonarSettings, f) for f in SonarSettings.RULES},
     **{
         f"scenario.sensors.hadcp.{f}{'[*]' if f == 'beam_angles_deg' else ''}": (HADCPSettings, f)
@@ -166,6 +169,7 @@ RULE_REASONS: dict[str, str] = {
     "env_seed": "a NumPy seed",
 }
 
+
 def _error(message: str) -> Exception:
     return ConfigError(message)
 
@@ -177,7 +181,8 @@ def _is_number(value: Any) -> bool:
 def _leaves(node: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
     """(dotted key, value) of every leaf of a config tree; list items as ``key[i]``."""
     if isinstance(node, DictConfig):
-        for key in node:
+        for raw_key in node:
+            key = str(raw_key)
             if prefix == "" and key == "hydra":
                 continue  # Hydra's own section is Hydra's to check
             if OmegaConf.is_missing(node, key):
@@ -323,7 +328,7 @@ def check_memory(cfg: DictConfig) -> None:
     parts = estimate_memory_bytes(cfg)
     total, limit = sum(parts.values()), memory_limit_bytes()
     if total > limit:
-        worst = max(parts, key=parts.get)
+        worst = max(parts, key=lambda k: parts[k])
         hint = {
             "chart": "a smaller scenario.region or a coarser scenario.chart_resolution_m",
             "truth": "a shorter mission.max_time_s, fewer vortices/obstacles or a longer "
@@ -356,7 +361,7 @@ def _numeric_keys_of_type(tp: Any, key: str) -> list[str]:
     if args and origin is not None:  # Optional[...] / X | None
         return [k for a in args for k in _numeric_keys_of_type(a, key)]
     if dataclasses.is_dataclass(tp):
-        return numeric_schema_keys(tp, key)
+        return numeric_schema_keys(tp if isinstance(tp, type) else type(tp), key)
     if tp in (int, float):
         return [key]
     return []
