@@ -45,9 +45,7 @@ def _clearance_panel(ax, run: RunData) -> None:
         # Linear near the threshold, where the figure matters; far clearances leave the axis.
         top = CLEARANCE_AXIS_M if float(np.nanmax(d)) > CLEARANCE_AXIS_M else None
         ax.set_ylim(bottom=min(0.0, float(np.nanmin(d))) - 1.0, top=top)
-        if top is not None:
-            ax.text(0.005, 0.97, f"axis cut at {CLEARANCE_AXIS_M:g} m", transform=ax.transAxes,
-                    va="top", fontsize=style.FONT_SIZE - 2, color="0.4")  # fmt: skip
+
     else:
         ax.text(0.5, 0.5, "no moving obstacles", transform=ax.transAxes, ha="center",
                 va="center", color="0.4")  # fmt: skip
@@ -57,7 +55,10 @@ def _clearance_panel(ax, run: RunData) -> None:
     for i, e in enumerate(run.emergencies):
         ax.axvline(e["t_s"], color=style.TRUTH, lw=2.0, alpha=0.5,
                    label="emergency manoeuvre" if i == 0 else None)  # fmt: skip
-    ax.set_ylabel("clearance to\nobstacle (m)")
+    cut = np.isfinite(d).any() and float(np.nanmax(d)) > CLEARANCE_AXIS_M
+    ax.set_ylabel(
+        "clearance to\nobstacle (m)" + (f"\n(axis to {CLEARANCE_AXIS_M:g} m)" if cut else "")
+    )
     ax.legend(loc="best", ncols=3, framealpha=0.85)
 
 
@@ -68,7 +69,7 @@ def _expected_panel(ax, run: RunData) -> None:
                     for p in run.plans], float)  # fmt: skip
     left = run.arrival_s - t_plan if run.metrics["reached_goal"] else np.full_like(t_plan, np.nan)
     colours = [style.plan_colour(int(p["index"])) for p in run.plans]
-    e = ax.scatter(t_plan, exp, s=36, c=colours, marker="o", edgecolors="k", zorder=3,
+    e = ax.scatter(t_plan, exp, s=70, c=colours, marker="o", edgecolors="k", zorder=3,
                    label="plan's expected time")  # fmt: skip
     e.set_gid(G["expected"])
     (ln,) = ax.plot(t_plan, left, "x", ms=8, mew=2.0, color="k", zorder=4,
