@@ -69,7 +69,9 @@ def test_existing_run_dir_refused_then_overwritten_quiet_prints_it(tmp_path):
     assert first.returncode == 0, first.stderr[-2000:]
     assert first.stdout.strip().splitlines() == [str(out)]  # quiet: the run directory only
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    assert set(before) == {"config.yaml", "metrics.json", "trajectory.csv"}
+    assert set(before) == {
+        "config.yaml", "metrics.json", "trajectory.csv", "plans.json", "truth.json"
+    }  # fmt: skip
     again = _cli([*SHORT, "seed=1", "quiet=true", f"hydra.run.dir={out}"], tmp_path)
     assert again.returncode == 2
     assert again.stderr.strip().splitlines() == [
