@@ -129,10 +129,12 @@ def nearest_clearance(t_s, x, y, times_s, obstacles, radii) -> np.ndarray:
 
 
 def _read_trajectory(path: Path) -> dict[str, np.ndarray]:
-    with open(path) as fh:
-        names = fh.readline().strip().split(",")
-    rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    rows = rows.reshape(-1, len(names))
+    """The columns of ``trajectory.csv`` by name (a run stopped before its first row: empty)."""
+    lines = path.read_text().splitlines()
+    names = lines[0].strip().split(",") if lines else []
+    if len(lines) < 2:
+        return {n: np.zeros(0) for n in names}
+    rows = np.loadtxt(lines[1:], delimiter=",", ndmin=2).reshape(-1, len(names))
     return {n: rows[:, i] for i, n in enumerate(names)}
 
 

@@ -197,3 +197,17 @@ def test_cli_writes_both_figures(tmp_path, capsys):
     assert main([str(run_dir), "--out", str(tmp_path / "out")]) == 0
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["map.png", "timeline.png"]
     assert json.loads((run_dir / "metrics.json").read_text())["replans"] == 2
+
+
+def test_a_run_stopped_before_its_first_row_still_draws(tmp_path):
+    """A divergence at departure leaves a header-only trajectory.csv: both figures draw it
+    (no flown path, no warning), the plans still there."""
+    run_dir = h.write_run_dir(tmp_path / "r")
+    header = (run_dir / "trajectory.csv").read_text().splitlines()[0]
+    (run_dir / "trajectory.csv").write_text(header + "\n")
+    run = figdata.load_run(run_dir)
+    assert run.traj["x"].shape == (0,)
+    ax = draw_map(run).axes[0]
+    assert len(by_gid(ax, "flown-path")[0].get_segments()) == 0
+    assert len(plan_lines(ax)) == 3
+    assert len(draw_timeline(run).axes) == 4
