@@ -40,6 +40,7 @@ Metric definitions (``metrics.json``, SI units):
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import time
 from typing import cast
@@ -51,6 +52,7 @@ from auvsim.config.schema import MissionConfig
 from auvsim.mission import safeguards as safeguards
 from auvsim.mission.metrics import METRIC_KEYS
 from auvsim.mission.outputs import RecordingTap, mission_metrics
+from auvsim.mission.plan_record import PlanRecord
 from auvsim.mission.records import (
     SENSING_MODES,
     TICK_S,
@@ -189,6 +191,11 @@ class Mission:
             control_dt_s=float(self.ms.control_dt_s),
             start_speed_mps=speed_mps,
         )
+
+    @functools.cached_property
+    def plan_record(self) -> PlanRecord:
+        """plans.json: every plan and manoeuvre, what the run's figures draw."""
+        return PlanRecord()
 
     @property
     def recorder(self):
@@ -361,6 +368,7 @@ class Mission:
             self.world, self.vehicle.position, self.vehicle.heading_rad, obstacle_xy
         )
         self.steering.fly_evasive(evasive)
+        self.plan_record.add_emergency(t_s, self.vehicle.position, k, evasive)
         self.duty.sensing_until_s = max(self.duty.sensing_until_s, self.threats.emergency_until_s)
         safety = self.threats.safety_distance_m
         self._event(t_s, f"emergency manoeuvre: obstacle {k} within {safety} m")
@@ -519,6 +527,10 @@ class Mission:
             t_s, result.cpu_s, result.expected_time_s, trigger, result.feasible, result.path
         )
         self.plans.append(log)
+        self.plan_record.add_plan(
+            t_s, v.position, result, trigger, forecast,
+            ob.vortex_tracker.tracks, ob.obstacle_tracker.tracks,
+        )  # fmt: skip
         self.tap.plan(
             t_s,
             len(self.plans) - 1,
