@@ -47,7 +47,7 @@ from auvsim.config.prepare import (
     write_config,
 )
 from auvsim.config.schema import compose
-from auvsim.errors import ConfigError, first_line
+from auvsim.errors import ConfigError, first_line, one_line
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -197,7 +197,7 @@ def _draw_figures(run_dir: Path) -> None:
     try:
         draw_run_figures(run_dir)
     except Exception as exc:  # a figure never costs the run its result
-        print(f"figures: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
+        print(f"figures: {one_line(exc)}", file=sys.stderr)
 
 
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:
