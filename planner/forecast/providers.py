@@ -220,19 +220,17 @@ def current_estimate_field(
 
     The Lamb-Oseen field (Eq. 10) of the vortex tracks predicted to ``t0_s`` (CV centres, held
     Γ and δ, drifting on after it), plus ``background`` (the onboard prior and the mean-flow
-    estimate); valid at ``t0_s`` and, as the forecast, after it. Zero without tracks or
-    background.
+    estimate); the vortices drift on at their CV velocity, represented by two exact samples at
+    ``t0_s`` and ``until_s`` (the forecast's horizon; default ``t0_s`` + 1 s). Zero without
+    tracks or background.
     """
     if vortex_tracks:
         xv, _ = predict_tracks(vortex_tracks, t0_s)
-        current: CurrentField = _vortex_field(xv, t0_s, t0_s + _ESTIMATE_HORIZON_S)
+        end = t0_s + 1.0 if until_s is None else float(until_s)
+        current: CurrentField = _vortex_field(xv, t0_s, end)
     else:
         current = ZeroCurrent()
     return _with_background(current, background)
-
-
-#: How far past ``t0_s`` :func:`current_estimate_field`'s CV drift is represented [s].
-_ESTIMATE_HORIZON_S = 1.0
 
 
 def _radii(tracks: Sequence[Track], radii, settings: ForecastSettings) -> np.ndarray:
