@@ -17,6 +17,7 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import signal
 import socket
 import threading
 import time
@@ -30,6 +31,8 @@ from urllib.parse import urlsplit
 
 from auvsim.experiment.spec import RunTask
 from auvsim.experiment.store import jsonable, one_line
+from auvsim.mission.safeguards import OUT_OF_MEMORY
+from auvsim.mission.write_faults import WriteFault, is_machine_fault
 
 BACKENDS = ("process", "ray", "serial")
 #: How often a pool worker checks that its parent is alive [s].
@@ -77,7 +80,12 @@ def execute_task(run_fn: RunFn, task: RunTask, run_dir: str | None = None) -> di
     """Run one mission and return its record; the task function of every backend.
 
     A run that raises an ``Exception`` becomes ``status = "error"`` with the one-line reason;
-    ``KeyboardInterrupt`` and ``SystemExit`` propagate (they stop the sweep).
+    so does one that ran out of memory (``MemoryError`` in the run function, or a mission
+    whose ``failure`` says ``out of memory``: the machine's fault, not a result; its metrics
+    are kept). A run that could not write its files for a reason of the machine (a full disk,
+    :func:`auvsim.mission.write_faults.is_machine_fault`) is not a result either: its record
+    carries ``write_fault`` and the sweep stops without storing it (it is flown again on
+    resume). ``KeyboardInterrupt`` and ``SystemExit`` propagate (they stop the sweep).
     """
     rec = task_record(task)
     t0 = time.perf_counter()
@@ -90,7 +98,15 @@ def execute_task(run_fn: RunFn, task: RunTask, run_dir: str | None = None) -> di
         if not isinstance(metrics, Mapping):
             raise TypeError(f"run function returned {type(metrics).__name__}, not a mapping")
         rec.update(status="ok", error=None, metrics=jsonable(dict(metrics)))
+        failure = str(metrics.get("failure") or "")
+        if failure.startswith(OUT_OF_MEMORY):
+            rec.update(status="error", error=failure)
+    except MemoryError as e:
+        rec.update(status="error", error=f"{OUT_OF_MEMORY}: {one_line(e)}", metrics=None)
     except Exception as e:  # noqa: BLE001 - any failure of one run is data, not a crash
+        if is_machine_fault(e):
+            fault = WriteFault.of(e)
+            rec["write_fault"] = [fault.errno, fault.cause, fault.path]
         rec.update(status="error", error=one_line(e), metrics=None)
     rec["harness_wall_s"] = time.perf_counter() - t0
     return rec
@@ -101,6 +117,20 @@ def error_record(task: RunTask, reason: str) -> dict[str, Any]:
     rec = task_record(task)
     rec.update(status="error", error=reason, metrics=None, harness_wall_s=float("nan"))
     return rec
+
+
+def death_reason(exitcode: int | None) -> str:
+    """Why a worker process ended, from its exit code (negative: the signal that killed it)."""
+    if exitcode is None:
+        return "worker died (exit status unknown)"
+    if exitcode < 0:
+        try:
+            name = f" ({signal.Signals(-exitcode).name})"
+        except ValueError:
+            name = ""
+        oom = "; the kernel's out-of-memory killer sends it too" if -exitcode == 9 else ""
+        return f"worker killed by signal {-exitcode}{name}{oom}"
+    return f"worker exited with status {exitcode} in the middle of the run"
 
 
 # --------------------------------------------------------------------------------------------
@@ -117,20 +147,37 @@ def _watch_parent(parent_pid: int, period_s: float) -> None:
             os._exit(1)
 
 
-def worker_init(parent_pid: int, period_s: float = PARENT_CHECK_S) -> None:
-    """Pool initializer: start the watchdog that ends this worker when ``parent_pid`` dies."""
+#: In a pool worker: where it says which run it starts (see :func:`_pool_task`).
+_started_queue = None
+
+
+def worker_init(parent_pid: int, period_s: float = PARENT_CHECK_S, started=None) -> None:
+    """Pool initializer: start the watchdog that ends this worker when ``parent_pid`` dies;
+    ``started`` is the queue on which the worker names each run it starts."""
+    global _started_queue
     if os.getppid() != parent_pid:  # the parent died while this worker was starting
         os._exit(1)
+    _started_queue = started
     threading.Thread(
         target=_watch_parent, args=(parent_pid, period_s), name="parent-watch", daemon=True
     ).start()
 
 
-def _pool(n: int, ctx) -> ProcessPoolExecutor:
+def _pool_task(run_fn: RunFn, task: RunTask, run_dir: str | None) -> dict[str, Any]:
+    """:func:`execute_task` in a pool worker, after saying ``(run_id, pid)`` on the started
+    queue (a synchronous pipe write: it is there before the run can kill its worker), so a
+    worker that dies is matched to the run it was flying."""
+    if _started_queue is not None:
+        _started_queue.put((task.run_id, os.getpid()))
+    return execute_task(run_fn, task, run_dir)
+
+
+def _pool(n: int, ctx, started) -> ProcessPoolExecutor:
     """A pool of ``n`` workers that each watch this process (see :func:`worker_init`)."""
     return ProcessPoolExecutor(
-        max_workers=n, mp_context=ctx, initializer=worker_init, initargs=(os.getpid(),)
-    )
+        max_workers=n, mp_context=ctx, initializer=worker_init,
+        initargs=(os.getpid(), PARENT_CHECK_S, started),
+    )  # fmt: skip
 
 
 def _single_thread_env() -> dict[str, str | None]:
@@ -154,63 +201,106 @@ def _restore_env(saved: Mapping[str, str | None]) -> None:
 def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
     """Process pool with at most ``workers`` runs submitted at a time.
 
-    Keeping the window to the number of processes means a pool broken by a dying worker
-    (a segfault, ``os._exit``) implicates only the runs in flight; those are retried one at a
-    time in a pool of their own, where a second death is attributable and recorded as an error
-    row, and the sweep goes on.
+    A worker that dies (SIGKILL, the out-of-memory killer, a segfault, ``os._exit``) breaks
+    the whole pool: every run in flight fails with ``BrokenProcessPool``. The run whose
+    worker died is recorded as an error with the reason (:func:`death_reason`: ``worker
+    killed by signal 9 (SIGKILL)...``), found from the started queue and the workers' exit
+    codes; the others in flight were only stopped by the pool (SIGTERM) and go back to the
+    queue, and the sweep goes on in a new pool.
     """
     ctx = multiprocessing.get_context(mp_start)
+    started = ctx.SimpleQueue()
+    started_pids: dict[str, int] = {}  # run id -> the pid of the worker that started it
     queue = deque(todo)
-    suspects: list[RunTask] = []
     saved = _single_thread_env()
     try:
-        while queue or suspects:
-            if suspects:
-                t = suspects.pop(0)
-                solo = _pool(1, ctx)
-                try:
-                    f = solo.submit(execute_task, run_fn, t, run_dir(t))
-                    exc = f.exception()  # waits; KeyboardInterrupt here propagates
-                    if isinstance(exc, BrokenProcessPool):
-                        record(error_record(t, "BrokenProcessPool: the worker process died"))
-                    elif exc is not None:
-                        raise exc
-                    else:
-                        record(f.result())
-                finally:
-                    solo.shutdown(wait=True, cancel_futures=True)
-                continue
-            pool = _pool(min(workers, len(queue)), ctx)
+        while queue:
+            pool = _pool(min(workers, len(queue)), ctx, started)
             inflight: dict = {}
+            broken = False
             try:
-                while queue or inflight:
+                while (queue or inflight) and not broken:
                     while queue and len(inflight) < workers:
                         t = queue.popleft()
-                        inflight[pool.submit(execute_task, run_fn, t, run_dir(t))] = t
+                        inflight[pool.submit(_pool_task, run_fn, t, run_dir(t))] = t
                     finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
-                    if any(isinstance(f.exception(), BrokenProcessPool) for f in finished):
+                    started_pids.update(_drain(started))  # read often: a full pipe would block
+                    broken = any(isinstance(f.exception(), BrokenProcessPool) for f in finished)
+                    if broken:
                         finished, _ = wait(inflight)  # the others fail (or finished) at once
-                    stop: BaseException | None = None
-                    for f in finished:
-                        t = inflight.pop(f)
-                        exc = f.exception()
-                        if isinstance(exc, BrokenProcessPool):
-                            suspects.append(t)
-                        elif exc is not None:
-                            stop = exc  # an interrupt: store the other finished runs first
-                        else:
-                            record(f.result())
-                    if stop is not None:
-                        raise stop
-                    if suspects:
-                        break
+                    _collect(finished, inflight, record)
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
                 _terminate_pool(pool)
                 raise
+            # The exit codes are read before shutdown, which forgets the workers.
+            exitcodes = _worker_exitcodes(pool) if broken else {}
             pool.shutdown(wait=True)
+            if broken:
+                started_pids.update(_drain(started))
+                _attribute_deaths(inflight, started_pids, exitcodes, queue, record)
     finally:
         _restore_env(saved)
+
+
+def _collect(finished, inflight: dict, record) -> None:
+    """Record the finished runs; leave the broken ones in ``inflight``; re-raise a stop
+    (an interrupt, a write fault) after the other finished runs are stored."""
+    stop: BaseException | None = None
+    for f in finished:
+        exc = f.exception()
+        if isinstance(exc, BrokenProcessPool):
+            continue
+        inflight.pop(f)
+        if exc is not None:
+            stop = exc
+        else:
+            try:
+                record(f.result())
+            except BaseException as e:  # noqa: BLE001 - a write fault: store the rest first
+                stop = e
+    if stop is not None:
+        raise stop
+
+
+def _worker_exitcodes(pool: ProcessPoolExecutor) -> dict[int, int | None]:
+    procs = getattr(pool, "_processes", None) or {}
+    out = {}
+    for pid, p in list(procs.items()):
+        p.join(timeout=5.0)
+        out[pid] = p.exitcode
+    return out
+
+
+def _drain(started) -> dict[str, int]:
+    """``{run_id: pid}`` of every run the workers said they started."""
+    out = {}
+    while not started.empty():
+        run_id, pid = started.get()
+        out[run_id] = pid
+    return out
+
+
+def _attribute_deaths(inflight: dict, started: dict, exitcodes: dict, queue, record) -> None:
+    """The runs a broken pool left: the one whose worker died -> an error record with the
+    reason; one stopped only because the pool was (SIGTERM), or never started -> queued again.
+    If no run can be blamed (the reason is unknown), every started one is recorded as such,
+    so a death is never silent and never flown again unseen."""
+    blamed: list[tuple[RunTask, int | None]] = []
+    innocent: list[RunTask] = []
+    for t in inflight.values():
+        pid = started.get(t.run_id)
+        code = exitcodes.get(pid) if pid is not None else None
+        if pid is None or code == -signal.SIGTERM:
+            innocent.append(t)
+        else:
+            blamed.append((t, code))
+    if not blamed:  # nobody died visibly: blame every started run rather than fly them again
+        blamed = [(t, exitcodes.get(started[t.run_id])) for t in innocent if t.run_id in started]
+        innocent = [t for t in innocent if t.run_id not in started]
+    for t, code in blamed:
+        record(error_record(t, death_reason(code)))
+    queue.extendleft(reversed(innocent))
 
 
 def _terminate_pool(pool: ProcessPoolExecutor) -> None:
@@ -249,7 +339,7 @@ def run_ray(run_fn, todo, run_dir, workers, address, record) -> None:
                             raise cause from None
                         rec = error_record(t, one_line(cause or e))
                     except ray.exceptions.RayError as e:  # worker died, object lost, ...
-                        rec = error_record(t, f"{type(e).__name__}: the Ray task failed")
+                        rec = error_record(t, ray_failure_reason(e))
                     record(rec)
         except BaseException:
             for r in refs:
@@ -260,12 +350,23 @@ def run_ray(run_fn, todo, run_dir, workers, address, record) -> None:
             ray.shutdown()
 
 
+def ray_failure_reason(exc: BaseException) -> str:
+    """One line for a Ray task that could not report for itself (its worker died)."""
+    name = type(exc).__name__
+    if "OutOfMemory" in name:
+        return f"{OUT_OF_MEMORY}: Ray's memory monitor killed the worker ({name})"
+    if "WorkerCrashed" in name or "ActorDied" in name:
+        return f"worker died: Ray {name} (killed, e.g. by SIGKILL or the out-of-memory killer)"
+    return f"{name}: the Ray task failed"
+
+
 @functools.lru_cache(maxsize=1)
 def _ray_task():
     import ray
 
-    # max_retries: a worker that dies (segfault) is retried once, then reported as an error.
-    return ray.remote(num_cpus=1, max_retries=1)(execute_task)
+    # max_retries=0: a worker that dies (SIGKILL, the out-of-memory killer, a segfault) is
+    # reported as an error record with the reason, never flown again unseen.
+    return ray.remote(num_cpus=1, max_retries=0)(execute_task)
 
 
 def connect_ray(address: str | None, workers: int) -> None:

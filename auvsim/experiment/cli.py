@@ -25,11 +25,26 @@ from auvsim.experiment.runfns import resolve_run_fn, run_fn_for_resume
 from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_experiments
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
+from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault
 
 
 def _fail(msg: str) -> int:
     print(f"auvsim.experiment: {msg}", file=sys.stderr)
     return 2
+
+
+def _write_fault(fault: WriteFault, out_dir: Path | None) -> int:
+    """One line for a sweep stopped by a write fault: the file, the cause, what is kept and
+    how to finish; exit status :data:`EXIT_WRITE_FAULT`."""
+    kept = ""
+    if out_dir is not None:
+        n = len(list((out_dir / "results").glob("*.json")))
+        kept = (
+            f"; the {n} run(s) stored in {out_dir / 'results'} are kept: free space and "
+            f"finish with: python -m auvsim.experiment resume={out_dir}"
+        )
+    print(f"auvsim.experiment: error: {fault.line()}{kept}", file=sys.stderr)
+    return EXIT_WRITE_FAULT
 
 
 def check_grid_config(spec: ExperimentSpec) -> None:
@@ -70,8 +85,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``ray_address``, ``out_dir``, ``resume``, ``run_fn`` (a registry name or
     ``module:function``), ``extra`` (overrides for every run), ``save_runs``,
     ``retry_errors``, ``progress``, ``figures``. Exit status: 0 done, 2 bad arguments (or an
-    ``out_dir`` another sweep holds), 130 interrupted. A run that raises is data, not an error
-    of the sweep.
+    ``out_dir`` another sweep holds), 74 a write fault (disk full, quota, read-only, the
+    directory removed: one line, the stored runs kept), 130 interrupted. A run that raises,
+    or whose worker dies, is data, not an error of the sweep.
     """
     from hydra import compose, initialize_config_dir
     from hydra.errors import HydraException
@@ -103,7 +119,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not cfg.resume and "suite" in experiment:
             from auvsim.experiment import paper
 
-            return paper.main(cfg, experiment, workers=workers, runs=runs, grid=grid)
+            try:
+                return paper.main(cfg, experiment, workers=workers, runs=runs, grid=grid)
+            except WriteFault as fault:
+                return _write_fault(fault, None)
         if cfg.resume:
             out_dir = Path(cfg.resume)
             saved_path = out_dir / "sweep.json"
@@ -153,6 +172,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 130
+    except WriteFault as fault:
+        return _write_fault(fault, out_dir)
     except ValueError as e:
         return _fail(" ".join(str(e).split()))
     print((out_dir / "summary.md").read_text(encoding="utf-8"))

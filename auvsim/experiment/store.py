@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from auvsim.mission.write_faults import writing
+
 #: Keys every stored record has (see ``backends.task_record``); ``metrics`` is a mapping when
 #: ``status == "ok"``.
 RECORD_KEYS = ("run_id", "arm", "world", "execution", "overrides", "status")
@@ -53,22 +55,27 @@ def jsonable(o: Any) -> Any:
 
 def write_json_atomic(path: Path, obj: Any) -> None:
     """Write ``obj`` as indented JSON through a temporary file and a rename."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(jsonable(obj), indent=2, sort_keys=True), encoding="utf-8")
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(jsonable(obj), indent=2, sort_keys=True))
 
 
 def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` through a temporary file and a rename."""
+    """Write ``text`` through a temporary file and a rename.
+
+    Raises:
+        WriteFault: one line naming ``path`` and the cause; no temporary file is left and
+            ``path`` keeps its previous content.
+    """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    with writing(path, tmp):
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
 
 
 def log(out_dir: Path, msg: str) -> None:
-    """Append a time-stamped line to ``<out_dir>/sweep.log``."""
+    """Append a time-stamped line to ``<out_dir>/sweep.log`` (WriteFault when it cannot)."""
     stamp = _dt.datetime.now().isoformat(timespec="seconds")
-    with open(Path(out_dir) / "sweep.log", "a", encoding="utf-8") as fh:
+    path = Path(out_dir) / "sweep.log"
+    with writing(path), open(path, "a", encoding="utf-8") as fh:
         fh.write(f"{stamp} {msg}\n")
 
 
@@ -183,11 +190,12 @@ class ResultStore:
     def write(self, record: Mapping[str, Any]) -> None:
         final = self.path(record["run_id"])
         tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(jsonable(record), fh, sort_keys=True)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, final)
+        with writing(final, tmp):  # a full disk: no half record, no temporary file left
+            with open(tmp, "w", encoding="utf-8") as fh:
+                json.dump(jsonable(record), fh, sort_keys=True)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, final)
         # The rename is durable only once the directory entry is on disk too.
         try:
             fd = os.open(self.dir, os.O_RDONLY)

@@ -124,15 +124,20 @@ def _summarise_flat(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> 
         fails = Counter(
             _failure_kind(r["failure"]) for r in rs if r.get("status") == "ok" and r.get("failure")
         )
+        # Runs that could not report for themselves (the run raised, its worker was killed or
+        # ran out of memory), counted apart from the missions' own failures.
+        failed_runs = Counter(_failure_kind(r.get("error")) for r in rs if r.get("status") != "ok")
         runs_tab.append(
             {
                 "arm": arm,
+                "planner": ", ".join(sorted({str(r["planner"]) for r in rs if r.get("planner")})),
                 "planned": spec.runs * spec.executions * n_cells,
                 "done": len(rs),
                 "ok": sum(r.get("status") == "ok" for r in rs),
                 "reached": sum(r.get("reached_goal") is True for r in rs),
                 "errors": sum(r.get("status") != "ok" for r in rs),
                 "failures": dict(sorted(fails.items())),
+                "failed_runs": dict(sorted(failed_runs.items())),
             }
         )
     metrics = list(dict.fromkeys([*spec.metrics, *(c.metric for c in spec.comparisons)]))
@@ -261,13 +266,16 @@ def render_markdown(spec: ExperimentSpec, summary: Mapping[str, Any]) -> str:
         ]
     if spec.notes:
         out += ["", spec.notes.strip()]
-    out += ["", "## Runs", "", "| arm | planned | done | ok | reached goal | errors | failures |"]
-    out.append("|---|---:|---:|---:|---:|---:|---|")
+    out += ["", "## Runs", ""]
+    out.append("| arm | planner | planned | done | ok | reached goal | errors | failures |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---|")
     for r in summary["runs"]:
         fails = ", ".join(f"{k} ×{v}" for k, v in r["failures"].items()) or "—"
+        failed = ", ".join(f"{k} ×{v}" for k, v in r.get("failed_runs", {}).items())
         out.append(
-            f"| {r['arm']} | {r['planned']} | {r['done']} | {r['ok']} | {r['reached']} | "
-            f"{r['errors']} | {fails} |"
+            f"| {r['arm']} | {r.get('planner') or '—'} | {r['planned']} | {r['done']} | "
+            f"{r['ok']} | {r['reached']} | {r['errors']}{f' ({failed})' if failed else ''} | "
+            f"{fails} |"
         )
     if summary["means"]:
         out += ["", "## Means", "", f"| metric | arm | n | mean | {lvl} % CI | paper |"]

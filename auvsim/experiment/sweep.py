@@ -3,9 +3,13 @@
 
 Re-running into the same directory (``out_dir=`` or ``resume=``) runs only the missing runs,
 and redoes damaged records (with a warning naming them). A run whose function raises is an
-``error`` row with the one-line reason and the sweep goes on; ``KeyboardInterrupt`` and
-``SystemExit`` stop it (what a user's Ctrl-C means). The outputs are rebuilt at the end of
-every session, even an interrupted one. The directory is locked for the session.
+``error`` row with the one-line reason and the sweep goes on, and so is a run whose worker
+died (``worker killed by signal 9 ...``) or ran out of memory; ``KeyboardInterrupt`` and
+``SystemExit`` stop it (what a user's Ctrl-C means), and so does a write fault
+(:class:`auvsim.mission.write_faults.WriteFault`: the disk is full, the directory read-only or
+removed), after which every record stored before is intact and a resume flies the rest. The
+outputs are rebuilt at the end of every session, even an interrupted one (as far as the disk
+allows). The directory is locked for the session.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from auvsim.experiment.store import (
 )
 from auvsim.experiment.summary import render_markdown, summarise
 from auvsim.experiment.table import flatten_record, write_results_csv
+from auvsim.mission.write_faults import WriteFault
 
 
 @dataclass(frozen=True)
@@ -162,6 +167,8 @@ def _run_locked(
 
     def record(rec: Mapping[str, Any]) -> None:
         nonlocal n_err
+        if rec.get("write_fault"):  # the run could not write its files: not a result
+            raise WriteFault(*rec["write_fault"])
         store.write(rec)
         executed.append(rec["run_id"])
         n_err += rec.get("status") != "ok"
@@ -169,6 +176,7 @@ def _run_locked(
         if n_err:
             bar.set_postfix(errors=n_err, refresh=False)
 
+    stop: BaseException | None = None  # an interrupt, or a write fault (a full disk, ...)
     try:
         if not todo:
             pass
@@ -179,11 +187,18 @@ def _run_locked(
             backends.run_process(run_fn, todo, run_dir, workers, mp_start, record)
         else:
             backends.run_ray(run_fn, todo, run_dir, workers, ray_address, record)
-    finally:
-        bar.close()
-        records = store.load()
+    except BaseException as exc:  # the outputs are rebuilt from what is stored, then re-raised
+        stop = exc
+    bar.close()
+    records = store.load()
+    summary: dict[str, Any] = {}
+    try:
         summary = finalize(spec, out_dir, tasks, records, figures=figures, run_fn=fn_name)
         log(out_dir, f"session ended: ran {len(executed)}, {len(records)}/{len(tasks)} stored")
+    except WriteFault as fault:  # the first stop is the one to report; the records are safe
+        stop = stop or fault
+    if stop is not None:
+        raise stop
     return SweepResult(
         out_dir, tuple(tasks), tuple(executed), records, summary, tuple(sorted(damaged))
     )

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from auvsim.mission.metrics import METRIC_KEYS
+from auvsim.mission.write_faults import writing
 
 #: Columns the harness adds before the metrics.
 TASK_COLUMNS = ("run_id", "arm", "world", "execution", "env_seed", "status", "error", "overrides")
@@ -93,12 +94,13 @@ def write_results_csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> list[str
     if not cols:
         cols = [*TASK_COLUMNS, *(k for k in METRIC_KEYS if k != "plans"), *PLAN_COLUMNS]
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([_csv_cell(r.get(c)) for c in cols])
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    with writing(path, tmp):  # a full disk: the previous results.csv stays, no .tmp is left
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            for r in rows:
+                w.writerow([_csv_cell(r.get(c)) for c in cols])
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
     return cols

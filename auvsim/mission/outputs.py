@@ -1,8 +1,9 @@
 """What a mission leaves behind: metrics, files, the recording and the summary table.
 
-* :func:`mission_metrics`: the ``metrics.json`` record of a finished run (keys in
-  :data:`auvsim.mission.metrics.METRIC_KEYS`; definitions in :mod:`auvsim.mission.loop`; a run stopped
-  early gets :func:`auvsim.mission.safeguards.record_stop`'s);
+* :func:`mission_metrics`: the ``metrics.json`` record of a run the loop ended, through the one
+  builder of every ending (:mod:`auvsim.mission.metrics`; definitions in
+  :mod:`auvsim.mission.loop`; a run stopped early gets
+  :func:`auvsim.mission.safeguards.record_stop`'s);
 * :func:`write_trajectory_csv`, :func:`write_metrics`: the run directory's files, each
   written to a temporary file, flushed to disk and renamed, so an interrupted run never
   leaves half a file;
@@ -16,7 +17,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import os
 import time
 from collections.abc import Sequence
@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from auvsim.mission.metrics import metrics_record
+from auvsim.mission.write_faults import writing
 from auvsim.vehicle.trajectory import Trajectory
 
 __all__ = [
@@ -31,6 +33,7 @@ __all__ = [
     "RecordingTap",
     "atomic_write",
     "current_at_instant",
+    "ending_of",
     "mission_metrics",
     "summary_table",
     "write_metrics",
@@ -58,12 +61,18 @@ TRAJECTORY_COLUMNS = (
 )
 
 
-def finite_or_none(x: float | None) -> float | None:
-    """JSON has no infinity: an unbounded or undefined figure is ``null``."""
-    return float(x) if x is not None and math.isfinite(x) else None
-
-
 # ---------------------------------------------------------------------- metrics
+def ending_of(failure: str | None) -> str:
+    """The :data:`auvsim.mission.metrics.ENDINGS` entry of a run the loop itself ended."""
+    if failure is None:
+        return "finished"
+    if failure.startswith("stalled"):
+        return "stalled"
+    if failure.startswith("divergence"):
+        return "diverged"
+    return "failed"
+
+
 def mission_metrics(
     cfg,
     *,
@@ -77,7 +86,8 @@ def mission_metrics(
     failure: str | None,
     wall_s: float,
 ) -> dict:
-    """The ``metrics.json`` record of a finished mission (see :mod:`auvsim.mission.loop`).
+    """The ``metrics.json`` record of a run the mission loop ended (goal or a failure it
+    detected): :func:`auvsim.mission.metrics.metrics_record` of the loop's parts.
 
     Args:
         plans: the mission's ``PlanLog`` entries, departure first.
@@ -87,55 +97,35 @@ def mission_metrics(
         end_t_s: the vehicle's clock at the end [s] (the sim time of a run that did not
             arrive).
     """
-    last = plans[-1] if plans else None
-    feasible = [p for p in plans if p.feasible]
-    latest = feasible[-1] if feasible else last
-    expected = (latest.t_s + latest.expected_time_s) if latest is not None else math.inf
-    path_len = 0.0
-    if trajectory is not None and len(trajectory.t_s) > 1:
-        path_len = float(np.hypot(np.diff(trajectory.x), np.diff(trajectory.y)).sum())
-    sim_time = arrival_t_s if reached else float(end_t_s)
-    return {
-        "scenario": str(cfg.scenario.name),
-        "planner": str(cfg.planner.name),
-        "seed": int(cfg.seed),
-        "reached_goal": bool(reached),
-        "failure": failure,
-        "expected_time_s": finite_or_none(expected),
-        "execution_time_s": sim_time + threats.penalty_total_s,
-        "sim_time_s": sim_time,
-        "penalty_time_s": threats.penalty_total_s,
-        "energy_j": float(energy_j),
-        "path_length_m": path_len,
-        "min_obstacle_clearance_m": finite_or_none(threats.min_obstacle_clearance_m),
-        "min_land_clearance_m": finite_or_none(threats.min_land_clearance_m),
-        "collisions": threats.collisions,
-        "emergency_maneuvers": threats.manoeuvres,
-        "replans": max(0, len(plans) - 1),
-        "planning_cpu_s": float(sum(p.cpu_s for p in plans)),
-        "plans": [
-            {
-                "t_s": p.t_s,
-                "cpu_s": p.cpu_s,
-                "expected_time_s": finite_or_none(p.expected_time_s),
-                "trigger": p.trigger,
-            }
-            for p in plans
-        ],
-        "wall_s": wall_s,
-        "sim_steps": int(round(sim_time / float(cfg.mission.physics_dt_s))),
-    }
+    return metrics_record(
+        cfg,
+        ending=ending_of(failure),
+        plans=plans,
+        trajectory=trajectory,
+        threats=threats,
+        energy_j=energy_j,
+        end_t_s=end_t_s,
+        failure=failure,
+        arrival_t_s=arrival_t_s if reached else None,
+        wall_s=wall_s,
+    )
 
 
 # ---------------------------------------------------------------------- files
 def atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a flushed temporary file and a rename."""
+    """Write ``text`` to ``path`` through a flushed temporary file and a rename.
+
+    Raises:
+        WriteFault: the disk is full, the directory read-only or gone, ...; the temporary
+            file is removed and ``path`` is as it was.
+    """
     tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", newline="") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    with writing(path, tmp):
+        with open(tmp, "w", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
 
 
 def write_metrics(metrics: dict, path: Path) -> None:

@@ -1,7 +1,7 @@
 """What a run does when something goes wrong: interruption, a crash, leaving the region (issue 14).
 
-The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they survive a
-restructuring of the loop:
+The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they
+survive a restructuring of the loop:
 
 * :func:`left_region` after each loop tick: a hull pushed out of the chart's bounds ends the run
   with failure ``left_region`` (not "collision with land", which is what the chart's
@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from auvsim.mission.metrics import METRIC_KEYS
+from auvsim.mission.metrics import build_metrics
 
 __all__ = [
     "INTERRUPTED",
@@ -42,6 +42,8 @@ __all__ = [
 INTERRUPTED = "interrupted"
 #: Exit status of an interrupted run (128 + SIGINT, the shell convention).
 EXIT_INTERRUPTED = 130
+#: ``metrics.json`` failure (prefix) of a run that ran out of memory.
+OUT_OF_MEMORY = "out of memory"
 
 
 class RunInterrupted(KeyboardInterrupt):
@@ -145,64 +147,22 @@ class StallGuard:
         )
 
 
-def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
+def partial_metrics(
+    mission, failure: str, wall0: float | None = None, *, ending: str | None = None
+) -> dict:
     """``metrics.json`` of a run that stopped early: what was flown up to the stop.
 
-    Times, energy, path length and clearances come from the trajectory rows recorded so far
-    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the vehicle;
-    the goal counts as not reached.
+    Through the one builder (:func:`auvsim.mission.metrics.build_metrics`): the collisions,
+    emergency manoeuvres and penalty come from the mission's threat monitor, times, energy,
+    path length and clearances from the vehicle and the trajectory rows recorded so far
+    (``mission.trajectory``), including rows flown in the tick the stop cut short; the goal
+    counts as not reached. ``ending`` defaults to ``interrupted`` for :data:`INTERRUPTED` and
+    ``crashed`` for anything else.
     """
-    from auvsim.vehicle.trajectory import Trajectory
-
-    cfg = mission.cfg
-    parts = [p for p in getattr(mission, "trajectory", []) if len(p.t_s)]
-    traj = Trajectory.concatenate(parts) if parts else None
-    m = dict.fromkeys(METRIC_KEYS)
-    vehicle = getattr(mission, "vehicle", None)
-    sim_time = float(vehicle.t_s) if vehicle is not None else 0.0
-    path_len = 0.0
-    min_land = min_obs = math.inf
-    if traj is not None:
-        path_len = float(np.hypot(np.diff(traj.x), np.diff(traj.y)).sum())
-        rows = np.stack((traj.x, traj.y), -1)
-        with contextlib.suppress(Exception):  # a clearance is a nicety here, never a 2nd crash
-            min_land = float(mission.world.chart.clearance(rows).min())
-        with contextlib.suppress(Exception):
-            clear = mission.threats.obstacle_clearance(traj)
-            if clear.size:
-                min_obs = float(clear.min())
-    plans = list(getattr(mission, "plans", []))
-    energy = float(vehicle.energy_j) if vehicle is not None else 0.0
-    m.update(
-        scenario=str(cfg.scenario.name),
-        planner=str(cfg.planner.name),
-        seed=int(cfg.seed),
-        reached_goal=False,
-        failure=str(failure).splitlines()[0] if str(failure) else "unknown",
-        execution_time_s=sim_time,
-        sim_time_s=sim_time,
-        penalty_time_s=0.0,
-        energy_j=energy if math.isfinite(energy) else None,
-        path_length_m=path_len,
-        min_obstacle_clearance_m=min_obs if math.isfinite(min_obs) else None,
-        min_land_clearance_m=min_land if math.isfinite(min_land) else None,
-        collisions=0,
-        emergency_maneuvers=0,
-        replans=max(0, len(plans) - 1),
-        planning_cpu_s=float(sum(p.cpu_s for p in plans)),
-        plans=[
-            {
-                "t_s": p.t_s,
-                "cpu_s": p.cpu_s,
-                "expected_time_s": p.expected_time_s if math.isfinite(p.expected_time_s) else None,
-                "trigger": p.trigger,
-            }
-            for p in plans
-        ],
-        wall_s=None if wall0 is None else time.perf_counter() - wall0,
-        sim_steps=int(round(sim_time / float(cfg.mission.physics_dt_s))),
-    )
-    return m
+    if ending is None:
+        ending = "interrupted" if failure == INTERRUPTED else "crashed"
+    wall_s = None if wall0 is None else time.perf_counter() - wall0
+    return build_metrics(mission, ending=ending, failure=str(failure), wall_s=wall_s)
 
 
 def record_stop(mission, stop: BaseException) -> None:
@@ -229,9 +189,15 @@ def record_stop(mission, stop: BaseException) -> None:
 
 
 def crash_failure(exc: BaseException) -> str:
-    """The failure text of an unexpected exception inside a mission (one line)."""
+    """The failure text of an unexpected exception inside a mission (one line).
+
+    ``MemoryError`` reads ``out of memory: ...``: the machine's fault, not the code's.
+    """
     text = str(exc).strip().splitlines()
-    return f"internal error: {type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
+    first = text[0] if text else ""
+    if isinstance(exc, MemoryError):
+        return f"{OUT_OF_MEMORY}: MemoryError: {first}".rstrip(": ")
+    return f"internal error: {type(exc).__name__}: {first}".rstrip(": ")
 
 
 def presense_progress(total_s: float, enabled: bool):

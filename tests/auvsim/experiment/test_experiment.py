@@ -358,7 +358,7 @@ def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     )
     rows = {r["run_id"]: r for r in read_csv(tmp_path / "results.csv")}
     assert rows["w0000-e00-fcp"]["status"] == "error"
-    assert rows["w0000-e00-fcp"]["error"].startswith("BrokenProcessPool")
+    assert rows["w0000-e00-fcp"]["error"] == "worker exited with status 3 in the middle of the run"
     assert rows["w0001-e00-fcp"]["status"] == "ok"
 
 
