@@ -47,6 +47,7 @@ from auvsim.config.prepare import (
     write_config,
 )
 from auvsim.config.schema import ConfigError, compose
+from auvsim.mission.write_faults import WriteFault, writing
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -136,7 +137,9 @@ def summary_lines(cfg, world) -> list[str]:
             f"  obstacle {i}  at ({o[0]:7.1f}, {o[1]:7.1f}) m  v ({o[2]:+.3f}, {o[3]:+.3f}) m/s"
             f"  radius {r:.1f} m"
         )
-    lines.append(f"planner    {cfg.planner.name}, seed {cfg.seed}")
+    from auvsim.mission.metrics import planner_label
+
+    lines.append(f"planner    {planner_label(cfg)}, seed {cfg.seed}")
     return lines
 
 
@@ -144,15 +147,15 @@ def summary_lines(cfg, world) -> list[str]:
 def _fly(cfg, world, mission, run_dir: Path) -> int:
     """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
     from auvsim.mission.loop import run_mission, summary_table
+    from auvsim.mission.safeguards import OUT_OF_MEMORY
 
     try:
         try:
-            write_config(cfg, run_dir)
-        except OSError as exc:
-            print(f"error: cannot write the run directory {run_dir}: {exc.strerror}",
-                  file=sys.stderr)  # fmt: skip
-            return 2
-        m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
+            with writing(run_dir / "config.yaml"):
+                write_config(cfg, run_dir)
+            m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
+        except WriteFault as fault:
+            return _report_write_fault(fault, run_dir)
     except KeyboardInterrupt as exc:  # the files are written: say where, then stop (exit 130)
         if not (run_dir / "metrics.json").exists():  # stopped before the mission began
             _write_interrupted_before_start(mission, run_dir)
@@ -166,7 +169,7 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         )
         exc.reported = True
         raise
-    crashed = str(m.get("failure") or "").startswith("internal error")
+    crashed = str(m.get("failure") or "").startswith(("internal error", OUT_OF_MEMORY))
     if crashed:
         print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
               file=sys.stderr)  # fmt: skip
@@ -183,28 +186,37 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     return 1 if crashed else 0
 
 
+def _report_write_fault(fault, run_dir: Path) -> int:
+    """One line on stderr for a run stopped by a write fault: the file, the cause and the
+    complete files kept; exit status :data:`auvsim.mission.write_faults.EXIT_WRITE_FAULT`."""
+    from auvsim.mission.write_faults import EXIT_WRITE_FAULT
+
+    kept = [name for name in OUTPUT_FILES if (run_dir / name).is_file()]
+    tail = f"; kept in {run_dir}: {', '.join(kept)}" if kept else "; nothing of the run is kept"
+    print(f"error: {fault.line()}{tail}", file=sys.stderr)
+    return EXIT_WRITE_FAULT
+
+
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:
     """metrics.json (failure interrupted) and an empty trajectory.csv of a run stopped between
     writing its config and starting the mission."""
-    import json
-
-    from auvsim.mission.loop import write_trajectory_csv
+    from auvsim.mission.loop import write_metrics, write_trajectory_csv
     from auvsim.mission.safeguards import INTERRUPTED, partial_metrics, signals_deferred
 
     with signals_deferred():
         run_dir.mkdir(parents=True, exist_ok=True)
         write_trajectory_csv(None, run_dir / "trajectory.csv")
-        text = json.dumps(partial_metrics(mission, INTERRUPTED), indent=2) + "\n"
-        (run_dir / "metrics.json").write_text(text)
+        write_metrics(partial_metrics(mission, INTERRUPTED), run_dir / "metrics.json")
 
 
 def run_one(overrides: list[str]) -> int:
     """``python -m auvsim.run key=value ...`` without Hydra flags."""
     try:
         cfg = compose(overrides, with_hydra=True)
+        check_planner_target(cfg)
+        name_the_planner_in_run_dir(cfg, overrides)
         run_dir = Path(cfg.hydra.run.dir)
         check_run_dir(run_dir, bool(cfg.overwrite))
-        check_planner_target(cfg)
         # The configuration is good: on a first run the hull kernels start compiling in a
         # child now, alongside the world and mission set-up (auvsim.mission.warmup).
         from auvsim.mission.warmup import start_hull_compiler_early
@@ -230,6 +242,29 @@ def run_one(overrides: list[str]) -> int:
         if not kernels_cached():  # else the first run would sit silent for seconds here
             print(FIRST_RUN_NOTICE, flush=True)
     return _fly(cfg, world, mission, run_dir)
+
+
+def _planner_pattern(pattern: str, cfg) -> str:
+    """``pattern`` (a ``hydra.run.dir`` or ``hydra.sweep.subdir`` template) with the
+    planner's name (``${planner.name}``) replaced by the user's planner class, if one flies."""
+    from auvsim.mission.metrics import planner_label
+
+    if not OmegaConf.select(cfg, "planner._target_", default=None):
+        return pattern
+    return pattern.replace("${planner.name}", planner_label(cfg))
+
+
+def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run.dir") -> None:
+    """A run flown by ``planner._target_=my_planner.StraightLinePlanner`` goes into
+    ``runs/<scenario>/my_planner.StraightLinePlanner-seed<seed>-<time>``, not ``fcp-...``
+    (``planner.name`` then only picks the forecast); a directory the user gave is kept."""
+    if any(o.lstrip("+~").startswith(f"{key}=") for o in overrides):
+        return
+    node, _, leaf = key.rpartition(".")
+    pattern = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)[leaf]
+    named = _planner_pattern(str(pattern), cfg)
+    if named != pattern:
+        OmegaConf.update(cfg, key, named, merge=False)
 
 
 #: Printed (unless quiet) before a run whose numba kernels are not in the disk cache yet.
@@ -358,7 +393,8 @@ def app_help(overrides: list[str]) -> str:
             "== Config (override anything: key=value) ==",
             OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
             "",
-            "Every key with its unit: auvsim/config/schema.py; accepted ranges: auvsim/config/validation.py.",
+            "Every key with its unit: auvsim/config/schema.py; accepted ranges: "
+            "auvsim/config/validation.py.",
         ]
     )
 
@@ -386,6 +422,8 @@ def run_hydra(flags: list[str], overrides: list[str]) -> int:
                 sweep_dir = Path(cfg.hydra.sweep.dir)
         if multirun and sweep_dir is not None and "--cfg" not in flags and "-c" not in flags:
             check_run_dir(sweep_dir, bool(cfg.overwrite), key="hydra.sweep.dir")
+        if multirun:
+            overrides = [*overrides, *_sweep_subdir_naming_the_planner(jobs, overrides)]
     task = hydra.main(config_path="conf", config_name="config", version_base="1.3")(_hydra_task)
     _job_status.clear()
     saved = sys.argv
@@ -395,6 +433,23 @@ def run_hydra(flags: list[str], overrides: list[str]) -> int:
     finally:
         sys.argv = saved
     return max(_job_status, default=0)
+
+
+def _sweep_subdir_naming_the_planner(jobs: list[list[str]], overrides: list[str]) -> list[str]:
+    """The ``hydra.sweep.subdir`` override that names a user's planner class in every job's
+    directory (as :func:`name_the_planner_in_run_dir` for one run); none when the user set
+    the subdir, when no job flies a user's planner, or when the jobs fly different ones."""
+    if any(o.lstrip("+~").startswith("hydra.sweep.subdir=") for o in overrides):
+        return []
+    named = set()
+    for job in jobs:
+        cfg = compose([*job, "hydra.mode=MULTIRUN"], with_hydra=True)
+        pattern = str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"])
+        named.add((pattern, _planner_pattern(pattern, cfg)))
+    if len(named) != 1:
+        return []
+    pattern, new = named.pop()
+    return [] if new == pattern else [f"hydra.sweep.subdir={new}"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -410,6 +465,11 @@ def main(argv: list[str] | None = None) -> int:
         except ConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+        except WriteFault as fault:  # e.g. writing an interrupted run's files on a full disk
+            from auvsim.mission.write_faults import EXIT_WRITE_FAULT
+
+            print(f"error: {fault.line()}", file=sys.stderr)
+            return EXIT_WRITE_FAULT
         except KeyboardInterrupt as exc:
             if not getattr(exc, "reported", False):
                 print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
