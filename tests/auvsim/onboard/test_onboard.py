@@ -121,6 +121,7 @@ def _readme_planner(tmp_path: Path) -> Path:
 
 
 TARGET = "planner._target_=my_planner.StraightLinePlanner"
+MINE = "my_planner.StraightLinePlanner"  # the planner's name in metrics.json, results, runs/
 STRAIGHT_S = math.hypot(400.0, 350.0)  # open_water start -> goal at 1 m/s
 
 
@@ -159,11 +160,17 @@ def test_readme_planner_runs_through_the_mission_and_the_experiments(tmp_path, m
         assert rec["status"] == "ok", rec["error"]
         assert TARGET in rec["overrides"]
         assert rec["metrics"]["expected_time_s"] == pytest.approx(STRAIGHT_S)
+    # The class that flew is named, not the forecast mode ("fcp"), in every output.
+    assert m["planner"] == MINE
+    rows = (tmp_path / "sweep" / "results.csv").read_text().splitlines()
+    planner_col = rows[0].split(",").index("planner")
+    assert {r.split(",")[planner_col] for r in rows[1:]} == {MINE}
+    assert res.summary["runs"][0]["planner"] == MINE
+    assert f"| mine | {MINE} |" in (tmp_path / "sweep" / "summary.md").read_text()
 
 
 def test_readme_planner_runs_through_the_cli(tmp_path):
     src = _readme_planner(tmp_path)
-    out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(src), *sys.path])}
     proc = subprocess.run(
         [
@@ -174,16 +181,20 @@ def test_readme_planner_runs_through_the_cli(tmp_path):
             TARGET,
             "quiet=true",
             "mission.record=false",
-            f"hydra.run.dir={out}",
         ],
         capture_output=True,
         text=True,
         env=env,
         timeout=600,
+        cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
+    out = tmp_path / proc.stdout.strip()  # quiet: the run directory only
+    assert re.fullmatch(rf"runs/open_water/{re.escape(MINE)}-seed0-\d{{8}}-\d{{6}}",
+                        proc.stdout.strip()), proc.stdout  # fmt: skip
     m = json.loads((out / "metrics.json").read_text())
     assert m["reached_goal"] and m["expected_time_s"] == pytest.approx(STRAIGHT_S)
+    assert m["planner"] == MINE
 
 
 def test_a_target_that_is_not_a_planner_is_rejected():
