@@ -382,3 +382,36 @@ def test_one_builder_for_every_ending(tmp_path):
     with pytest.raises(ValueError, match="ending must be one of"):
         build_metrics(mission, ending="exploded", failure="x")
     assert math.isclose(crashed["execution_time_s"], 150.0 + 30.0)
+
+
+def test_the_builder_gives_the_env_episode_its_metrics():
+    """The Gymnasium env's episode (``SteppedMission``) through the same builder: every
+    metrics.json key equals the env's own record, collisions and manoeuvres included."""
+    gym = pytest.importorskip("gymnasium")
+    import auvsim.envs  # noqa: F401 - registers the env ids
+    from auvsim.envs import PlanFollowingPolicy
+    from auvsim.mission.metrics import METRIC_KEYS, build_metrics
+
+    env = gym.make(
+        "auvsim/Scenario-v0", scenario="open_water", planner="fcp", action="line",
+        overrides=[o for o in CHASED if not o.startswith(("scenario=", "seed="))],
+    )  # fmt: skip
+    policy = PlanFollowingPolicy(env.action_space)
+    obs, info = env.reset(seed=0)
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    stepped = env.unwrapped.mission
+    built = build_metrics(
+        stepped,
+        ending="env",
+        failure=stepped.failure,
+        arrival_t_s=stepped.arrival_t if stepped.reached else None,
+        wall_s=info["wall_s"],
+        planner="fcp",
+    )
+    env.close()
+    assert list(built) == list(METRIC_KEYS)
+    assert {k: info[k] for k in METRIC_KEYS} == built
+    assert (built["collisions"], built["emergency_maneuvers"]) == (1, 1)
