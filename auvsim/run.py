@@ -47,7 +47,7 @@ from auvsim.config.prepare import (
     write_config,
 )
 from auvsim.config.schema import ConfigError, compose
-from auvsim.mission.write_faults import WriteFault, writing
+from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, writing
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -155,7 +155,11 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
                 write_config(cfg, run_dir)
             m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
         except WriteFault as fault:
-            return _report_write_fault(fault, run_dir)
+            return _report_write_fault(fault, run_dir, mission)
+        if getattr(mission.recorder, "write_fault", None) is not None:
+            # The recorder said so in one line ("recording: cannot write ..."); the other
+            # files are written: a write fault all the same.
+            return EXIT_WRITE_FAULT
     except KeyboardInterrupt as exc:  # the files are written: say where, then stop (exit 130)
         if not (run_dir / "metrics.json").exists():  # stopped before the mission began
             _write_interrupted_before_start(mission, run_dir)
@@ -186,12 +190,14 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     return 1 if crashed else 0
 
 
-def _report_write_fault(fault, run_dir: Path) -> int:
+def _report_write_fault(fault, run_dir: Path, mission=None) -> int:
     """One line on stderr for a run stopped by a write fault: the file, the cause and the
-    complete files kept; exit status :data:`auvsim.mission.write_faults.EXIT_WRITE_FAULT`."""
-    from auvsim.mission.write_faults import EXIT_WRITE_FAULT
-
-    kept = [name for name in OUTPUT_FILES if (run_dir / name).is_file()]
+    complete files kept; exit status :data:`auvsim.mission.write_faults.EXIT_WRITE_FAULT`.
+    (A recording cut short by the same fault was reported by the recorder, on its own line.)"""
+    incomplete = set()
+    if getattr(getattr(mission, "recorder", None), "write_fault", None) is not None:
+        incomplete.add("recording.rrd")
+    kept = [n for n in OUTPUT_FILES if (run_dir / n).is_file() and n not in incomplete]
     tail = f"; kept in {run_dir}: {', '.join(kept)}" if kept else "; nothing of the run is kept"
     print(f"error: {fault.line()}{tail}", file=sys.stderr)
     return EXIT_WRITE_FAULT
@@ -466,8 +472,6 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except WriteFault as fault:  # e.g. writing an interrupted run's files on a full disk
-            from auvsim.mission.write_faults import EXIT_WRITE_FAULT
-
             print(f"error: {fault.line()}", file=sys.stderr)
             return EXIT_WRITE_FAULT
         except KeyboardInterrupt as exc:

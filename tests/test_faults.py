@@ -129,6 +129,28 @@ def test_full_disk_run_is_one_line_and_keeps_its_config(small_disk, tmp_path):
     assert "scenario:" in (run_dir / "config.yaml").read_text()
 
 
+def test_full_disk_under_the_recorder_is_one_line_per_file(small_disk, tmp_path):
+    """The recording fills the disk first (Rerun reports it on the child's stderr, in Rust's
+    words; the recorder turns it into one line), then trajectory.csv cannot be written."""
+    small_disk.remount("size=200k")
+    run_dir = small_disk.path / "run"
+    p = subprocess.run(
+        [
+            sys.executable, "-m", "auvsim.run", "scenario=open_water", "planner=ocip",
+            "mission.presense_s=0", "mission.max_time_s=30", "mission.record=true",
+            "quiet=true", f"hydra.run.dir={run_dir}",
+        ],
+        capture_output=True, text=True, timeout=300, env=cli_env(), cwd=tmp_path,
+    )  # fmt: skip
+    assert p.returncode == EXIT_WRITE_FAULT, p.stderr
+    full = "no space left on device (the disk is full)"
+    assert p.stderr.strip().splitlines() == [
+        f"recording: cannot write {run_dir / 'recording.rrd'}: {full}; the recording is incomplete",
+        f"error: cannot write {run_dir / 'trajectory.csv'}: {full}; kept in {run_dir}: config.yaml",
+    ]
+    assert not _temporary_files(run_dir)
+
+
 def _serial_sweep(out: Path, run_fn, runs: int = 4):
     spec = ex.load_experiment("table2").with_sizes(runs=runs)
     return ex.run_sweep(spec, out, run_fn=run_fn, backend="serial", progress=False, figures=False)

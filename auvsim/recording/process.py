@@ -29,6 +29,7 @@ from __future__ import annotations
 import os
 import pickle
 import queue
+import re
 import signal
 import struct
 import subprocess
@@ -45,10 +46,32 @@ _LEN = struct.Struct("<Q")  # each message: its length, then the pickled (name, 
 _CHILD = "from auvsim.recording.process import serve; serve()"
 
 
-def _spawn() -> subprocess.Popen:
+#: Rerun's file sink reports a failed write on stderr (from Rust, not as an exception), e.g.
+#: "ERROR re_log_encoding::rrd::file_sink: Failed to end log stream for /x/recording.rrd:
+#: Failed to write: No space left on device (os error 28)".
+_SINK_ERROR = re.compile(r"file_sink.*? (?:for|to) (?P<path>/\S+?):.*\(os error (?P<errno>\d+)\)")
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def _spawn(capture_stderr: bool) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-c", _CHILD], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+        [sys.executable, "-c", _CHILD],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE if capture_stderr else None,
     )
+
+
+def sink_write_fault(line: str):
+    """The :class:`~auvsim.mission.write_faults.WriteFault` a Rerun file-sink error line
+    reports, or None for any other line."""
+    from auvsim.mission.write_faults import WriteFault
+
+    found = _SINK_ERROR.search(_ANSI.sub("", line))
+    if found is None:
+        return None
+    err = int(found["errno"])
+    return WriteFault.of(OSError(err, os.strerror(err)), found["path"])
 
 
 def open_recorder(path: Path | None, *, recording_name: str = "auvsim", spawn_viewer: bool = False):
@@ -81,7 +104,17 @@ class RecorderProcess:
         self.live = False
         self.viewer_message = ""
         self._closed = False
-        self._proc = _spawn()
+        #: A write of the file that failed (a full disk, ...): read from the child's stderr,
+        #: where Rerun reports it; the recording is then incomplete.
+        self.write_fault = None
+        # A viewer spawned by the child inherits its stderr: keep that the terminal's.
+        self._proc = _spawn(capture_stderr=not spawn_viewer)
+        self._stderr_reader = None
+        if self._proc.stderr is not None:
+            self._stderr_reader = threading.Thread(
+                target=self._read_stderr, name="auvsim-recorder-stderr", daemon=True
+            )
+            self._stderr_reader.start()
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._submit("__init__", (self.path,), {"recording_name": recording_name,
                                                 "spawn_viewer": spawn_viewer})  # fmt: skip
@@ -130,6 +163,23 @@ class RecorderProcess:
         except OSError:
             pass
 
+    def _read_stderr(self) -> None:
+        """Forward the child's stderr, except Rerun's file-sink errors: the first becomes
+        :attr:`write_fault` (reported once, as one line, at :meth:`close`)."""
+        pipe = self._proc.stderr
+        try:
+            for raw in pipe:
+                line = raw.decode(errors="replace")
+                fault = sink_write_fault(line)
+                if fault is None:
+                    sys.stderr.write(line)
+                elif self.write_fault is None:
+                    self.write_fault = fault
+        except (OSError, ValueError):  # closed under us: nothing more to read
+            pass
+        finally:
+            pipe.close()
+
     def close(self, timeout_s: float = CLOSE_TIMEOUT_S) -> None:
         """Send the rest, let the child close the file, and collect its status; idempotent.
 
@@ -140,6 +190,10 @@ class RecorderProcess:
             return
         self._closed = True
         self._finish(timeout_s)
+        if self._stderr_reader is not None:
+            self._stderr_reader.join(timeout=2.0)  # the child has exited: its stderr ends
+        if self.write_fault is not None:
+            self.error = self.error or f"{self.write_fault.line()}; the recording is incomplete"
         if self.error is not None:
             print(f"recording: {self.error}", file=sys.stderr, flush=True)
 
@@ -161,7 +215,7 @@ class RecorderProcess:
                     f"the recorder did not finish within {timeout_s:g} s; "
                     f"{self.path or 'the recording'} may be incomplete"
                 )
-            for pipe in (self._proc.stdout, self._proc.stdin):
+            for pipe in (self._proc.stdout, self._proc.stdin):  # stderr: its reader's
                 try:
                     pipe.close()
                 except OSError:
