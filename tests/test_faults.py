@@ -196,6 +196,23 @@ def test_read_only_directory_under_a_running_sweep(small_disk, tmp_path):
     )
 
 
+def test_a_figure_that_does_not_fit_keeps_the_previous_one(small_disk):
+    small_disk.remount("size=16m")
+    out = small_disk.path / "sweep"
+    spec = ex.load_experiment("table2").with_sizes(runs=2)
+    ex.run_sweep(spec, out, run_fn=synthetic_run, backend="serial", progress=False)
+    png = out / "times_box.png"
+    before = png.read_bytes()
+    assert len(before) > 24 << 10
+    free = shutil.disk_usage(small_disk.path).free
+    (small_disk.path / "filler").write_bytes(b"\0" * (free - (24 << 10)))  # 24 KiB left
+    with pytest.raises(WriteFault) as info:  # a resume with nothing to fly redraws
+        ex.run_sweep(spec, out, run_fn=synthetic_run, backend="serial", progress=False)
+    assert info.value.line() == f"cannot write {png}: no space left on device (the disk is full)"
+    assert png.read_bytes() == before and not _temporary_files(out)
+    assert len(read_csv(out / "results.csv")) == 6  # rewritten before the figure, complete
+
+
 def test_results_directory_removed_under_a_running_sweep_is_one_line(tmp_path):
     out = tmp_path / "sweep"
     run_fn = functools.partial(_fault_after, 2, lambda: shutil.rmtree(out / "results"), counter=[])

@@ -9,6 +9,7 @@ over the first two grid axes, significant cells marked).
 from __future__ import annotations
 
 import math
+import os
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 from auvsim.experiment.spec import ExperimentSpec, GridAxis
 from auvsim.experiment.summary import per_world
 from auvsim.experiment.table import grid_cell_text
+from auvsim.mission.write_faults import writing
 
 _UNITS = {"s": "s", "m": "m", "j": "J", "mps": "m/s"}
 
@@ -103,7 +105,10 @@ def draw_figures(
             ax.legend(loc="lower left", fontsize="small")
             ax.set_title(textwrap.fill(fs.title or "Safety rate", 60), fontsize="medium")
         p = Path(out_dir) / fs.file
-        fig.savefig(p, dpi=120)
+        tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+        with writing(p, tmp):  # a full disk leaves the previous figure, not half a PNG
+            fig.savefig(tmp, dpi=120, format=p.suffix.lstrip(".") or "png")
+            os.replace(tmp, p)
         paths.append(p)
     return paths
 
