@@ -47,7 +47,7 @@ from auvsim.config.prepare import (
     write_config,
 )
 from auvsim.config.schema import ConfigError, compose
-from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, writing
+from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, is_machine_fault, writing
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -151,7 +151,8 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
 
     try:
         try:
-            with writing(run_dir / "config.yaml"):
+            config = run_dir / "config.yaml"
+            with writing(config, config):  # written straight to its name: no half file kept
                 write_config(cfg, run_dir)
             m = run_mission(cfg, world, run_dir, progress=not cfg.quiet, mission=mission).metrics
         except WriteFault as fault:
@@ -473,6 +474,11 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         except WriteFault as fault:  # e.g. writing an interrupted run's files on a full disk
             print(f"error: {fault.line()}", file=sys.stderr)
+            return EXIT_WRITE_FAULT
+        except OSError as exc:  # a write of the machine's making outside our own writers
+            if not is_machine_fault(exc):
+                raise
+            print(f"error: {WriteFault.of(exc).line()}", file=sys.stderr)
             return EXIT_WRITE_FAULT
         except KeyboardInterrupt as exc:
             if not getattr(exc, "reported", False):

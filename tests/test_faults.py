@@ -454,3 +454,25 @@ def test_the_builder_gives_the_env_episode_its_metrics():
     assert list(built) == list(METRIC_KEYS)
     assert {k: info[k] for k in METRIC_KEYS} == built
     assert (built["collisions"], built["emergency_maneuvers"]) == (1, 1)
+
+
+def test_a_mission_out_of_memory_is_a_failed_run_with_the_reason():
+    """A MemoryError inside the mission is recorded by the mission (``out of memory: ...``,
+    exit 1 from the CLI like a crash); the sweep's record of it is an error, its metrics kept."""
+    from auvsim.experiment.backends import death_reason, execute_task
+    from auvsim.experiment.spec import plan_runs
+    from auvsim.mission.safeguards import crash_failure
+
+    failure = crash_failure(MemoryError("Unable to allocate 8.00 GiB for an array"))
+    assert failure == "out of memory: MemoryError: Unable to allocate 8.00 GiB for an array"
+    task = plan_runs(ex.load_experiment("table2").with_sizes(runs=1))[0]
+
+    def oom_mission(overrides, run_dir=None):
+        return {**synthetic_run(overrides, run_dir), "failure": failure, "reached_goal": False}
+
+    rec = execute_task(oom_mission, task)
+    assert (rec["status"], rec["error"]) == ("error", failure)
+    assert rec["metrics"]["failure"] == failure
+    assert death_reason(-9).startswith("worker killed by signal 9 (SIGKILL)")
+    assert death_reason(-11) == "worker killed by signal 11 (SIGSEGV)"
+    assert death_reason(3) == "worker exited with status 3 in the middle of the run"

@@ -25,7 +25,7 @@ from auvsim.experiment.runfns import resolve_run_fn, run_fn_for_resume
 from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_experiments
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
-from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault
+from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, is_machine_fault
 
 
 def _fail(msg: str) -> int:
@@ -172,8 +172,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 130
-    except WriteFault as fault:
-        return _write_fault(fault, out_dir)
+    except OSError as e:  # a WriteFault, or a machine's fault outside our own writers
+        if not is_machine_fault(e):
+            raise
+        return _write_fault(WriteFault.of(e), out_dir)
     except ValueError as e:
         return _fail(" ".join(str(e).split()))
     print((out_dir / "summary.md").read_text(encoding="utf-8"))

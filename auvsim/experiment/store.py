@@ -131,8 +131,14 @@ class SweepLock:
             "host": socket.gethostname(),
             "started": _dt.datetime.now().isoformat(timespec="seconds"),
         }
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, json.dumps(info).encode(), 0)
+        try:
+            with writing(self.path):  # a full disk: one line, not a traceback
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, json.dumps(info).encode(), 0)
+        except BaseException:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+            raise
         self._fd = fd
 
     def release(self) -> None:
@@ -182,7 +188,8 @@ class ResultStore:
     def __init__(self, out_dir: Path):
         self.out_dir = Path(out_dir)
         self.dir = self.out_dir / "results"
-        self.dir.mkdir(parents=True, exist_ok=True)
+        with writing(self.dir):
+            self.dir.mkdir(parents=True, exist_ok=True)
 
     def path(self, run_id: str) -> Path:
         return self.dir / f"{run_id}.json"
