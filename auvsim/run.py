@@ -39,14 +39,14 @@ from omegaconf import OmegaConf
 
 from auvsim.config.prepare import (
     OUTPUT_FILES,
-    _one_line,
     build_world,
     check_planner_target,
     plain_config,
     prepare,
     write_config,
 )
-from auvsim.config.schema import ConfigError, compose
+from auvsim.config.schema import compose
+from auvsim.errors import ConfigError, first_line
 from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, is_machine_fault, writing
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
@@ -84,7 +84,9 @@ def build_mission(cfg, world, progress: bool):
     try:
         return Mission(cfg, world, recorder=None, progress=progress)
     except (ValueError, TypeError) as exc:
-        raise ConfigError(f"the configuration cannot build the mission: {_one_line(exc)}") from None
+        raise ConfigError(
+            f"the configuration cannot build the mission: {first_line(exc)}"
+        ) from None
 
 
 def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
@@ -341,7 +343,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
     try:
         parsed = OverridesParser.create().parse_overrides(overrides)
     except Exception as exc:  # noqa: BLE001 - Hydra's parser errors are many types
-        raise ConfigError(f"bad override: {_one_line(exc)}") from None
+        raise ConfigError(f"bad override: {first_line(exc)}") from None
     choices = []
     for o in parsed:
         key = o.get_key_element()
@@ -400,8 +402,8 @@ def app_help(overrides: list[str]) -> str:
             "== Config (override anything: key=value) ==",
             OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
             "",
-            "Every key with its unit: auvsim/config/schema.py; accepted ranges: "
-            "auvsim/config/validation.py.",
+            "Every key with its unit: auvsim/config/schema.py; "
+            "accepted ranges: auvsim/config/validation.py.",
         ]
     )
 
@@ -475,11 +477,6 @@ def main(argv: list[str] | None = None) -> int:
         except WriteFault as fault:  # e.g. writing an interrupted run's files on a full disk
             print(f"error: {fault.line()}", file=sys.stderr)
             return EXIT_WRITE_FAULT
-        except OSError as exc:  # a write of the machine's making outside our own writers
-            if not is_machine_fault(exc):
-                raise
-            print(f"error: {WriteFault.of(exc).line()}", file=sys.stderr)
-            return EXIT_WRITE_FAULT
         except KeyboardInterrupt as exc:
             if not getattr(exc, "reported", False):
                 print(f"interrupted ({exc or 'SIGINT'})", file=sys.stderr)
@@ -489,10 +486,13 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)  # fmt: skip
             return 1
         except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback
+            if is_machine_fault(exc):  # a full disk outside our own writers: a write fault
+                print(f"error: {WriteFault.of(exc).line()}", file=sys.stderr)
+                return EXIT_WRITE_FAULT
             if os.environ.get("AUVSIM_TRACEBACK"):
                 raise
             print(
-                f"error: internal error: {type(exc).__name__}: {_one_line(exc)} "
+                f"error: internal error: {type(exc).__name__}: {first_line(exc)} "
                 "(AUVSIM_TRACEBACK=1 shows the traceback)",
                 file=sys.stderr,
             )

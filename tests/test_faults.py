@@ -446,7 +446,7 @@ def test_the_builder_gives_the_env_episode_its_metrics():
         stepped,
         ending="env",
         failure=stepped.failure,
-        arrival_t_s=stepped.arrival_t if stepped.reached else None,
+        arrival_t_s=stepped.arrival_t_s if stepped.reached else None,
         wall_s=info["wall_s"],
         planner="fcp",
     )

@@ -6,7 +6,8 @@ whether carrying on is better. One implementation for the mission loop
 * :class:`ReplanRule`: each tick, is a re-plan due? ``interval`` mode: every
   ``replan.interval_s``; ``trigger`` mode: the trace of a reachable track's predicted position
   covariance exceeds S (Eq. 35, :func:`trace_trigger`), or the path ahead leaves the sensed
-  water / the plan is old (:class:`auvsim.onboard.resense.ResenseTrigger`, issue 11). Never more than
+  water / the plan is old (:class:`auvsim.onboard.resense.ResenseTrigger`, issue 11). Never more
+  than
   ``replan.max_replans``, and not in the last ``replan.min_remaining_s`` of the plan.
 * :class:`PathRest`: a path with its arc length, and the part still ahead of a progress along
   it (the rest flown by "carrying on", and control points spread over it to seed a re-plan).
@@ -63,6 +64,10 @@ class PathRest:
     def _at(self, q: np.ndarray) -> np.ndarray:
         return np.column_stack((np.interp(q, self.s, self.path[:, 0]),
                                 np.interp(q, self.s, self.path[:, 1])))  # fmt: skip
+
+    def point_at(self, s_m: float) -> np.ndarray:
+        """The point at arc length ``s_m`` (clamped to the ends) -> (2,) [m]."""
+        return self._at(np.array([min(max(s_m, 0.0), self.length_m)]))[0]
 
     def rest(self, progress_m: float, from_xy: np.ndarray) -> np.ndarray | None:
         """The path beyond ``progress_m``, starting at ``from_xy`` -> (m, 2), or None when less
