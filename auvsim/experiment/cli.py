@@ -153,6 +153,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         prepare_out_dir(out_dir)
     except (ValueError, TypeError, KeyError, json.JSONDecodeError, UnicodeDecodeError) as e:
         return _fail(" ".join(str(e).split()) if isinstance(e, ValueError) else one_line(e))
+    return _sweep(cfg, spec, out_dir, run_fn, workers, extra)
+
+
+def _sweep(cfg, spec: ExperimentSpec, out_dir: Path, run_fn, workers: int, extra) -> int:
+    """Run the checked sweep and print its summary -> the exit status (see :func:`main`)."""
     try:
         res = run_sweep(
             spec,
@@ -184,5 +189,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"results: {out_dir / 'results.csv'}  summary: {out_dir / 'summary.md'}")
     n_err = sum(r.get("status") != "ok" for r in res.records.values())
     if n_err:
-        print(f"{n_err} run(s) raised; see the error column of results.csv", file=sys.stderr)
+        print(f"{n_err} run(s) raised or lost their worker; see the error column of results.csv",
+              file=sys.stderr)  # fmt: skip
     return 0

@@ -104,6 +104,9 @@ def run_sweep(
             are checked against the app config by the CLI (:func:`check_grid_config`).
         KeyboardInterrupt, SystemExit: from the run function or the user; finished runs are
             stored and the outputs rebuilt before re-raising.
+        WriteFault: a file of the sweep (or a run's own file) could not be written: the disk
+            is full, the directory read-only or removed; every record stored before is intact,
+            no temporary file is left, and a resume flies the rest.
     """
     if backend not in backends.BACKENDS:
         raise ValueError(f"backend must be one of {backends.BACKENDS}, got {backend!r}")
@@ -178,15 +181,7 @@ def _run_locked(
 
     stop: BaseException | None = None  # an interrupt, or a write fault (a full disk, ...)
     try:
-        if not todo:
-            pass
-        elif backend == "serial":
-            for t in todo:
-                record(backends.execute_task(run_fn, t, run_dir(t)))
-        elif backend == "process":
-            backends.run_process(run_fn, todo, run_dir, workers, mp_start, record)
-        else:
-            backends.run_ray(run_fn, todo, run_dir, workers, ray_address, record)
+        _fly(backend, run_fn, todo, run_dir, workers, mp_start, ray_address, record)
     except BaseException as exc:  # the outputs are rebuilt from what is stored, then re-raised
         stop = exc
     bar.close()
@@ -202,6 +197,19 @@ def _run_locked(
     return SweepResult(
         out_dir, tuple(tasks), tuple(executed), records, summary, tuple(sorted(damaged))
     )
+
+
+def _fly(backend, run_fn, todo, run_dir, workers, mp_start, ray_address, record) -> None:
+    """Fly the runs ``todo`` on ``backend``, handing each record to ``record``."""
+    if not todo:
+        return
+    if backend == "serial":
+        for t in todo:
+            record(backends.execute_task(run_fn, t, run_dir(t)))
+    elif backend == "process":
+        backends.run_process(run_fn, todo, run_dir, workers, mp_start, record)
+    else:
+        backends.run_ray(run_fn, todo, run_dir, workers, ray_address, record)
 
 
 class _NoBar:
