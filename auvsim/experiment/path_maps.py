@@ -59,7 +59,7 @@ def run_dirs_for_world(
 ) -> list[tuple[str, Path, RunTask]]:  # fmt: skip
     """(arm, run directory, task) of execution 0 of ``world`` (grid cell 0) for each arm; a
     run without a directory holding its plans is flown into ``<out_dir>/maps/<run_id>``."""
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     tasks = {
         t.arm: t
