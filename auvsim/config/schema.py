@@ -166,6 +166,8 @@ class ObstacleSpec:
     vx: float = 0.0
     vy: float = 0.0
     radius: float = 5.0
+    # motion=ct: this obstacle's turn rate [rad/s] (> 0 counter-clockwise); None = drawn.
+    turn_rate_rad_s: float | None = None
 
 
 @dataclass
@@ -185,6 +187,12 @@ class ObstaclesConfig:
     random: ObstacleGenerator = field(default_factory=ObstacleGenerator)
     q: float = 3e-4  # Eq. 7 process-noise intensity q [m/s^1.5] (CV "in a period", Sec. 2.2)
     truth_dt_s: float = 1.0
+    # Issue 24 (auvsim/world/obstacle_motion.py): cv (the paper's) | ct (a constant turn per
+    # obstacle) | switching (a Markov chain of straight runs and turns).
+    motion: str = "cv"
+    turn_rate_range_rad_s: list[float] = field(default_factory=lambda: [0.005, 0.02])
+    mean_straight_s: float = 150.0  # switching: mean sojourn of a straight run [s]
+    mean_turn_s: float = 100.0  # switching: mean sojourn of a turn [s]
 
 
 @dataclass
@@ -337,10 +345,23 @@ class MissionConfig:
 
 
 @dataclass
+class TrackerConfig:
+    """The onboard obstacle tracker (issue 24): cv (the paper's Eq. 6-7 Kalman filter per
+    track) | imm (filterpy's IMM of a CV and a coordinated-turn model, planner/tracking/imm.py,
+    its Markov chain and turn-rate prior taken from scenario.obstacles)."""
+
+    obstacle_model: str = "cv"
+
+
+OBSTACLE_MODELS = ("cv", "imm")
+
+
+@dataclass
 class AppConfig:
     scenario: ScenarioConfig = MISSING
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     mission: MissionConfig = field(default_factory=MissionConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
     seed: int = 0
     env_seed: int | None = (
         None  # None = seed; a different value varies only the truth world's noise
@@ -440,6 +461,20 @@ def _finite(name: str, value: Any) -> None:
     )
 
 
+def _check_obstacle_motion(obs) -> None:
+    """Issue 24: the obstacles' motion model and its turn-rate range."""
+    motions = ("cv", "ct", "switching")  # auvsim.world.obstacle_motion.MOTIONS
+    _check(
+        obs.motion in motions,
+        f"scenario.obstacles.motion {obs.motion!r} unknown; accepted: {', '.join(motions)}",
+    )
+    rr = list(obs.turn_rate_range_rad_s)
+    _check(
+        len(rr) == 2 and rr[0] <= rr[1],
+        f"scenario.obstacles.turn_rate_range_rad_s must be [low, high] with low <= high; got {rr}",
+    )
+
+
 def validate(cfg: DictConfig) -> None:
     """Semantic checks beyond the schema's types. Raises :class:`ConfigError` (one line).
 
@@ -504,6 +539,12 @@ def validate(cfg: DictConfig) -> None:
             _check(o.radius > 0, f"scenario.obstacles.explicit[{i}].radius must be > 0")
     for s in sc.obstacles.random.speeds_mps:
         _check(s >= 0, f"obstacle speeds must be >= 0; got {s}")
+    _check_obstacle_motion(sc.obstacles)
+    _check(
+        cfg.tracker.obstacle_model in OBSTACLE_MODELS,
+        f"tracker.obstacle_model {cfg.tracker.obstacle_model!r} unknown; accepted: "
+        f"{', '.join(OBSTACLE_MODELS)}",
+    )
 
     pl = cfg.planner
     names = PLANNER_NAMES + tuple(PLANNER_ALIASES)

@@ -292,18 +292,28 @@ def _sensors(cfg, streams: RandomStreams) -> tuple[Sonar, HADCP]:
     return sonar, hadcp
 
 
-def _trackers(cfg, sonar: Sonar) -> tuple[ObstacleTracker, VortexTracker]:
+def _trackers(cfg, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     """PMHT trackers whose models match the truth (Eq. 7 intensities) and the sensors."""
     sc = cfg.scenario
     son, had = sc.sensors.sonar, sc.sensors.hadcp
-    obstacle_tracker = ObstacleTracker(
-        TrackerSettings(
-            q=float(sc.obstacles.q),
-            measurement_std=(float(son.sigma_m), float(son.sigma_m)),
-            p_detect=float(son.p_detect),
-            clutter_density=max(sonar.settings.clutter_density, _TINY),
-        )
+    obstacle_settings = TrackerSettings(
+        q=float(sc.obstacles.q),
+        measurement_std=(float(son.sigma_m), float(son.sigma_m)),
+        p_detect=float(son.p_detect),
+        clutter_density=max(sonar.settings.clutter_density, _TINY),
     )
+    if cfg.tracker.obstacle_model == "imm":  # issue 24; filterpy is imported only here
+        from planner.tracking.imm import IMMObstacleTracker, IMMSettings
+
+        obs = sc.obstacles  # the IMM's chain and turn-rate prior match the truth's
+        imm = IMMSettings.for_turn_rates(
+            *(float(v) for v in obs.turn_rate_range_rad_s),
+            float(obs.mean_straight_s),
+            float(obs.mean_turn_s),
+        )
+        obstacle_tracker = IMMObstacleTracker(obstacle_settings, imm)
+    else:
+        obstacle_tracker = ObstacleTracker(obstacle_settings)
     vortex_tracker = VortexTracker(
         replace(
             TrackerSettings.vortices(),

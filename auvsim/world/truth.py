@@ -12,7 +12,9 @@ Motion models (paper Sec. 2.2-2.3):
 * vortex centres: constant velocity plus process noise, Eq. 11 with F_CV and Q of Eq. 7
   (white-noise acceleration of intensity ``q_centre``); strength Γ and radius δ random-walk with
   intensities ``q_gamma``/``q_delta`` (per sqrt(s));
-* obstacles: Eq. 6-7 with intensity ``obstacles.q``.
+* obstacles: Eq. 6-7 with intensity ``obstacles.q`` (``obstacles.motion: cv``, the paper's),
+  or coordinated turns / a straight-turn Markov switch with the same noise
+  (``ct``, ``switching``: :mod:`auvsim.world.obstacle_motion`, issue 24).
 
 Trajectories are sampled every ``truth_dt_s`` over a fixed horizon (``TRUTH_HORIZON_S``, the
 default mission limit of 3000 s plus 100 s) when the world is generated, whatever the caller's
@@ -28,6 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvsim.world.current_parts import build_parts, onboard_prior, resolve_parts
+from auvsim.world.obstacle_motion import (
+    MOTIONS,
+    constant_turn_rates,
+    simulate_turning,
+    switching_turn_rates,
+)
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
@@ -49,6 +57,7 @@ TRUTH_HORIZON_S = 3100.0
 # so adding one never changes the draws of the others.
 STREAM_NAMES = (
     "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
+    "manoeuvres",
 )  # fmt: skip
 
 
@@ -239,7 +248,7 @@ class TruthWorld:
         else:
             x0, radii = _initial_obstacles(obs.random, chart, start, w, h, layout)
         if len(x0):
-            obstacle_track = simulate_cv(x0, float(obs.q), dt_o, n_o, noise)
+            obstacle_track = _simulate_obstacles(obs, x0, dt_o, n_o, noise, streams)
         else:
             obstacle_track = np.zeros((n_o + 1, 0, 4))
         if dt_o != dt_v:  # keep one time base: resample obstacles onto the vortex clock
@@ -264,6 +273,32 @@ class TruthWorld:
             background=background,
             prior=onboard_prior(scenario, parts),
         )
+
+
+def _simulate_obstacles(
+    obs, x0: np.ndarray, dt_s: float, n_steps: int, noise: np.random.Generator, streams
+) -> np.ndarray:
+    """(n_steps + 1, K, 4) obstacle states under ``obs.motion`` (cv | ct | switching).
+
+    The ``manoeuvres`` stream gives one child generator per obstacle; a CV world never
+    touches it (so the paper's worlds draw exactly what they drew before issue 24).
+    """
+    if obs.motion == "cv":
+        return simulate_cv(x0, float(obs.q), dt_s, n_steps, noise)
+    rngs = streams.generator("manoeuvres").spawn(len(x0))
+    rate_range = (float(obs.turn_rate_range_rad_s[0]), float(obs.turn_rate_range_rad_s[1]))
+    if obs.motion == "ct":
+        rates = constant_turn_rates(rngs, n_steps, rate_range)
+        for k, o in enumerate(obs.explicit or []):  # an explicit rate overrides the draw
+            if o.get("turn_rate_rad_s") is not None:
+                rates[:, k] = float(o.turn_rate_rad_s)
+    elif obs.motion == "switching":
+        rates = switching_turn_rates(
+            rngs, n_steps, dt_s, float(obs.mean_straight_s), float(obs.mean_turn_s), rate_range
+        )
+    else:
+        raise ValueError(f"unknown obstacle motion {obs.motion!r}; known: {', '.join(MOTIONS)}")
+    return simulate_turning(x0, rates, float(obs.q), dt_s, noise)
 
 
 def _simplest(f: CurrentField) -> CurrentField:

@@ -101,7 +101,8 @@ def predict_tracks(tracks: Sequence[Track], t_s: float) -> tuple[np.ndarray, np.
     """Predict track snapshots to time ``t_s`` (>= each track's time) -> x (K, n), P (K, n, n).
 
     One exact CV step over the gap (Eq. 7 with T = gap), so it equals any number of
-    smaller steps. All tracks must share the state size.
+    smaller steps; an IMM track (``Track.modes``) is one IMM prediction over the gap, reduced
+    to its mixture's mean and covariance. All tracks must share the state size.
     """
     if not tracks:
         return np.zeros((0, 4)), np.zeros((0, 4, 4))
@@ -111,6 +112,13 @@ def predict_tracks(tracks: Sequence[Track], t_s: float) -> tuple[np.ndarray, np.
         if dt < -1e-9:
             raise ValueError(f"cannot predict track {tr.id} at t={tr.t_s} back to {t_s}")
         dt = max(dt, 0.0)
+        if tr.modes is not None:
+            from planner.tracking.imm import predict_mixture  # filterpy: only for IMM tracks
+
+            x, P = predict_mixture(tr.modes, dt, 0.0, 0)
+            xs.append(x[0, :4])
+            Ps.append(P[0, :4, :4])
+            continue
         n_extra = tr.x.size - 4
         F = cv_transition(dt, n_extra)
         Q = cv_process_noise(dt, tr.q, tr.random_walk_q if n_extra else ())
@@ -218,6 +226,32 @@ def _radii(tracks: Sequence[Track], radii, settings: ForecastSettings) -> np.nda
     return radii
 
 
+def _replace_mixture_predictions(
+    tracks: Sequence[Track], t0_s: float, s: ForecastSettings, xs: np.ndarray, Ps: np.ndarray
+) -> None:
+    """Overwrite, in ``xs`` (K, N, 4) and ``Ps`` (K, N, 4, 4), the rows of IMM tracks.
+
+    An IMM track (``Track.modes``, issue 24) is predicted as its mixture: one IMM prediction
+    to ``t0_s``, then N - 1 of T_s, each mixing its modes through the Markov chain of that
+    step before the mode-conditioned predictions (CV, CT), reduced to the mixture's mean and
+    covariance ``Σ μ_j (P_j + (x_j - x̄)(x_j - x̄)ᵀ)`` (:func:`planner.tracking.imm.predict_mixture`).
+    One disk per track and map: the spread between the modes is in that covariance, so the
+    Eq. 8 radius grows to cover where a turning and a straight-running boat would part; a disk
+    per mode would be tighter while the modes overlap but doubles the obstacles the path
+    evaluator checks, and ForecastMaps keeps one disk per track.
+    """
+    for k, tr in enumerate(tracks):
+        if tr.modes is None:
+            continue
+        from planner.tracking.imm import predict_mixture  # filterpy: only for IMM tracks
+
+        gap = float(t0_s) - tr.t_s
+        if gap < -1e-9:
+            raise ValueError(f"cannot predict track {tr.id} at t={tr.t_s} back to {t0_s}")
+        x, P = predict_mixture(tr.modes, max(gap, 0.0), s.interval_s, s.n_maps - 1)
+        xs[k], Ps[k] = x[:, :4], P[:, :4, :4]
+
+
 def kalman_forecast(
     obstacle_tracks: Sequence[Track],
     vortex_tracks: Sequence[Track],
@@ -229,7 +263,8 @@ def kalman_forecast(
     """FCP/FEP forecast maps M_1..M_N from the tracks (Eq. 8, 20-24).
 
     Every track is predicted to ``t0_s`` (one exact CV step from its last scan), then
-    N - 1 steps of T_s (Eq. 20-24). Map j: obstacle centre and velocity = predicted mean;
+    N - 1 steps of T_s (Eq. 20-24); an IMM track (issue 24) as its mode mixture instead.
+    Map j: obstacle centre and velocity = predicted mean;
     no-fly radius = obstacle radius + safety margin + R_η(P_xy(k+j|k)); current = the
     Lamb-Oseen field (Eq. 10) of the predicted vortex parameters (CV centres, held Γ, δ).
     Plus ``background`` when given: the non-vortex part (the onboard prior and the
@@ -257,6 +292,7 @@ def kalman_forecast(
                 n - 1,
             )  # unit-intensity accumulation, scaled by q² below
             Ps = Ps + q2[:, None, None, None] * Pq[None]
+        _replace_mixture_predictions(obstacle_tracks, t0_s, s, xs, Ps)
         r_eta = no_fly_radius(Ps[..., :2, :2], s.eta, s.radius_method)  # (K, N)
         xy = np.swapaxes(xs[..., :2], 0, 1)
         v = np.swapaxes(xs[..., 2:4], 0, 1)

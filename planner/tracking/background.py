@@ -7,8 +7,8 @@ uniform, slowly varying flow ``b(t)`` with a trend:
 
 * state ``[u, v, u̇, v̇]`` (m/s, m/s²): the CV model of Eq. 6-7 written for a velocity
   instead of a position, Φ = :func:`planner.tracking.motion_model.cv_transition`, Q =
-  :func:`planner.tracking.motion_model.cv_process_noise` with intensity ``q`` [m/s^2.5] (white noise on
-  the trend's rate; a tide of amplitude A has ``|b̈| <= A ω²`` ≈ 2·10⁻⁸ A m/s³ for M2);
+  :func:`planner.tracking.motion_model.cv_process_noise` with intensity ``q`` [m/s^2.5] (white
+  noise on the trend's rate; a tide of amplitude A has ``|b̈| <= A ω²`` ≈ 2·10⁻⁸ A m/s³ for M2);
 * measurement ``z = [u, v] + noise`` (H selects the velocity), the mean water velocity over
   the beam after the vortices (and any onboard prior) are taken out, Eq. 32-33;
 * prior: zero mean flow with ``prior_speed_std_mps`` per axis and zero trend with

@@ -6,9 +6,9 @@ vortex's Γ and δ), discretised exactly for any time step, so that one predicti
 gap equals many short ones (a track may coast any time). :func:`kalman_update` is the
 measurement update after such a prediction (Eq. 32-33), in the Joseph form.
 
-Used by the trackers (:mod:`planner.tracking.tracks`), the forecast (:mod:`planner.forecast`), the
-mean-flow filter (:mod:`planner.tracking.background`) and the simulated truth (``auvsim.world.truth``);
-numpy only.
+Used by the trackers (:mod:`planner.tracking.tracks`), the forecast (:mod:`planner.forecast`),
+the mean-flow filter (:mod:`planner.tracking.background`) and the simulated truth
+(``auvsim.world.truth``); numpy only.
 """
 
 from __future__ import annotations

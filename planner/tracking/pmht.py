@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["batch_smoother", "pmht_weights", "synthetic_measurements"]
+__all__ = ["batch_smoother", "mixture_weights", "pmht_weights", "synthetic_measurements"]
 
 _LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -175,3 +175,42 @@ def batch_smoother(ax, aP, anchor, Fs, Qs, zt, eff, use, R, meas_idx):
         xs[:, k] = np.where(valid, xk, xs[:, k])
         Ps[:, k] = np.where(valid[..., None], Pk, Ps[:, k])
     return xs, Ps, xp[:, -1], Pp[:, -1]
+
+
+def mixture_weights(
+    z: np.ndarray,
+    means: np.ndarray,
+    covs: np.ndarray,
+    probs: np.ndarray,
+    R: np.ndarray,
+    p_detect: float,
+    clutter_density: float,
+) -> np.ndarray:
+    """PMHT's E-step of one scan against Gaussian-mixture predictions (the IMM's, issue 24).
+
+    Each track's predicted measurement density is ``Σ_j c̄_j N(z; μ_j, Σ_j + R)``, a mixture
+    over its motion modes; a return's weight to track m is ``p_d f_m(z)`` over the sum of
+    all tracks' and the clutter density (the single-scan form of :func:`pmht_weights`).
+
+    Args:
+        z: (m, d) returns; means: (M, r, d) mode-predicted positions; covs: (M, r, d, d) their
+            covariances; probs: (M, r) predicted mode probabilities; R: (d, d).
+
+    Returns:
+        (M, m) posterior weights (one minus a column's sum is the clutter weight).
+    """
+    M, m, d = means.shape[0], z.shape[0], z.shape[1]
+    if m == 0 or M == 0:
+        return np.zeros((M, m))
+    S = covs + R  # (M, r, d, d)
+    _, logdet = np.linalg.slogdet(S)
+    nu = z[None, None] - means[:, :, None, :]  # (M, r, m, d)
+    maha = np.einsum("krmd,krmd->krm", nu, np.linalg.solve(S[:, :, None], nu[..., None])[..., 0])
+    with np.errstate(divide="ignore"):
+        log_mode = np.log(probs)[..., None] - 0.5 * (maha + logdet[..., None] + d * _LOG_2PI)
+    top_mode = log_mode.max(axis=1, keepdims=True)
+    ll = np.log(p_detect) + top_mode[:, 0] + np.log(np.exp(log_mode - top_mode).sum(axis=1))
+    log_c = np.log(clutter_density)
+    top = np.maximum(ll.max(axis=0), log_c)
+    num = np.exp(ll - top)
+    return num / (num.sum(axis=0) + np.exp(log_c - top))

@@ -45,7 +45,8 @@ prediction is :mod:`planner.tracking.motion_model`; their public functions are r
 
 **Why not filterpy's ``KalmanFilter``.** Each track's filter is two arrays (x, P) and the
 two textbook steps: ``x = Φ x, P = Φ P Φᵀ + Q`` and the update of Eq. 32-33. filterpy's
-``KalmanFilter`` computes the same (``tests/planner/tracking/test_tracking.py`` holds the two equal),
+``KalmanFilter`` computes the same (``tests/planner/tracking/test_tracking.py`` holds the two
+equal),
 but importing it imports all of ``scipy.stats`` (about 0.3 s, a tenth of the main job's
 warm wall time, paid again by the recorder's child process, which unpickles tracks), so the
 tracker keeps the arrays itself and filterpy is the tests' reference. The chi-square gates
@@ -65,6 +66,7 @@ from planner.tracking.motion_model import cv_process_noise, cv_transition, kalma
 from planner.tracking.pmht import pmht_weights, synthetic_measurements
 
 __all__ = [
+    "ModeMixture",
     "ObstacleTracker",
     "PMHTTracker",
     "Track",
@@ -229,6 +231,8 @@ class Track:
     n_scans: int
     q: float = 0.0
     random_walk_q: tuple[float, ...] = ()
+    #: The motion modes of an IMM track (issue 24; ``planner.tracking.imm``), None for CV.
+    modes: ModeMixture | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -243,6 +247,29 @@ class Track:
         return self.P[:2, :2]
 
 
+@dataclass(frozen=True)
+class ModeMixture:
+    """The modes of an IMM track (:mod:`planner.tracking.imm`), plain arrays for the forecast.
+
+    Attributes:
+        x: (r, 5) mode-conditioned states ``[x, y, vx, vy, ω]`` (r = 2: CV, CT).
+        P: (r, 5, 5) their covariances.
+        probabilities: (r,) mode probabilities μ (sum 1).
+        mean_sojourn_s: mean time in each mode [s] (the Markov chain).
+        q: white acceleration noise of both modes [m/s^1.5] (Eq. 7).
+        turn_rate_std_rad_s: σ_ω, the CV mode's turn-rate prior [rad/s].
+        turn_rate_q: random-walk intensity of ω in the CT mode [rad/s^1.5].
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    probabilities: np.ndarray
+    mean_sojourn_s: tuple[float, float]
+    q: float
+    turn_rate_std_rad_s: float
+    turn_rate_q: float
+
+
 @dataclass
 class _TrackState:
     id: int
@@ -255,6 +282,8 @@ class _TrackState:
     # Per scan serial in the window: prior (x⁻, P⁻) and posterior (x⁺, P⁺) of the filter.
     prior: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     post: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    #: A filter object of a subclass (the IMM of planner.tracking.imm); None: x, P are it.
+    filter: object | None = None
 
 
 # --------------------------------------------------------------------------------------
@@ -351,12 +380,7 @@ class PMHTTracker:
 
         # 1. Predict every filter to the scan time (exact for any gap).
         for tr in self._tracks:
-            dt = t_s - tr.t_s
-            F = cv_transition(dt, self.n_extra)
-            Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
-            tr.x = F @ tr.x
-            tr.P = F @ tr.P @ F.T + Q
-            tr.t_s = float(t_s)
+            self._predict_track(tr, float(t_s))
             tr.prior[serial] = (tr.x.copy(), tr.P.copy())
             for d in (tr.prior, tr.post):
                 for old in [k for k in d if k not in keep]:
@@ -377,7 +401,7 @@ class PMHTTracker:
             rows = np.flatnonzero(assigned == j)
             if rows.size:
                 R = self.R if measurement_covs is None else measurement_covs[rows[0]]
-                tr.x, tr.P = kalman_update(tr.x, tr.P, z[rows[0]], self.H, R)
+                self._update_track(tr, z[rows[0]], R)
                 tr.hits.append(True)
                 tr.misses = 0
             else:  # a miss: the prediction stands
@@ -419,6 +443,25 @@ class PMHTTracker:
         self.last_assignment = out
         self.t_s = float(t_s)
 
+    # -- the per-track filter (a subclass may run another filter: planner.tracking.imm) --
+
+    def _predict_track(self, tr: _TrackState, t_s: float) -> None:
+        """Predict one track's filter to ``t_s`` (Eq. 6-7, exact for any gap)."""
+        dt = t_s - tr.t_s
+        F = cv_transition(dt, self.n_extra)
+        Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
+        tr.x = F @ tr.x
+        tr.P = F @ tr.P @ F.T + Q
+        tr.t_s = t_s
+
+    def _update_track(self, tr: _TrackState, z: np.ndarray, R: np.ndarray) -> None:
+        """Update one track's filter with its assigned measurement (Eq. 32-33, Joseph form)."""
+        tr.x, tr.P = kalman_update(tr.x, tr.P, z, self.H, R)
+
+    def _modes(self, tr: _TrackState) -> ModeMixture | None:
+        """The motion modes a snapshot carries (None: a single CV filter)."""
+        return None
+
     # -- internals ----------------------------------------------------------------------
 
     def _snapshot(self, tr: _TrackState) -> Track:
@@ -436,6 +479,7 @@ class PMHTTracker:
             n_scans=len(tr.hits),
             q=self.settings.q,
             random_walk_q=self.settings.random_walk_q,
+            modes=self._modes(tr),
         )
 
     def _birth(
@@ -464,10 +508,28 @@ class PMHTTracker:
         return np.einsum("mrd,mrd->mr", nu, sol)
 
     def _associate(self, z_new: np.ndarray) -> np.ndarray:
-        """PMHT EM over the window (:mod:`planner.tracking.pmht`), then Eq. 18 on the newest scan.
+        """PMHT weights of the newest scan, then Eq. 18 on it.
 
         Returns the index of the track each row of ``z_new`` is assigned to (-1: none).
         """
+        tracks = self._tracks
+        w_new = self._newest_weights(z_new)
+        self.last_weights = np.vstack([1.0 - w_new.sum(axis=0, keepdims=True), w_new])
+        # Eq. 18: each measurement to its most probable source (clutter included), within
+        # the gate of that track's filter prediction; one measurement per track per scan.
+        d2 = self._gate_d2(tracks, z_new)
+        best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
+        assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
+        for m in range(len(tracks)):
+            g = self._gate if tracks[m].confirmed else self._tentative_gate
+            rows = np.flatnonzero((best == m) & (d2[m] <= g))
+            if rows.size:
+                assigned[rows[np.argmax(w_new[m, rows])]] = m
+        return assigned
+
+    def _newest_weights(self, z_new: np.ndarray) -> np.ndarray:
+        """PMHT EM over the window (:mod:`planner.tracking.pmht`) -> the newest scan's
+        weights (M, m), row = track."""
         s = self.settings
         tracks = self._tracks
         M, n = len(tracks), self.n
@@ -500,22 +562,10 @@ class PMHTTracker:
                 ser = scans[k][0]
                 X[m, k], P[m, k] = tr.post[ser] if ser in tr.post else tr.prior[ser]
         # PMHT's EM over the window: the newest scan's weights (M, m_new), row = track.
-        w_new = pmht_weights(
+        return pmht_weights(
             [zz for _, _, zz in scans], anchor, ax, aP, X, P, Fs, Qs, self.R, self._meas_idx,
             p_detect=s.p_detect, clutter_density=s.clutter_density, iterations=s.pmht_iterations,
         )  # fmt: skip
-        self.last_weights = np.vstack([1.0 - w_new.sum(axis=0, keepdims=True), w_new])
-        # Eq. 18: each measurement to its most probable source (clutter included), within
-        # the gate of that track's filter prediction; one measurement per track per scan.
-        d2 = self._gate_d2(tracks, z_new)
-        best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
-        assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
-        for m in range(M):
-            g = self._gate if tracks[m].confirmed else self._tentative_gate
-            rows = np.flatnonzero((best == m) & (d2[m] <= g))
-            if rows.size:
-                assigned[rows[np.argmax(w_new[m, rows])]] = m
-        return assigned
 
 
 class ObstacleTracker(PMHTTracker):
