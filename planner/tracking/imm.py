@@ -57,6 +57,7 @@ __all__ = [
     "ct_step",
     "markov_transition",
     "mixture_from_modes",
+    "new_imm",
     "predict_mixture",
 ]
 
@@ -214,7 +215,7 @@ class TimedIMM(IMMEstimator):
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
 
 
-def _new_imm(q: float, s: IMMSettings, x: np.ndarray, P: np.ndarray, mu: np.ndarray) -> TimedIMM:
+def new_imm(q: float, s: IMMSettings, x: np.ndarray, P: np.ndarray, mu: np.ndarray) -> TimedIMM:
     """An IMM whose two modes start from states x (2, 5), covariances P (2, 5, 5)."""
     filters = [ConstantVelocityKF(q, s.turn_rate_std_rad_s), CoordinatedTurnUKF(q, s.turn_rate_q)]
     for f, xj, Pj in zip(filters, x, P, strict=True):
@@ -246,7 +247,7 @@ def predict_mixture(
     Returns the combined means (n_steps + 1, 5) and covariances (n_steps + 1, 5, 5).
     """
     s = IMMSettings(*modes.mean_sojourn_s, modes.turn_rate_std_rad_s, modes.turn_rate_q)
-    imm = _new_imm(modes.q, s, modes.x, modes.P, modes.probabilities)
+    imm = new_imm(modes.q, s, modes.x, modes.P, modes.probabilities)
     _predict_in_substeps(imm, first_dt_s)
     xs, Ps = [imm.x.copy()], [imm.P.copy()]
     for _ in range(n_steps):
@@ -304,7 +305,7 @@ class IMMObstacleTracker(PMHTTracker):
         P = np.zeros((N_STATE, N_STATE))
         P[:4, :4] = tr.P
         P[4, 4] = s.turn_rate_std_rad_s**2
-        tr.filter = _new_imm(self.settings.q, s, np.stack([x, x]), np.stack([P, P]), s.stationary)
+        tr.filter = new_imm(self.settings.q, s, np.stack([x, x]), np.stack([P, P]), s.stationary)
         return tr
 
     def _modes(self, tr) -> ModeMixture:
