@@ -1,12 +1,12 @@
 # Issue 24: Fig. 10's experiment on boats that turn (scenario manoeuvring_obstacles): FEP's safety
 # rate against the safety distance with the paper's CV tracker and with the IMM (CV + coordinated
 # turn, filterpy), SEP as the reference. As in `safety`, nothing re-plans and the online collision
-# avoidance is off, so the clearance is that of the planned path as flown. 30 worlds keep it to a
-# few minutes on two cores (`runs=100` for the paper's count).
+# avoidance is off, so the clearance is that of the planned path as flown. 20 worlds keep it to a
+# few minutes on two cores (about 6 min on a loaded one; `runs=100` for the paper's count).
 name: safety_manoeuvring
 title: "Safety rate against safety distance on manoeuvring boats: FEP with CV vs IMM tracks"
 scenario: manoeuvring_obstacles
-runs: 30
+runs: 20
 executions: 1
 base_seed: 0
 overrides: ["mission.replan.mode=none", "mission.safety_distance_m=0"]
