@@ -273,7 +273,7 @@ class IMMObstacleTracker(PMHTTracker):
 
     Tracks report the combined estimate's ``[x, y, vx, vy]`` block as ``x``/``P`` (what the
     mission, the metrics and Eq. 35 read) and the modes in ``Track.modes`` (what the forecast
-    predicts from).
+    predicts from). Tentative tracks run the CV filter (``modes`` None) until confirmed.
     """
 
     def __init__(
@@ -286,39 +286,56 @@ class IMMObstacleTracker(PMHTTracker):
         self.imm_settings = imm or IMMSettings()
 
     # -- the per-track filter (hooks of PMHTTracker.step) ------------------------------
+    # A tentative track keeps the CV tracker's Kalman filter; its IMM starts from that filter
+    # at the first prediction after confirmation. Tentative tracks are mostly clutter (10
+    # false alarms a scan keep about 30 of them alive, each for up to confirm_n scans): an IMM
+    # for each made the tracker 3 x slower than the CV one, and over their few scans (10 s) a
+    # boat's turn is not yet visible.
 
     def _predict_track(self, tr, t_s: float) -> None:
+        if tr.filter is None and tr.confirmed:
+            tr.filter = self._imm_from_cv(tr.x, tr.P)
+        if tr.filter is None:
+            super()._predict_track(tr, t_s)
+            return
         tr.filter.predict_over(t_s - tr.t_s)
         tr.x, tr.P = tr.filter.x[:4].copy(), tr.filter.P[:4, :4].copy()
         tr.t_s = t_s
 
     def _update_track(self, tr, z: np.ndarray, R: np.ndarray) -> None:
+        if tr.filter is None:
+            super()._update_track(tr, z, R)
+            return
         for f in tr.filter.filters:
             f.R = R
         tr.filter.update(z)
         tr.x, tr.P = tr.filter.x[:4].copy(), tr.filter.P[:4, :4].copy()
 
-    def _birth(self, t_s: float, serial: int, z: np.ndarray, R: np.ndarray | None = None):
-        tr = super()._birth(t_s, serial, z, R)  # the CV birth: x ≈ z, P ≈ R, speed prior
+    def _imm_from_cv(self, x4: np.ndarray, P4: np.ndarray) -> TimedIMM:
+        """Both modes start from the CV filter, ω from its prior, μ the chain's stationary."""
         s = self.imm_settings
-        x = np.append(tr.x, 0.0)
+        x = np.append(x4, 0.0)
         P = np.zeros((N_STATE, N_STATE))
-        P[:4, :4] = tr.P
+        P[:4, :4] = P4
         P[4, 4] = s.turn_rate_std_rad_s**2
-        tr.filter = new_imm(self.settings.q, s, np.stack([x, x]), np.stack([P, P]), s.stationary)
-        return tr
+        return new_imm(self.settings.q, s, np.stack([x, x]), np.stack([P, P]), s.stationary)
 
-    def _modes(self, tr) -> ModeMixture:
-        return mixture_from_modes(tr.filter, self.settings.q)
+    def _modes(self, tr) -> ModeMixture | None:
+        return None if tr.filter is None else mixture_from_modes(tr.filter, self.settings.q)
 
     # -- association -------------------------------------------------------------------
 
     def _newest_weights(self, z_new: np.ndarray) -> np.ndarray:
         """PMHT posterior weights (M, m) of the newest returns against each track's predicted
         mixture (mode means, covariances, c̄), clutter and p_detect as in the CV tracker."""
-        filters = [tr.filter for tr in self._tracks]
-        means = np.array([[f.x[:2] for f in imm.filters] for imm in filters])
-        covs = np.array([[f.P[:2, :2] for f in imm.filters] for imm in filters])
-        probs = np.array([imm.mu for imm in filters])
+        M = len(self._tracks)
+        means, covs, probs = np.zeros((M, 2, 2)), np.zeros((M, 2, 2, 2)), np.zeros((M, 2))
+        for m, tr in enumerate(self._tracks):
+            if tr.filter is None:  # a tentative track: its CV prediction, one mode
+                means[m], covs[m], probs[m] = tr.x[:2], tr.P[:2, :2], (1.0, 0.0)
+            else:
+                means[m] = [f.x[:2] for f in tr.filter.filters]
+                covs[m] = [f.P[:2, :2] for f in tr.filter.filters]
+                probs[m] = tr.filter.mu
         s = self.settings
         return mixture_weights(z_new, means, covs, probs, self.R, s.p_detect, s.clutter_density)
