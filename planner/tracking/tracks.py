@@ -397,6 +397,7 @@ class PMHTTracker:
             visible = np.ones(len(self._tracks), dtype=bool)
         s = self.settings
         survivors: list[_TrackState] = []
+        ids_by_old: dict[int, int] = {}
         for j, tr in enumerate(self._tracks):
             rows = np.flatnonzero(assigned == j)
             if rows.size:
@@ -422,8 +423,7 @@ class PMHTTracker:
             if pos_var > s.max_position_var_m2:
                 continue
             survivors.append(tr)
-        old_index = {id(tr): j for j, tr in enumerate(self._tracks)}
-        ids_by_old = {old_index[id(tr)]: tr.id for tr in survivors}
+            ids_by_old[j] = tr.id  # the surviving track's identity by its row this scan
         self._tracks = list(survivors)
 
         # New tentative tracks from measurements no track took and no track gates.

@@ -2,7 +2,7 @@
 # rate against the safety distance with the paper's CV tracker and with the IMM (CV + coordinated
 # turn, filterpy), SEP as the reference. As in `safety`, nothing re-plans and the online collision
 # avoidance is off, so the clearance is that of the planned path as flown. 20 worlds keep it to a
-# few minutes on two cores (about 6 min on a loaded one; `runs=100` for the paper's count).
+# few minutes on two quiet cores (6-12 min on a loaded machine; `runs=100` for the paper's count).
 name: safety_manoeuvring
 title: "Safety rate against safety distance on manoeuvring boats: FEP with CV vs IMM tracks"
 scenario: manoeuvring_obstacles
