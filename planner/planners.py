@@ -18,14 +18,17 @@ So :func:`plan_path` is mode-agnostic: the mode is the caller's choice of
 (:func:`ignores_current` tells which). The expected time it reports is the travel time
 under that mode's own model (as Table 2's "expected time cost").
 
-Infeasible individuals: feasibility rules (Deb 2000) through one scalar cost. A feasible
-path costs its travel time J [s]; an infeasible one costs ``infeasible_offset_s`` plus its
-violation, the metres of path in violation (segments crossing land or a no-fly disk, or
-facing a current the vehicle cannot beat; :attr:`PathEvaluation.violation_m`) plus
-``R_min`` times the excess turning beyond the minimum turning radius [rad] (so both are in
-metres). Hence any feasible path beats any infeasible one, and infeasible paths are ranked
-by how much of them is infeasible, which gives DE a gradient out of the infeasible region
-when most of the first population is infeasible (a flat ``inf`` would leave it blind). The
+Infeasible individuals. The paper's cost (Eq. 31) is J = inf for a path with any infeasible
+segment, and ``planner.optimizer=paper`` uses exactly that (``paper_infeasible="inf"``). The
+testbed optimiser (and the paper optimiser with ``paper_infeasible="graded"``) uses feasibility
+rules (Deb 2000) through one scalar cost instead: a feasible path costs its travel time J [s];
+an infeasible one costs ``infeasible_offset_s`` plus its violation, the metres of path in
+violation (segments crossing land or a no-fly disk, or facing a current the vehicle cannot
+beat; :attr:`PathEvaluation.violation_m`) plus ``R_min`` times the excess turning beyond the
+minimum turning radius [rad] (so both are in metres). Hence any feasible path beats any
+infeasible one, and infeasible paths are ranked by how much of them is infeasible, which gives
+DE a gradient out of the infeasible region when most of the first population is infeasible
+(with J = inf an infeasible parent is only ever replaced by a feasible trial, Eq. 15). The
 returned ``expected_time_s`` of an infeasible best path is ``inf`` and ``feasible`` is False.
 
 Kinematic constraint (Eq. 5, R_min = 15 m for the TH-B050R): *enforced*, as a constraint of
@@ -33,12 +36,14 @@ the feasibility rules: a path whose spline curvature exceeds 1/R_min anywhere (a
 samples) is infeasible (``enforce_turn_radius=False`` turns it off). The guidance also caps
 the yaw rate at U/R_min, so the constraint keeps planned paths flyable.
 
-A straight start-goal individual is seeded into the first generation
-(``seed_straight_line``), and, when the straight line crosses the chart's land, one along the
-shortest route through water (``seed_chart_route``, :mod:`planner.chart.geodesic`); the paper
-initialises at random. It is the optimum in still water
-and in uniform current (Zermelo) and is harmless otherwise: DE's greedy selection only
-keeps it while nothing better is found.
+The first generation. The paper initialises at random (Sec. 3.1.2) and a re-plan reuses the
+best ⌊λn⌋ of the previous population (Eq. 34); that is ``paper_init="random"``, the paper
+optimiser's default. The testbed optimiser (and ``paper_init="seeded"``) also seeds the
+straight start-goal individual (``seed_straight_line``), and, when the straight line crosses
+the chart's land, one along the shortest route through water (``seed_chart_route``,
+:mod:`planner.chart.geodesic`), and on a re-plan the rest of the path being flown. The
+straight line is the optimum in still water and in uniform current (Zermelo) and is harmless
+otherwise: DE's greedy selection only keeps it while nothing better is found.
 """
 
 from __future__ import annotations
@@ -154,11 +159,14 @@ def make_objective(
     chart: SegmentChecker | None,
     settings: PlannerSettings,
     lead_point=None,
+    infeasible: str = "graded",
 ):
-    """The penalised DE cost (P, 2r) -> (P,) [s] of :func:`plan_path` (feasibility rules).
+    """The DE cost (P, 2r) -> (P,) [s] of :func:`plan_path`.
 
-    ``lead_point`` (2,), if given, is a fixed first control point after the start: the
-    clamped B-spline then leaves the start towards it (a heading constraint at the start).
+    ``infeasible``: ``"graded"`` (feasibility rules: ``infeasible_offset_s`` + violation [m])
+    or ``"inf"`` (Eq. 31: J = inf for an infeasible path). ``lead_point`` (2,), if given, is a
+    fixed first control point after the start: the clamped B-spline then leaves the start
+    towards it (a heading constraint at the start).
 
     Returns ``(objective, detail)`` where ``detail(chromosomes)`` gives the sampled paths and
     the evaluation, for reporting the chosen individual.
@@ -186,7 +194,8 @@ def make_objective(
 
     def objective(chromosomes: np.ndarray) -> np.ndarray:
         _, ev, violation = detail(chromosomes)
-        return np.where(violation > 0, settings.infeasible_offset_s + violation, ev.time_s)
+        penalty = np.inf if infeasible == "inf" else settings.infeasible_offset_s + violation
+        return np.where(violation > 0, penalty, ev.time_s)
 
     return objective, detail
 
@@ -253,13 +262,17 @@ def plan_path(
     if start_heading_rad is not None:
         h = np.array([np.cos(start_heading_rad), np.sin(start_heading_rad)])
         lead_point = a + float(lead_in_m) * h
+    paper = settings.optimizer == "paper"
     objective, detail = make_objective(
-        a, b, t_start_s, forecast, chart, settings, lead_point=lead_point
-    )
+        a, b, t_start_s, forecast, chart, settings, lead_point=lead_point,
+        infeasible=settings.paper_infeasible if paper else "graded",
+    )  # fmt: skip
 
+    seeded = not paper or settings.paper_init == "seeded"
     chart_routes = []
     if (
-        settings.seed_chart_route
+        seeded
+        and settings.seed_chart_route
         and chart is not None
         and hasattr(chart, "water")
         and not bool(chart.segment_free(a, b))
@@ -267,11 +280,11 @@ def plan_path(
         chart_routes = route_seeds(chart, a, b, r)
     seeds = (
         []
-        if seed_control_points is None
+        if seed_control_points is None or not seeded
         else list(np.asarray(seed_control_points, dtype=float).reshape(-1, r, 2))
     )
     stages: dict = {}
-    if settings.optimizer == "paper":
+    if paper:
         result = _paper_search(
             objective, a, b, lower, upper, settings, rng, warm_start, seeds, chart_routes
         )
@@ -335,15 +348,16 @@ def plan_path(
 
 def _paper_search(objective, a, b, lower, upper, settings, rng, warm_start, seeds, chart_routes):
     """The paper's DE (Table 1, Eq. 13-15) from its first generation: the warm start's
-    survivors (Eq. 34) or random individuals, the straight line, the chart routes and the
-    extra seeds (the rest of the path on a re-plan)."""
+    survivors (Eq. 34) or random individuals; with ``paper_init="seeded"`` also the straight
+    line, the chart routes and the extra seeds (the rest of the path on a re-plan; the caller
+    passes none otherwise)."""
     r = int(settings.de.control_points)
     n = int(settings.de.population)
     if warm_start is not None:
         init = warm_start_population(warm_start[0], warm_start[1], settings.de, lower, upper, rng)
     else:
         init = rng.uniform(lower, upper, size=(n, 2 * r))
-    if settings.seed_straight_line:
+    if settings.paper_init == "seeded" and settings.seed_straight_line:
         # Replace the last (random) individual; warm-started survivors stay untouched.
         straight = straight_line_control_points(a, b, r)
         init[-1] = np.clip(control_points_to_chromosome(straight), lower, upper)

@@ -2,7 +2,7 @@
 
 Four settings classes live here instead of beside the code they configure:
 
-* :class:`EvaluatorSettings` - Algorithm 1, the travel time of a path (:mod:`planner.path.evaluate`);
+* :class:`EvaluatorSettings` - Algorithm 1, a path's travel time (:mod:`planner.path.evaluate`);
 * :class:`ForecastSettings` - the forecast-map series (:mod:`planner.forecast`);
 * :class:`TestbedSettings` - the testbed optimiser's stages (:mod:`planner.search.testbed`);
 * :class:`PlannerSettings` - :func:`planner.planners.plan_path`, which holds the other three;
@@ -14,9 +14,10 @@ Why a module of their own: those four modules load scipy and numba, while the co
 schema (``auvsim/config/schema.py``) takes its defaults from these classes and must answer a bad
 command-line override before any of that loads (``tests/test_import_cost.py``). This module
 imports only the standard library, numpy and the other light settings modules
-(:mod:`planner.search.de`, :mod:`planner.search.jade`, :mod:`planner.search.polish`), so every default is written
-once, here, and the schema reads it. Each class is re-exported from the module it configures,
-so ``from planner.path.evaluate import EvaluatorSettings`` and the like keep working.
+(:mod:`planner.search.de`, :mod:`planner.search.jade`, :mod:`planner.search.polish`), so
+every default is written once, here, and the schema reads it. Each class is re-exported
+from the module it configures, so ``from planner.path.evaluate import EvaluatorSettings``
+and the like keep working.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ from planner.search.polish import PolishSettings
 __all__ = [
     "CURRENT_SAMPLES",
     "OPTIMIZERS",
+    "PAPER_INFEASIBLE",
+    "PAPER_INITS",
     "PLANNER_ALIASES",
     "PLANNER_NAMES",
     "RADIUS_METHODS",
@@ -48,8 +51,14 @@ PLANNER_NAMES = ("ocip", "scp", "fcp")
 PLANNER_ALIASES = {"sep": "scp", "fep": "fcp"}
 #: Search strategies over the same chromosome, objective and constraints: ``testbed``
 #: (lattice route -> JADE -> polish, :mod:`planner.search.testbed`) and ``paper`` (Table 1 DE,
-#: Eq. 13-15, exactly as published).
+#: Eq. 13-15 with random initialisation and J = inf for infeasible paths, Eq. 31; its
+#: additions are named options, :class:`PlannerSettings`).
 OPTIMIZERS = ("testbed", "paper")
+#: The paper optimiser's first generation: ``random`` (Sec. 3.1.2, Eq. 34 on a re-plan) or
+#: ``seeded`` (also the straight line, the chart routes, the rest of the path).
+PAPER_INITS = ("random", "seeded")
+#: The paper optimiser's cost of an infeasible path: ``inf`` (Eq. 31) or ``graded``.
+PAPER_INFEASIBLE = ("inf", "graded")
 #: How Algorithm 1 takes the maps in time: the map in force (Eq. 28) or the exact time.
 TIME_MODES = ("piecewise", "continuous")
 #: Where on a segment Algorithm 1 samples the current.
@@ -204,6 +213,11 @@ class PlannerSettings:
         oversampling: dense spline samples per path segment (arc-length table, curvature).
         r_min_m: minimum turning radius [m] (paper: 15 m).
         enforce_turn_radius: treat a tighter turn as infeasible (see :mod:`planner.planners`).
+        paper_init: the paper optimiser's first generation, ``"random"`` (the paper) or
+            ``"seeded"`` (with the seeds below and the rest of the path on a re-plan, as the
+            testbed optimiser always does).
+        paper_infeasible: the paper optimiser's cost of an infeasible path, ``"inf"`` (Eq. 31)
+            or ``"graded"`` (``infeasible_offset_s`` + violation, as the testbed always does).
         seed_straight_line: put the straight start-goal path into the first generation.
         seed_chart_route: also seed control points along the shortest route through the
             chart's water cells (``planner.chart.geodesic``), when the chart has cells.
@@ -220,6 +234,8 @@ class PlannerSettings:
     oversampling: int = 4
     r_min_m: float = 15.0
     enforce_turn_radius: bool = True
+    paper_init: str = "random"
+    paper_infeasible: str = "inf"
     seed_straight_line: bool = True
     seed_chart_route: bool = True
     infeasible_offset_s: float = 1e9
@@ -227,6 +243,12 @@ class PlannerSettings:
     def __post_init__(self) -> None:
         if self.optimizer not in OPTIMIZERS:
             raise ValueError(f"optimizer must be one of {OPTIMIZERS}; got {self.optimizer!r}")
+        if self.paper_init not in PAPER_INITS:
+            raise ValueError(f"paper_init must be one of {PAPER_INITS}; got {self.paper_init!r}")
+        if self.paper_infeasible not in PAPER_INFEASIBLE:
+            raise ValueError(
+                f"paper_infeasible must be one of {PAPER_INFEASIBLE}; got {self.paper_infeasible!r}"
+            )
         if int(self.n_path_samples) != self.n_path_samples or self.n_path_samples < 2:
             raise ValueError(f"n_path_samples must be an integer >= 2; got {self.n_path_samples}")
         if self.spline_degree < 1:

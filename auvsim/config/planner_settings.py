@@ -43,8 +43,13 @@ def planner_settings(pl, speed_mps: float, time_mode: str | None = None) -> Plan
             control_points=int(pl.control_points),
             reuse_rate=float(pl.reuse_rate),
             strategy=str(pl.strategy),
+            donor_gene=bool(pl.paper_donor_gene),
+            bounds=str(pl.paper_bounds),
+            exclude_parent=bool(pl.paper_exclude_parent),
         ),
         testbed=testbed,
+        paper_init=str(pl.paper_init),
+        paper_infeasible=str(pl.paper_infeasible),
         evaluator=EvaluatorSettings(
             speed_mps=float(speed_mps),
             time_mode=str(time_mode if time_mode is not None else pl.time_mode),

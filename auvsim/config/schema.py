@@ -24,17 +24,19 @@ from omegaconf import MISSING, DictConfig
 # component it configures, never written here (tests/auvsim/config/test_defaults.py compares every
 # pair, so a literal that creeps back in, or a key mapped onto the wrong field, is caught).
 # All of those classes live in light modules (no scipy, no numba: a bad override is answered
-# before any simulator code loads, tests/test_import_cost.py): the sensors' in auvsim.onboard.sensors,
-# DE's, JADE's and the polish's in their own planner modules, and those of the modules that
-# load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
-# planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
-# from there too.
+# before any simulator code loads, tests/test_import_cost.py): the sensors' in
+# auvsim.onboard.sensors, DE's, JADE's and the polish's in their own planner modules, and
+# those of the modules that load scipy/numba (evaluate, forecast, planners, testbed) in
+# planner.settings. The names the planner accepts (planner names and aliases, optimisers,
+# time modes, radius methods) come from there too.
 from auvsim.onboard.sensors import HADCPSettings, SonarSettings
-from planner.search.de import STRATEGIES, DESettings
+from planner.search.de import BOUNDS_RULES, STRATEGIES, DESettings
 from planner.search.jade import JADESettings
 from planner.search.polish import PolishSettings
 from planner.settings import (
     OPTIMIZERS,
+    PAPER_INFEASIBLE,
+    PAPER_INITS,
     PLANNER_ALIASES,
     PLANNER_NAMES,
     RADIUS_METHODS,
@@ -126,7 +128,7 @@ class TideSpec:
 
 @dataclass
 class GriddedSpec:
-    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the rules)."""
+    """An ocean-model forecast in a CF netCDF file (the rules: planner/currents/gridded.py)."""
 
     file: str = ""  # absolute, or relative to the working directory or the repository
     start_time: str | None = None  # ISO date-time of mission t = 0; None = the file's first
@@ -198,7 +200,7 @@ class StaticZone:
 
 @dataclass
 class SonarConfig:
-    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these are)."""
+    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings gives the defaults)."""
 
     range_m: float = SonarSettings.range_m
     fov_deg: float = SonarSettings.fov_deg
@@ -273,8 +275,9 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
-    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class" or an
-    # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
+    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class",
+    # "module:Class" or an `auvsim.planners` entry point, built as target(cfg, rng); None = the
+    # built-in planner (planner.optimizer picks its search).
     _target_: str | None = None
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
     # static snapshot), or kalman | static | oracle (the truth: an ablation, not onboard).
@@ -295,6 +298,14 @@ class PlannerConfig:
     crossover: float = DESettings.crossover
     control_points: int = DESettings.control_points
     reuse_rate: float = DESettings.reuse_rate  # λ of Eq. 34
+    # The paper optimiser's additions, each off by default (planner/search/de.py, planners.py):
+    # first generation random (Sec. 3.1.2) | seeded (straight line, chart routes, rest of path)
+    paper_init: str = PlannerSettings.paper_init
+    # cost of an infeasible path: inf (Eq. 31) | graded (offset + violation in metres)
+    paper_infeasible: str = PlannerSettings.paper_infeasible
+    paper_donor_gene: bool = DESettings.donor_gene  # one gene always from the donor (Eq. 14 +)
+    paper_bounds: str = DESettings.bounds  # a trial gene outside the region: clip | bounce
+    paper_exclude_parent: bool = DESettings.exclude_parent  # Eq. 13's p, q also != i
     # Algorithm 1 maps ("piecewise") or "continuous"
     time_mode: str = EvaluatorSettings.time_mode
     # The forecast maps:
@@ -520,6 +531,15 @@ def validate(cfg: DictConfig) -> None:
         pl.optimizer in OPTIMIZERS,
         f"planner.optimizer {pl.optimizer!r} unknown; accepted: {', '.join(OPTIMIZERS)}",
     )
+    for key, accepted in (
+        ("paper_init", PAPER_INITS),
+        ("paper_infeasible", PAPER_INFEASIBLE),
+        ("paper_bounds", BOUNDS_RULES),
+    ):
+        _check(
+            pl[key] in accepted,
+            f"planner.{key} {pl[key]!r} unknown; accepted: {', '.join(accepted)}",
+        )
     _check(
         math.isfinite(pl.lattice_spacing_m) and pl.lattice_spacing_m > 0,
         f"planner.lattice_spacing_m must be a positive number; got {pl.lattice_spacing_m}",

@@ -4,23 +4,33 @@ start for re-planning (Section 4.2, Eq. 34).
 One generation, for the whole population at once (the paper updates generation by
 generation, so every trial vector of generation t is built from generation t):
 
-* mutation (Eq. 13): ``v_i = c_i + F (c_p - c_q)`` with p, q two different individuals,
-  both different from i. The base vector is the individual itself (the paper's operator,
-  ``strategy="paper"``); ``strategy="rand1"`` uses a third random individual ``c_r`` as base
-  (the classic DE/rand/1, as scipy's ``rand1bin``), for ablations.
+* mutation (Eq. 13): ``v_i = c_i + F (c_p - c_q)`` with p, q "two different individuals who
+  are chosen randomly from the population" (either may be i itself). The base vector is the
+  individual itself (the paper's operator, ``strategy="paper"``); ``strategy="rand1"`` uses a
+  third random individual ``c_r`` as base (the classic DE/rand/1, as scipy's ``rand1bin``,
+  with r, p, q and i all different), for ablations.
 * binomial crossover (Eq. 14) with rate K: gene j comes from the donor when
-  ``rand_ij < K``. As in Storn and Price's DE one randomly chosen gene always comes from the
-  donor (Eq. 14 omits this; without it a trial equals its parent with probability
-  ``(1-K)^D`` = 1e-4 for D = 10, a wasted evaluation).
-* bounds: the paper does not say how a gene leaving the mission region is handled. A gene
-  that leaves [lower, upper] is "bounced back" to a uniformly random point between its
-  parent's gene and the violated bound (Price, Storn and Lampinen 2005), which keeps the
-  search inside the region without piling individuals up on the border.
+  ``rand_ij < K``.
+* bounds: the genes are coordinates "in the 2-D mission region" (Sec. 3.1.2); the paper does
+  not say what happens to a trial gene that leaves it. The default puts it on the violated
+  bound (clipping: the nearest point of the region), the least a reader must add.
 * selection (Eq. 15): the trial replaces its parent when strictly better, ``J(u) < J(c)``.
 
+Three additions, each off by default and named by a :class:`DESettings` field, make the
+operator the classic DE of Storn and Price instead (the testbed's JADE always uses the first
+two, :func:`crossover_and_bounce`):
+
+* ``donor_gene``: one randomly chosen gene always comes from the donor (Eq. 14 omits this;
+  without it a trial equals its parent with probability ``(1-K)^D`` = 1e-4 for D = 10, a
+  wasted evaluation);
+* ``bounds="bounce"``: a gene leaving [lower, upper] is put at a uniformly random point between
+  its parent's gene and the violated bound (Price, Storn and Lampinen 2005), which keeps the
+  search inside the region without piling individuals up on the border;
+* ``exclude_parent``: p and q are also different from i.
+
 The objective receives the whole population (P, D) and returns (P,) costs; NaN counts as
-inf. Infeasibility is the objective's business (see :mod:`planner.planners`: feasibility
-rules through a graded penalty), so the DE itself only compares numbers.
+inf. Infeasibility is the objective's business (see :mod:`planner.planners`: J = inf as in
+Eq. 31, or a graded penalty), so the DE itself only compares numbers.
 """
 
 from __future__ import annotations
@@ -32,16 +42,22 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "BOUNDS_RULES",
     "STRATEGIES",
     "DEResult",
     "DESettings",
+    "binomial_crossover",
+    "bounce_back",
     "crossover_and_bounce",
+    "difference_pairs",
     "differential_evolution",
     "warm_start_population",
 ]
 
 #: The accepted ``DESettings.strategy`` values (the config checks names against this).
 STRATEGIES = ("paper", "rand1")
+#: What happens to a trial gene outside the region (``DESettings.bounds``; module docstring).
+BOUNDS_RULES = ("clip", "bounce")
 
 
 @dataclass(frozen=True)
@@ -56,6 +72,10 @@ class DESettings:
         control_points: control points r per path, 2r genes (Table 1: 5; used by the planner).
         reuse_rate: λ of Eq. 34, fraction of the previous population kept on re-planning.
         strategy: ``"paper"`` (base vector c_i, Eq. 13) or ``"rand1"`` (base c_r).
+        donor_gene: one random gene of every trial always from the donor (not in Eq. 14).
+        bounds: ``"clip"`` (default) or ``"bounce"`` for a trial gene outside the region.
+        exclude_parent: draw p, q of Eq. 13 from the individuals other than i (the paper draws
+            them from the whole population).
     """
 
     population: int = 50
@@ -65,11 +85,16 @@ class DESettings:
     control_points: int = 5
     reuse_rate: float = 0.3
     strategy: str = "paper"
+    donor_gene: bool = False
+    bounds: str = "clip"
+    exclude_parent: bool = False
 
     def __post_init__(self) -> None:
         need = 4 if self.strategy == "rand1" else 3
         if self.strategy not in STRATEGIES:
             raise ValueError(f"strategy must be one of {STRATEGIES}; got {self.strategy!r}")
+        if self.bounds not in BOUNDS_RULES:
+            raise ValueError(f"bounds must be one of {BOUNDS_RULES}; got {self.bounds!r}")
         if int(self.population) != self.population or self.population < need:
             raise ValueError(
                 f"population must be an integer >= {need} for strategy {self.strategy!r}; "
@@ -135,6 +160,35 @@ def _costs(objective, x: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(c), np.inf, c)
 
 
+def binomial_crossover(
+    pop: np.ndarray, donor: np.ndarray, rate, rng: np.random.Generator, donor_gene: bool
+) -> np.ndarray:
+    """Binomial crossover (Eq. 14) -> trial vectors (P, D).
+
+    Gene j of individual i comes from the donor when ``rand_ij < rate`` (``rate`` a scalar K
+    or a (P, 1) column of per-individual rates); with ``donor_gene`` one random gene per
+    individual always does (Storn and Price).
+    """
+    n, dim = pop.shape
+    take = rng.random((n, dim)) < rate
+    if donor_gene:
+        take[np.arange(n), rng.integers(0, dim, size=n)] = True
+    return np.where(take, donor, pop)
+
+
+def bounce_back(
+    trial: np.ndarray, pop: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
+    """A trial gene outside [lo, hi] put at a uniformly random point between the parent's gene
+    and the violated bound (module docstring); draws nothing when every gene is inside."""
+    below, above = trial < lo, trial > hi
+    if below.any() or above.any():
+        u = rng.random(trial.shape)
+        trial = np.where(below, lo + u * (pop - lo), trial)
+        trial = np.where(above, hi - u * (hi - pop), trial)
+    return trial
+
+
 def crossover_and_bounce(
     pop: np.ndarray,
     donor: np.ndarray,
@@ -143,24 +197,26 @@ def crossover_and_bounce(
     hi: np.ndarray,
     rng: np.random.Generator,
 ) -> np.ndarray:
-    """Binomial crossover (Eq. 14) and bounce-back bounds -> trial vectors (P, D).
+    """Storn and Price's crossover with one gene always from the donor, then bounce-back
+    bounds -> trial vectors (P, D) (the testbed's JADE uses this)."""
+    return bounce_back(binomial_crossover(pop, donor, rate, rng, donor_gene=True), pop, lo, hi, rng)
 
-    Gene j of individual i comes from the donor when ``rand_ij < rate`` (``rate`` a scalar K
-    or a (P, 1) column of per-individual rates) and one random gene per individual always
-    does; a trial gene outside [lo, hi] is put at a uniformly random point between the
-    parent's gene and the violated bound (module docstring).
-    """
-    n, dim = pop.shape
+
+def difference_pairs(n: int, rng: np.random.Generator, exclude_parent: bool):
+    """Indices of Eq. 13's difference vector for every individual i: ``(p, q, k1, k2)``,
+    (P,) each, p != q drawn uniformly from the whole population (the paper); with
+    ``exclude_parent`` both also != i, drawn as offsets ``k1, k2`` from i (returned for the
+    third index of rand1; None otherwise)."""
     rows = np.arange(n)
-    take = rng.random((n, dim)) < rate
-    take[rows, rng.integers(0, dim, size=n)] = True
-    trial = np.where(take, donor, pop)
-    below, above = trial < lo, trial > hi
-    if below.any() or above.any():
-        u = rng.random((n, dim))
-        trial = np.where(below, lo + u * (pop - lo), trial)
-        trial = np.where(above, hi - u * (hi - pop), trial)
-    return trial
+    if exclude_parent:  # offsets from i, the second skips the first
+        k1 = rng.integers(1, n, size=n)
+        k2 = rng.integers(1, n - 1, size=n)
+        k2 = k2 + (k2 >= k1)
+        return (rows + k1) % n, (rows + k2) % n, k1, k2
+    p = rng.integers(0, n, size=n)
+    q = rng.integers(0, n - 1, size=n)
+    q = q + (q >= p)
+    return p, q, None, None
 
 
 def differential_evolution(
@@ -200,12 +256,10 @@ def differential_evolution(
     history[0] = costs.min()
     f, k = float(settings.scale_f), float(settings.crossover)
     rows = np.arange(n)
+    rand1 = settings.strategy == "rand1"
     for g in range(int(settings.iterations)):
-        # Indices: p, q distinct and both != i (offsets from i, the second skips the first).
-        k1 = rng.integers(1, n, size=n)
-        k2 = rng.integers(1, n - 1, size=n)
-        k2 = k2 + (k2 >= k1)
-        if settings.strategy == "rand1":
+        p, q, k1, k2 = difference_pairs(n, rng, settings.exclude_parent or rand1)
+        if rand1:  # a third index r, different from i, p and q
             k3 = rng.integers(1, n - 2, size=n)
             lo_k, hi_k = np.minimum(k1, k2), np.maximum(k1, k2)
             k3 = k3 + (k3 >= lo_k)
@@ -213,8 +267,12 @@ def differential_evolution(
             base = pop[(rows + k3) % n]
         else:
             base = pop
-        donor = base + f * (pop[(rows + k1) % n] - pop[(rows + k2) % n])  # Eq. 13
-        trial = crossover_and_bounce(pop, donor, k, lo, hi, rng)  # Eq. 14 + bounds
+        donor = base + f * (pop[p] - pop[q])  # Eq. 13
+        trial = binomial_crossover(pop, donor, k, rng, settings.donor_gene)  # Eq. 14
+        if settings.bounds == "bounce":
+            trial = bounce_back(trial, pop, lo, hi, rng)
+        else:
+            trial = np.clip(trial, lo, hi)
         trial_costs = _costs(objective, trial)
         n_eval += n
         better = trial_costs < costs  # Eq. 15

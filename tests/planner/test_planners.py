@@ -20,6 +20,11 @@ A, B = (50.0, 50.0), (450.0, 400.0)
 REGION = ((0.0, 0.0), (500.0, 500.0))
 
 
+#: The paper optimiser with the testbed's seeds (straight line, chart routes): the tests of
+#: closed-form optima below are tests of the evaluator and the spline, not of random search.
+SEEDED_PAPER = PlannerSettings(optimizer="paper", paper_init="seeded")
+
+
 def zermelo_uniform(c, a, b, f=1.0):
     c, d = np.asarray(c), np.subtract(b, a)
     k = f * f - c @ c
@@ -41,7 +46,7 @@ def test_fcp_uniform_current_within_half_percent_of_zermelo():
     fm = ForecastMaps.without_obstacles(UniformCurrent(c))
     closed = zermelo_uniform(c, A, B)
     assert closed == pytest.approx(525.948, abs=1e-3)
-    res = plan_path(A, B, 0.0, fm, None, REGION, PlannerSettings.paper(), np.random.default_rng(0))
+    res = plan_path(A, B, 0.0, fm, None, REGION, SEEDED_PAPER, np.random.default_rng(0))
     assert res.feasible and res.expected_time_s == pytest.approx(closed, rel=0.005)
     assert res.expected_time_s >= closed * (1 - 1e-9)  # nothing beats the optimum
     assert res.population.shape == (50, 10) and res.costs.shape == (50,)
@@ -54,7 +59,7 @@ def test_ocip_zero_current_within_half_percent_of_the_straight_line():
     # OCIP ignores the (here strong) current: its expected time is the still-water one.
     fm = ForecastMaps.without_obstacles(UniformCurrent((0.5, -0.3)))
     res = plan_path(
-        A, B, 0.0, fm, None, REGION, PlannerSettings.paper(), np.random.default_rng(1),
+        A, B, 0.0, fm, None, REGION, SEEDED_PAPER, np.random.default_rng(1),
         ignore_current=True,
     )  # fmt: skip
     ab = np.asarray(B, float) - np.asarray(A, float)
@@ -70,7 +75,8 @@ def test_ocip_zero_current_within_half_percent_of_the_straight_line():
 
 def test_without_the_straight_seed_de_still_finds_a_near_optimal_path():
     fm = ForecastMaps.without_obstacles(ZeroCurrent())
-    s = PlannerSettings(optimizer="paper", seed_straight_line=False)
+    s = PlannerSettings.paper()  # random initialisation (Sec. 3.1.2): no straight line
+    assert s.paper_init == "random" and s.paper_infeasible == "inf"
     times = [
         plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(k)).expected_time_s
         for k in range(3)
@@ -87,7 +93,7 @@ def test_mostly_infeasible_start_converges_through_a_gap():
     water[48:52, 80:88] = True
     chart = Chart(water, (0.0, 0.0), 5.0)
     fm = ForecastMaps.without_obstacles(ZeroCurrent())
-    s = PlannerSettings(optimizer="paper", seed_straight_line=False)
+    s = PlannerSettings(optimizer="paper", paper_infeasible="graded")
     res = plan_path(A, B, 0.0, fm, chart, REGION, s, np.random.default_rng(2))
     assert res.history[0] > s.infeasible_offset_s  # the first generation had no feasible path
     assert res.feasible and np.isfinite(res.expected_time_s)
@@ -110,7 +116,7 @@ def test_no_feasible_path_is_reported_not_raised():
 
 def test_same_seed_same_plan_and_warm_start():
     fm = ForecastMaps.without_obstacles(UniformCurrent((0.2, 0.1)))
-    s = PlannerSettings.paper()
+    s = SEEDED_PAPER
     a = plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(9))
     b = plan_path(A, B, 0.0, fm, None, REGION, s, np.random.default_rng(9))
     np.testing.assert_array_equal(a.path, b.path)
@@ -145,3 +151,40 @@ def test_bad_inputs():
         plan_path((np.nan, 0), B, 0.0, fm, None, REGION, PlannerSettings(), np.random.default_rng())
     with pytest.raises(ValueError, match="n_path_samples"):
         PlannerSettings(n_path_samples=1)
+
+
+def test_paper_optimiser_initialises_at_random_unless_seeded():
+    # Generation 0 only (iterations=0): seeded, the best individual is the straight line
+    # (531.507 s in still water); at random (Sec. 3.1.2) no individual is that good.
+    fm = ForecastMaps.without_obstacles(ZeroCurrent())
+    de0 = DESettings(iterations=0)
+    straight = float(np.hypot(400.0, 350.0))
+    seeded = PlannerSettings(optimizer="paper", de=de0, paper_init="seeded")
+    res = plan_path(A, B, 0.0, fm, None, REGION, seeded, np.random.default_rng(5))
+    assert res.expected_time_s == pytest.approx(straight, rel=1e-6)
+    for k in range(3):
+        random = PlannerSettings(optimizer="paper", de=de0)
+        res = plan_path(A, B, 0.0, fm, None, REGION, random, np.random.default_rng(k))
+        assert res.expected_time_s > straight * 1.01
+
+
+def test_infeasible_cost_is_inf_for_the_paper_and_graded_otherwise():
+    # A path straight through a land wall: Eq. 31 gives J = inf; the graded cost gives
+    # 1e9 s + its violation in metres (the wall is 20 m thick on the path's line).
+    from planner.path.spline import control_points_to_chromosome, straight_line_control_points
+    from planner.planners import make_objective
+
+    water = np.ones((100, 100), bool)
+    water[48:52, :] = False  # y in [240, 260]
+    chart = Chart(water, (0.0, 0.0), 5.0)
+    fm = ForecastMaps.without_obstacles(ZeroCurrent())
+    x = control_points_to_chromosome(straight_line_control_points(np.array(A), np.array(B), 5))
+    s = PlannerSettings(optimizer="paper")
+    inf_cost, _ = make_objective(A, B, 0.0, fm, chart, s, infeasible="inf")
+    graded, _ = make_objective(A, B, 0.0, fm, chart, s, infeasible="graded")
+    assert np.isinf(inf_cost(x[None])[0])
+    g = graded(x[None])[0]
+    assert 1e9 + 15.0 < g < 1e9 + 40.0  # about 20 m / sin(41.2°) = 30 m of the line on land
+    # The exact paper optimiser's first generation on this chart had no feasible path: inf.
+    res = plan_path(A, B, 0.0, fm, chart, REGION, PlannerSettings.paper(), np.random.default_rng(2))
+    assert np.isinf(res.history[0])

@@ -1,5 +1,8 @@
 # Planner 'ocip'.
-# DE settings are the paper's Table 1: population 50, 100 iterations, F 0.5, CR 0.6, 5 control points.
+# The search is the testbed optimiser by default (lattice route -> JADE -> polish; its budgets are
+# planner.testbed_*). planner.optimizer=paper is the paper's DE: Table 1 (population 50, 100
+# iterations, F 0.5, K 0.6, 5 control points), Eq. 13-15, random initialisation, J = inf for
+# infeasible paths (Eq. 31); its additions are the planner.paper_* keys (README).
 defaults:
   - planner_schema
   - _self_

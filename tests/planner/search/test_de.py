@@ -96,3 +96,58 @@ def test_bad_settings():
         DESettings(strategy="best2")
     with pytest.raises(ValueError, match="lower < upper"):
         differential_evolution(sphere, [1.0], [0.0], DESettings(), np.random.default_rng(0))
+
+
+def test_paper_defaults_name_no_addition():
+    s = DESettings.paper()
+    assert (s.donor_gene, s.bounds, s.exclude_parent) == (False, "clip", False)
+    with pytest.raises(ValueError, match="clip"):
+        DESettings(bounds="wrap")
+
+
+def test_eq14_without_the_donor_gene_keeps_parents_at_k_zero():
+    # K = 0: Eq. 14 takes no gene from the donor, so no trial differs from its parent and the
+    # population never moves; the always-donor gene (an addition) moves it.
+    lo, hi = -5 * np.ones(4), 5 * np.ones(4)
+    init = np.random.default_rng(7).uniform(lo, hi, size=(10, 4))
+    plain = DESettings(population=10, iterations=20, crossover=0.0)
+    r = differential_evolution(sphere, lo, hi, plain, np.random.default_rng(0), init)
+    np.testing.assert_array_equal(r.population, init)
+    moved = DESettings(population=10, iterations=20, crossover=0.0, donor_gene=True)
+    r = differential_evolution(sphere, lo, hi, moved, np.random.default_rng(0), init)
+    assert r.best_cost < sphere(init).min()
+
+
+def test_clip_puts_genes_on_the_bound_and_bounce_keeps_them_inside():
+    # Optimum far outside the box: clipped trials land exactly on the bound, bounced ones
+    # only approach it (a uniform point between the parent and the bound).
+    lo, hi = np.zeros(3), np.ones(3)
+
+    def outside(x):
+        return np.sum((x - 10.0) ** 2, axis=1)
+
+    rng = np.random.default_rng
+    clip = differential_evolution(outside, lo, hi, DESettings(population=20, iterations=30), rng(1))
+    assert np.all(clip.best_x == 1.0)
+    s = DESettings(population=20, iterations=30, bounds="bounce")
+    bounce = differential_evolution(outside, lo, hi, s, rng(1))
+    assert np.all(bounce.best_x < 1.0) and np.all(bounce.best_x > 0.99)
+
+
+def test_eq13_pairs_are_distinct_and_include_the_parent_unless_excluded():
+    # The paper draws p != q from the whole population: P(p = i) = 1/n. Excluded: never.
+    from planner.search.de import difference_pairs
+
+    n, draws = 10, 4000
+    rng = np.random.default_rng(3)
+    rows = np.arange(n)
+    hits = 0
+    for _ in range(draws):
+        p, q, _, _ = difference_pairs(n, rng, exclude_parent=False)
+        assert np.all(p != q)
+        hits += int(np.sum(p == rows))
+    share = hits / (n * draws)
+    assert abs(share - 1 / n) < 4 * np.sqrt((1 / n) * (1 - 1 / n) / (n * draws))
+    for _ in range(200):
+        p, q, _, _ = difference_pairs(n, rng, exclude_parent=True)
+        assert np.all(p != q) and np.all(p != rows) and np.all(q != rows)
