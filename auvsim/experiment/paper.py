@@ -38,7 +38,7 @@ from auvsim.experiment.store import (
     write_json_atomic,
     write_text_atomic,
 )
-from auvsim.experiment.summary import MISSION_RUN_FN, per_world
+from auvsim.experiment.summary import MISSION_RUN_FN, per_world, render_energy
 from auvsim.experiment.sweep import run_sweep
 from auvsim.experiment.table import flatten_record
 
@@ -142,6 +142,7 @@ def run_paper(
                 "wall_s": p["wall_s"],
                 "figures": [f"{p['experiment']}/{f.file}" for f in p["spec"].figures],
                 "paper_figures": paper_figures(p["spec"], p["summary"]),
+                "energy": p["summary"].get("energy") or [],
             }
             for p in parts
         ],
@@ -321,6 +322,7 @@ def render_paper(report: Mapping[str, Any]) -> str:
                 f"| {f['what']} | {_f(f['paper'])} | {_f(f['ours'])} | "
                 f"[{_f(f['lo'])}, {_f(f['hi'])}] | {f['n']} | {_yes(f['inside'])} |"
             )
+        out += render_energy(e.get("energy") or [], heading="###")
         if e["figures"]:
             out += [""] + [f"![{p}]({p})" for p in e["figures"]]
     readings = report.get("table2_readings") or []

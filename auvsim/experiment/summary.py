@@ -23,6 +23,14 @@ from auvsim.experiment.table import grid_cell_text
 
 #: The run function of the testbed itself (``auvsim.mission.loop.run_from_overrides``).
 MISSION_RUN_FN = "auvsim.mission.loop:run_from_overrides"
+#: The paper's headline metric is energy ("reduce the AUV energy consumption by at least
+#: 4.6 %") but it reports times, taking energy as a constant multiple of time; every summary
+#: sets the shaft energy (``energy_j``, J) beside each execution-time comparison.
+ENERGY_METRIC = "energy_j"
+TIME_METRIC = "execution_time_s"
+#: Below this gap between the energy and the time saving (percentage points, the printed
+#: digit) the two are called equal even when rounding makes the interval exclude zero.
+ENERGY_GAP_PRINTED_PCT = 0.01
 
 
 def _num(v: Any) -> float:
@@ -81,7 +89,7 @@ def summarise(
     produced the rows ("module:function")."""
     out = _summarise_flat(replace(spec, grid=(), figures=()), rows)
     if spec.grid:  # pooling cells would average different oceans: per cell only
-        out["means"], out["comparisons"] = [], []
+        out["means"], out["comparisons"], out["energy"] = [], [], []
     out["run_fn"] = run_fn
     out["grid"] = {a.key: list(a.values) for a in spec.grid}
     out["cells"] = summarise_cells(spec, rows) if spec.grid else []
@@ -111,6 +119,7 @@ def summarise_cells(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> 
                 "runs": s["runs"],
                 "means": s["means"],
                 "comparisons": s["comparisons"],
+                "energy": s["energy"],
             }
         )
     return cells
@@ -206,6 +215,13 @@ def _summarise_flat(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> 
                 )
         safety = {"distances_m": dist.tolist(), "curves": curves, "table": table}
     return {
+        **_flat_report(spec, runs_tab, means, comps, safety),
+        "energy": energy_beside_time(spec, rows),
+    }
+
+
+def _flat_report(spec, runs_tab, means, comps, safety) -> dict[str, Any]:
+    return {
         "experiment": spec.name,
         "title": spec.title,
         "scenario": spec.scenario,
@@ -218,6 +234,108 @@ def _summarise_flat(spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]) -> 
         "comparisons": comps,
         "safety": safety,
     }
+
+
+def energy_beside_time(
+    spec: ExperimentSpec, rows: Sequence[Mapping[str, Any]]
+) -> list[dict[str, Any]]:
+    """For every execution-time comparison of ``spec``: the same pair on shaft energy.
+
+    Each entry has both arms' energy means [J] with intervals, the paired energy saving % and
+    its interval, the time saving %, and ``energy_minus_time_pct``: the energy saving minus
+    the time saving [percentage points] with a paired interval. It is the mean over worlds of
+    ``d_w = (E_ref,w - E_trt,w) / mean(E_ref) - (T_ref,w - T_trt,w) / mean(T_ref)`` (x100), whose
+    mean is exactly the difference of the two savings. Zero when energy is a constant multiple
+    of time (the paper's assumption); its sign says which saving is larger; ``differs`` when
+    its interval excludes zero and it reaches :data:`ENERGY_GAP_PRINTED_PCT`.
+    """
+    energy = per_world(spec, rows, ENERGY_METRIC)
+    time_ = per_world(spec, rows, TIME_METRIC)
+    out = []
+    for c in spec.comparisons:
+        if c.metric != TIME_METRIC:
+            continue
+        e_ref, e_trt = energy[c.reference], energy[c.treatment]
+        t_ref, t_trt = time_[c.reference], time_[c.treatment]
+        keep = np.isfinite(e_ref) & np.isfinite(e_trt) & np.isfinite(t_ref) & np.isfinite(t_trt)
+        pe = stats.paired_difference(e_ref[keep], e_trt[keep], spec.level)
+        pt = stats.paired_difference(t_ref[keep], t_trt[keep], spec.level)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d_w = 100.0 * (
+                (e_ref[keep] - e_trt[keep]) / pe.reference_mean
+                - (t_ref[keep] - t_trt[keep]) / pt.reference_mean
+            )
+        gap = stats.mean_ci(d_w, spec.level)
+        ref_ci = stats.mean_ci(e_ref[keep], spec.level)
+        trt_ci = stats.mean_ci(e_trt[keep], spec.level)
+        out.append(
+            {
+                "treatment": c.treatment,
+                "reference": c.reference,
+                "n": pe.n,
+                "reference_energy_j": _nan_to_none(ref_ci.mean),
+                "reference_energy_lo_j": _nan_to_none(ref_ci.lo),
+                "reference_energy_hi_j": _nan_to_none(ref_ci.hi),
+                "treatment_energy_j": _nan_to_none(trt_ci.mean),
+                "treatment_energy_lo_j": _nan_to_none(trt_ci.lo),
+                "treatment_energy_hi_j": _nan_to_none(trt_ci.hi),
+                "energy_saving_pct": _nan_to_none(pe.saving_pct),
+                "energy_saving_lo_pct": _nan_to_none(pe.saving_lo_pct),
+                "energy_saving_hi_pct": _nan_to_none(pe.saving_hi_pct),
+                "time_saving_pct": _nan_to_none(pt.saving_pct),
+                "energy_minus_time_pct": _nan_to_none(gap.mean),
+                "energy_minus_time_lo_pct": _nan_to_none(gap.lo),
+                "energy_minus_time_hi_pct": _nan_to_none(gap.hi),
+                "differs": bool(
+                    comparison_significant(
+                        {"diff_lo": _nan_to_none(gap.lo), "diff_hi": _nan_to_none(gap.hi)}
+                    )
+                    and abs(gap.mean) >= ENERGY_GAP_PRINTED_PCT
+                ),
+            }
+        )
+    return out
+
+
+def render_energy(
+    energy: Sequence[Mapping[str, Any]], level: float = 0.95, heading: str = "##"
+) -> list[str]:
+    """Markdown: energy beside time for every execution-time comparison
+    (:func:`energy_beside_time`'s entries; ``level`` of their intervals)."""
+    if not energy:
+        return []
+    lvl = int(round(100 * level))
+    out = [
+        "",
+        f"{heading} Energy beside time",
+        "",
+        "Shaft energy (kJ) per arm, the paired energy saving and the execution-time saving of "
+        "the same worlds. The paper takes energy as a constant multiple of time; the last "
+        "column (energy saving − time saving, percentage points, paired interval) is zero "
+        "then. It is not here because the 30 s emergency penalty counts in the time but not "
+        "in the energy, and the shaft power is not constant (turns, speed changes, re-plans).",
+        "",
+        f"| treatment vs reference | pairs | reference kJ [{lvl} % CI] | treatment kJ "
+        f"[{lvl} % CI] | energy saving % [{lvl} % CI] | time saving % | energy − time "
+        f"(points) [{lvl} % CI] | differs |",
+        "|---|---:|---|---|---|---:|---|---|",
+    ]
+
+    def kj(v):
+        return None if v is None else v / 1000.0
+
+    for r in energy:
+        out.append(
+            f"| {r['treatment']} vs {r['reference']} | {r['n']} | "
+            f"{_f(kj(r['reference_energy_j']), 2)} [{_f(kj(r['reference_energy_lo_j']), 2)}, "
+            f"{_f(kj(r['reference_energy_hi_j']), 2)}] | {_f(kj(r['treatment_energy_j']), 2)} "
+            f"[{_f(kj(r['treatment_energy_lo_j']), 2)}, {_f(kj(r['treatment_energy_hi_j']), 2)}]"
+            f" | {_f(r['energy_saving_pct'])} [{_f(r['energy_saving_lo_pct'])}, "
+            f"{_f(r['energy_saving_hi_pct'])}] | {_f(r['time_saving_pct'])} | "
+            f"{_f(r['energy_minus_time_pct'], 2)} [{_f(r['energy_minus_time_lo_pct'], 2)}, "
+            f"{_f(r['energy_minus_time_hi_pct'], 2)}] | {'yes' if r['differs'] else 'no'} |"
+        )
+    return out
 
 
 def _f(v: Any, nd: int = 1) -> str:
@@ -300,6 +418,7 @@ def render_markdown(spec: ExperimentSpec, summary: Mapping[str, Any]) -> str:
                 f"{_f(r['saving_pct'])} | [{_f(r['saving_lo_pct'])}, {_f(r['saving_hi_pct'])}] | "
                 f"{_f(r['paper_saving_pct'])} | {_f(r['ratio'], 2)} | {_f(r['paper_ratio'], 2)} |"
             )
+    out += render_energy(summary.get("energy") or [], spec.level)
     if summary.get("safety"):
         out += [
             "",

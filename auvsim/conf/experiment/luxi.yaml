@@ -16,7 +16,7 @@ arms:
   - name: fep
     planner: fep
     overrides: ["mission.replan.mode=trigger"]
-metrics: [execution_time_s, expected_time_s, penalty_time_s, emergency_maneuvers, planning_cpu_s]
+metrics: [execution_time_s, expected_time_s, penalty_time_s, emergency_maneuvers, planning_cpu_s, energy_j]
 comparisons:
   # 1190.5 s -> 1135.7 s: 4.6 % saved.
   - {treatment: fep, reference: sep, metric: execution_time_s, paper_saving_pct: 4.6}

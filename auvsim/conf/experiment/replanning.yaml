@@ -21,7 +21,7 @@ arms:
     overrides: ["mission.replan.mode=interval", "mission.replan.max_replans=2"]
   # The trigger of Eq. 35 (trace P > S) as a fourth arm:
   # - {name: trigger, planner: fcp, overrides: ["mission.replan.mode=trigger"]}
-metrics: [expected_time_s, execution_time_s, planning_cpu_s, replans]
+metrics: [expected_time_s, execution_time_s, planning_cpu_s, replans, energy_j]
 comparisons:
   # 770.7 s -> 718.3 s: 6.8 % saved "at the cost of tripling the computation".
   - {treatment: twice, reference: none, metric: execution_time_s, paper_saving_pct: 6.8}

@@ -13,7 +13,7 @@ overrides: ["mission.replan.mode=none", "mission.safety_distance_m=0"]
 arms:
   - {name: sep, planner: sep}
   - {name: fep, planner: fep}
-metrics: [min_obstacle_clearance_m, collisions, execution_time_s]
+metrics: [min_obstacle_clearance_m, collisions, execution_time_s, energy_j]
 # Every run counts for the clearance (a collision is the least safe outcome, not a missing value).
 reached_only: false
 comparisons:

@@ -21,7 +21,7 @@ grid:
   scenario.current.random.drift_speed_mps: [0.05, 0.1, 0.2, 0.3, 0.4]
   scenario.current.random.delta_range: [[20.0, 40.0], [40.0, 80.0], [80.0, 160.0]]
   scenario.current.random.gamma_range: [[150.0, 300.0], [1000.0, 2000.0]]
-metrics: [expected_time_s, execution_time_s]
+metrics: [expected_time_s, execution_time_s, energy_j]
 comparisons:
   - {treatment: fcp, reference: scp, metric: execution_time_s, paper_saving_pct: 6.6}
   - {treatment: fcp, reference: ocip, metric: execution_time_s, paper_saving_pct: 10.9}

@@ -14,7 +14,7 @@ arms:
 grid:
   scenario.current.random.drift_speed_mps: [0.05, 0.1, 0.2, 0.3, 0.4]
   scenario.current.random.delta_range: [[20.0, 40.0], [40.0, 80.0], [80.0, 160.0]]
-metrics: [execution_time_s, min_obstacle_clearance_m, collisions]
+metrics: [execution_time_s, min_obstacle_clearance_m, collisions, energy_j]
 comparisons:
   - {treatment: fep, reference: sep, metric: execution_time_s}
 figures:

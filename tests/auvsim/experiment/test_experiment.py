@@ -225,7 +225,14 @@ def test_each_experiment_summary_has_its_rows_and_columns(name, tmp_path):
         + (2 + len(s["means"]))
         + (2 + len(s["comparisons"]) if s["comparisons"] else 0)
         + (2 + len(s["safety"]["table"]) if s["safety"] else 0)
+        + (2 + len(s["energy"]) if s["energy"] else 0)
     )
+    # Energy beside every execution-time comparison (issue 23, item 5).
+    timed = [c for c in spec.comparisons if c.metric == "execution_time_s"]
+    assert [(e["treatment"], e["reference"]) for e in s["energy"]] == [
+        (c.treatment, c.reference) for c in timed
+    ]
+    assert timed and "## Energy beside time" in md
     for r in s["means"]:
         paper = spec.paper_means.get(r["arm"], {}).get(r["metric"])
         assert r["paper"] == paper
