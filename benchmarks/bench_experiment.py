@@ -10,6 +10,14 @@ per run) is used and ``"mission": "synthetic"`` says so, with the probe's error.
     python benchmarks/bench_experiment.py --paper --no-sweeps   # experiment=paper, paper sizes
     python benchmarks/bench_experiment.py --paper --paper-runs 2 --synthetic --no-sweeps
 
+``--profile K`` adds ``profile``: CPU seconds (process time, so other tenants' load does not
+count) per part of a mission (config, world generation, onboard set-up, pre-departure sensing,
+planning, in-flight sensing, flying, the rest), measured serially on K worlds x every arm x one
+execution of each paper part and scaled to the part's size at the paper's sizes, with
+``cpu_probe_s`` before and after.
+
+    python benchmarks/bench_experiment.py --no-sweeps --profile 3
+
 ``--paper`` adds ``paper_wall_s``: the wall time of ``python -m auvsim.experiment
 experiment=paper workers=2`` (all four experiments at the paper's sizes unless ``--paper-runs``
 shrinks every part), with ``paper_runs`` (missions flown) and ``paper_mission``.
@@ -73,6 +81,88 @@ def _paper(out_dir: Path, run_fn, extra, mission: str, runs: int | None) -> dict
     }
 
 
+def _cpu_probe() -> float:
+    """Wall seconds of a fixed pure-Python loop (as benchmarks/bench_mission.py)."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return time.perf_counter() - t0
+
+
+PARTS = ("config", "world", "onboard", "presense", "planning", "sensing_in_flight")
+
+
+def _instrument(cpu: dict[str, float]):
+    """Wrap the mission's parts so each adds its process time to ``cpu``; returns undo()."""
+    from auvsim.config import prepare
+    from auvsim.mission import loop
+
+    targets = [
+        (prepare, "compose_seeded", "config"),
+        (prepare, "build_world", "world"),
+        (loop.Mission, "__init__", "onboard"),
+        (loop.Mission, "_presense", "presense"),
+        (loop.Mission, "_plan", "planning"),
+        (loop.Mission, "_sense", "sensing_in_flight"),
+        (loop.Mission, "run", "mission_run"),
+        (loop, "run_from_overrides", "total"),
+    ]
+    saved = []
+    for owner, name, part in targets:
+        fn = getattr(owner, name)
+        saved.append((owner, name, fn))
+
+        def timed(*a, _fn=fn, _part=part, **k):
+            t0 = time.process_time()
+            try:
+                return _fn(*a, **k)
+            finally:
+                cpu[_part] += time.process_time() - t0
+
+        setattr(owner, name, timed)
+
+    def undo():
+        for owner, name, fn in saved:
+            setattr(owner, name, fn)
+
+    return undo
+
+
+def _profile(worlds: int) -> dict:
+    """CPU seconds per mission part of each paper part, scaled to the paper's sizes."""
+    from omegaconf import OmegaConf
+
+    from auvsim.experiment import paper
+    from auvsim.mission import loop
+
+    exp = OmegaConf.to_container(OmegaConf.load(ex.spec.EXPERIMENT_DIR / "paper.yaml"))
+    out: dict = {"cpu_probe_s": [round(_cpu_probe(), 3)], "worlds_measured": worlds, "parts": {}}
+    for full in paper.suite_specs(exp):
+        spec = full.with_sizes(runs=worlds, executions=1)
+        tasks = ex.plan_runs(spec)
+        cpu = dict.fromkeys((*PARTS, "mission_run", "total"), 0.0)
+        undo = _instrument(cpu)
+        try:
+            for t in tasks:
+                loop.run_from_overrides(list(t.overrides))
+        finally:
+            undo()
+        cpu["flying"] = cpu.pop("mission_run") - (
+            cpu["presense"] + cpu["planning"] + cpu["sensing_in_flight"]
+        )
+        total = cpu.pop("total")
+        cpu["other"] = total - sum(cpu.values())
+        scale = len(ex.plan_runs(full)) / len(tasks)
+        out["parts"][full.name] = {
+            "runs_measured": len(tasks),
+            "cpu_s_per_run": round(total / len(tasks), 3),
+            "paper_cpu_s": {k: round(v * scale, 1) for k, v in cpu.items()},
+            "paper_cpu_s_total": round(total * scale, 1),
+        }
+    out["paper_cpu_s_total"] = round(sum(p["paper_cpu_s_total"] for p in out["parts"].values()), 1)
+    out["cpu_probe_s"].append(round(_cpu_probe(), 3))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--experiment", default="table2")
@@ -83,7 +173,11 @@ def main() -> None:
     ap.add_argument("--no-sweeps", action="store_true", help="skip the backend comparison")
     ap.add_argument("--paper", action="store_true", help="also time experiment=paper")
     ap.add_argument("--paper-runs", type=int, default=None, help="worlds per part (smoke)")
+    ap.add_argument("--profile", type=int, default=0, help="CPU per mission part on K worlds")
     args = ap.parse_args()
+    if args.profile:
+        print(json.dumps({"profile": _profile(args.profile)}))
+        return
 
     spec = ex.load_experiment(args.experiment).with_sizes(runs=args.runs)
     reason = "--synthetic given" if args.synthetic else _probe(spec)

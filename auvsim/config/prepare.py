@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from auvsim.config.schema import ConfigError, compose
+from auvsim.config.composer import compose_seeded
+from auvsim.config.schema import ConfigError
 
 __all__ = [
     "OUTPUT_FILES",
@@ -62,9 +63,11 @@ def build_world(cfg):
 def prepare(overrides: list[str]):
     """Compose the config and build the world; raise ConfigError on any user error.
 
-    Returns ``(cfg, world, run_dir)``; nothing has been written yet.
+    Returns ``(cfg, world, run_dir)``; nothing has been written yet. The runs of a sweep
+    differ only in their seeds, so the rest is composed once per process
+    (:func:`auvsim.config.composer.compose_seeded`).
     """
-    cfg = compose(overrides, with_hydra=True)
+    cfg = compose_seeded(overrides, with_hydra=True)
     check_planner_target(cfg)
     return cfg, build_world(cfg), Path(cfg.hydra.run.dir)
 
