@@ -20,6 +20,9 @@ A figure "reproduces" when the paper's value lies inside our 95 % interval.
 
 from __future__ import annotations
 
+import os
+import platform
+import subprocess
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -49,6 +52,51 @@ TABLE2_COMBINATION = (
     ("FCP saving vs SCP, execution (%)", 6.6),
     ("FCP expected / OCIP expected", 571.7 / 532.0),
 )
+
+
+def cpu_probe_s() -> float:
+    """Wall seconds of a fixed pure-Python loop: how fast one core is right now (about 0.5 s on
+    the project's 2-core machine when it is quiet; more when other work shares it)."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return time.perf_counter() - t0
+
+
+def provenance() -> dict[str, Any]:
+    """Which code produced a report, and where: the git commit (and whether the tree had
+    changes besides ``docs/results/``), the machine, its cores and a CPU probe."""
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> str | None:
+        try:
+            out = subprocess.run(
+                ["git", *args], cwd=root, capture_output=True, text=True, timeout=10
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    status = git("status", "--porcelain", "--untracked-files=no")
+    changed = (
+        None if status is None else [ln for ln in status.splitlines() if "docs/results/" not in ln]
+    )
+    cpu_model = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu_model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "uncommitted_changes": None if changed is None else bool(changed),
+        "machine": platform.node(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "cpu_model": cpu_model or platform.processor() or None,
+        "cpu_count": os.cpu_count(),
+    }
 
 
 def suite_specs(
@@ -97,6 +145,8 @@ def run_paper(
     prepare_out_dir(out_dir)
     specs = suite_specs(experiment, runs, executions, with_variants)
     parts: list[dict[str, Any]] = []
+    origin = provenance()
+    probe_before = cpu_probe_s()
     with SweepLock(out_dir):
         t_all = time.perf_counter()
         for spec in specs:
@@ -126,8 +176,11 @@ def run_paper(
                 }
             )
         wall = time.perf_counter() - t_all
+    origin["cpu_probe_s"] = [round(probe_before, 3), round(cpu_probe_s(), 3)]
     report = {
         "title": str(experiment.get("title", "paper")),
+        "provenance": origin,
+        "extra_overrides": list(extra_overrides),
         "run_fn": run_fn_name(run_fn),
         "backend": backend,
         "workers": workers,
@@ -143,6 +196,10 @@ def run_paper(
                 "figures": [f"{p['experiment']}/{f.file}" for f in p["spec"].figures],
                 "paper_figures": paper_figures(p["spec"], p["summary"]),
                 "energy": p["summary"].get("energy") or [],
+                "summary": {
+                    k: p["summary"].get(k)
+                    for k in ("runs", "means", "comparisons", "safety", "energy", "cells")
+                },
             }
             for p in parts
         ],
@@ -292,6 +349,7 @@ def render_paper(report: Mapping[str, Any]) -> str:
         + f"; backend {report['backend']}, workers={report['workers']}; wall time of this "
         f"session {report['wall_s']:.1f} s ({report['wall_s'] / 60:.1f} min)."
     )
+    out += _provenance_lines(report.get("provenance"), report.get("extra_overrides"))
     out += [
         "",
         "Intervals: 95 % Student-t over worlds (Wilson for rates); 'inside' = the "
@@ -352,6 +410,24 @@ def render_paper(report: Mapping[str, Any]) -> str:
             + ".",
         ]
     return "\n".join(out) + "\n"
+
+
+def _provenance_lines(origin: Mapping[str, Any] | None, extra) -> list[str]:
+    if not origin:
+        return []
+    dirty = " (with uncommitted changes)" if origin.get("uncommitted_changes") else ""
+    probe = origin.get("cpu_probe_s") or []
+    lines = [
+        "",
+        f"Commit `{origin.get('commit')}`{dirty}; machine `{origin.get('machine')}` "
+        f"({origin.get('cpu_model')}, {origin.get('cpu_count')} cores, {origin.get('platform')}, "
+        f"Python {origin.get('python')}); CPU probe before/after "
+        + " / ".join(f"{x:.2f} s" for x in probe)
+        + " (0.5 s on the quiet 2-core machine: larger means other work shared it).",
+    ]
+    if extra:
+        lines.append(f"Overrides on every run: `{' '.join(extra)}`.")
+    return lines
 
 
 def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int:

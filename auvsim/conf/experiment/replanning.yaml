@@ -5,7 +5,8 @@ scenario: replanning
 runs: 50
 # The paper executes each plan 30 times "in which the variation of the environment is random";
 # we fly each world `executions` times with env_seed = 1000 * seed + j (same planning seed).
-# 5 keeps a full sweep affordable on two cores; `executions=30` is the paper's setting.
+# 5 keeps a full sweep affordable on two cores; `executions=30` is the paper's setting
+# (python -m auvsim.experiment experiment=replanning executions=30 workers=2: 6000 missions).
 executions: 5
 base_seed: 0
 overrides: []
@@ -19,8 +20,11 @@ arms:
   - name: twice
     planner: fcp
     overrides: ["mission.replan.mode=interval", "mission.replan.max_replans=2"]
-  # The trigger of Eq. 35 (trace P > S) as a fourth arm:
-  # - {name: trigger, planner: fcp, overrides: ["mission.replan.mode=trigger"]}
+  # The paper's own rule, Eq. 35: re-plan when trace P(k+i|k) > S (mission.replan.
+  # trigger_trace_m2, S = 100 m² by default; the paper gives no value).
+  - name: trigger
+    planner: fcp
+    overrides: ["mission.replan.mode=trigger"]
 metrics: [expected_time_s, execution_time_s, planning_cpu_s, replans, energy_j]
 comparisons:
   # 770.7 s -> 718.3 s: 6.8 % saved "at the cost of tripling the computation".
@@ -28,6 +32,8 @@ comparisons:
   - {treatment: once, reference: none, metric: execution_time_s}
   - {treatment: twice, reference: none, metric: planning_cpu_s, paper_ratio: 3.0}
   - {treatment: once, reference: none, metric: planning_cpu_s}
+  - {treatment: trigger, reference: none, metric: execution_time_s, paper_saving_pct: 6.8}
+  - {treatment: trigger, reference: none, metric: planning_cpu_s, paper_ratio: 3.0}
 paper:
   means:
     none: {execution_time_s: 770.7}
@@ -39,4 +45,5 @@ figures:
     metrics: [expected_time_s, execution_time_s]
 notes: >-
   The paper gives the executed means of the initial path (770.7 s) and of the re-planned path
-  (718.3 s); we set them beside `none` and `twice` (its Fig. 11 shows two re-plans).
+  (718.3 s); we set them beside `none` and `twice` (its Fig. 11 shows two re-plans) and compare
+  the trigger arm (Eq. 35) with `none` against the same 6.8 %.
