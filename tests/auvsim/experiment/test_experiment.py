@@ -34,6 +34,7 @@ KNOWN = [
     "luxi",
     "paper",
     "replanning",
+    "replanning_grid",
     "safety",
     "sensitivity",
     "sensitivity_obstacles",
@@ -129,7 +130,7 @@ def test_known_experiments_and_paired_seeds():
     assert ex.known_experiments() == KNOWN
     spec = small("replanning", runs=2, executions=3)
     tasks = ex.plan_runs(spec, extra_overrides=["mission.x=1"])
-    assert len(tasks) == 2 * 3 * 3
+    assert len(tasks) == 2 * 3 * 4
     assert len({t.run_id for t in tasks}) == len(tasks)
     for w in range(2):
         for j in range(3):
@@ -137,7 +138,7 @@ def test_known_experiments_and_paired_seeds():
             # Paired design: every arm flies the same world and environment seeds.
             assert {t.seed for t in group} == {w}
             assert {t.env_seed for t in group} == {1000 * w + j}
-            assert [t.arm for t in group] == ["none", "once", "twice"]
+            assert [t.arm for t in group] == ["none", "once", "twice", "trigger"]
     t = next(t for t in tasks if t.run_id == "w0001-e02-twice")
     assert t.overrides == (
         "scenario=replanning",
@@ -158,8 +159,11 @@ def test_known_experiments_and_paired_seeds():
 
 @pytest.mark.parametrize(
     "name",
-    ["table2", "safety", "replanning", "luxi", "table2_hadcp300", "table2_scp_departure"],
-)
+    [
+        "table2", "safety", "replanning", "luxi", "table2_hadcp300", "table2_scp_departure",
+        "replanning_grid",
+    ],
+)  # fmt: skip
 def test_experiment_overrides_compose_under_the_app_schema(name):
     """The arms' override keys (opaque strings to the harness) exist in auvsim's config."""
     from auvsim.config import schema as config
