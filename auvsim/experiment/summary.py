@@ -483,4 +483,26 @@ def render_grid(spec: ExperimentSpec, cells: Sequence[Mapping[str, Any]]) -> lis
             f"Significant at {lvl} % ({len(sig)} of {len(cells)} cells): "
             + ("; ".join(_cell_name(v) for v in sig) if sig else "none") + ".",
         ]  # fmt: skip
+        if comp.paper_saving_pct is not None:
+            held = paper_saving_cells(cells, i, comp.paper_saving_pct)
+            out += [
+                "",
+                f"The paper's saving ({comp.paper_saving_pct:g} %) lies inside the {lvl} % "
+                f"interval of {len(held)} of {len(cells)} cells: "
+                + ("; ".join(_cell_name(v) for v in held) if held else "none") + ".",
+            ]  # fmt: skip
+    return out
+
+
+def paper_saving_cells(
+    cells: Sequence[Mapping[str, Any]], index: int, paper_pct: float
+) -> list[dict[str, Any]]:
+    """The values of the cells whose saving interval of comparison ``index`` holds the
+    paper's figure: where on the grid the paper's result would be met."""
+    out = []
+    for c in cells:
+        r = c["comparisons"][index]
+        lo, hi = r.get("saving_lo_pct"), r.get("saving_hi_pct")
+        if lo is not None and hi is not None and lo <= paper_pct <= hi:
+            out.append(c["values"])
     return out
