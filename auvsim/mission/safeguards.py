@@ -1,6 +1,7 @@
 """What a run does when something goes wrong: interruption, a crash, leaving the region (issue 14).
 
-The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they survive a
+The mission loop (``auvsim.mission.loop``) calls these through a few one-line hooks, so they
+survive a
 restructuring of the loop:
 
 * :func:`left_region` after each loop tick: a hull pushed out of the chart's bounds ends the run
@@ -42,6 +43,9 @@ __all__ = [
 INTERRUPTED = "interrupted"
 #: Exit status of an interrupted run (128 + SIGINT, the shell convention).
 EXIT_INTERRUPTED = 130
+
+#: The failure of a run whose hull leaves the charted region (the world is not defined there).
+LEFT_REGION = "left_region"
 
 
 class RunInterrupted(KeyboardInterrupt):
@@ -112,7 +116,7 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
         return None
     i = int(out[0])
     return (
-        f"left_region: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
+        f"{LEFT_REGION}: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"
     )
 
@@ -149,7 +153,8 @@ def partial_metrics(mission, failure: str, wall0: float | None = None) -> dict:
     """``metrics.json`` of a run that stopped early: what was flown up to the stop.
 
     Times, energy, path length and clearances come from the trajectory rows recorded so far
-    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the vehicle;
+    (``mission.trajectory``, a list of ``auvsim.vehicle.trajectory.Trajectory``) and from the
+    vehicle;
     the goal counts as not reached.
     """
     from auvsim.vehicle.trajectory import Trajectory
