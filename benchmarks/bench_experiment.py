@@ -176,8 +176,7 @@ def main() -> None:
     ap.add_argument("--profile", type=int, default=0, help="CPU per mission part on K worlds")
     args = ap.parse_args()
     if args.profile:
-        print(json.dumps({"profile": _profile(args.profile)}))
-        return
+        return print(json.dumps({"profile": _profile(args.profile)}))
 
     spec = ex.load_experiment(args.experiment).with_sizes(runs=args.runs)
     reason = "--synthetic given" if args.synthetic else _probe(spec)

@@ -186,24 +186,7 @@ def run_paper(
         "backend": backend,
         "workers": workers,
         "wall_s": wall,
-        "experiments": [
-            {
-                "experiment": p["experiment"],
-                "worlds": p["spec"].runs,
-                "executions": p["spec"].executions,
-                "runs": len(p["rows"]),
-                "ran": p["ran"],
-                "wall_s": p["wall_s"],
-                "figures": [f"{p['experiment']}/{f.file}" for f in p["spec"].figures],
-                "paper_figures": paper_figures(p["spec"], p["summary"]),
-                "energy": p["summary"].get("energy") or [],
-                "summary": {
-                    k: p["summary"].get(k)
-                    for k in ("runs", "means", "comparisons", "safety", "energy", "cells")
-                },
-            }
-            for p in parts
-        ],
+        "experiments": [part_report(p) for p in parts],
         "table2_readings": [
             table2_reading(p["spec"], p["rows"], p["summary"])
             for p in parts
@@ -213,6 +196,26 @@ def run_paper(
     write_json_atomic(out_dir / "paper.json", report)
     write_text_atomic(out_dir / "paper.md", render_paper(report))
     return report
+
+
+def part_report(part: Mapping[str, Any]) -> dict[str, Any]:
+    """One part's entry of ``paper.json``: sizes, wall time, figures, the paper's figures beside
+    ours, energy beside time and the part's summary (what ``scripts/readme_tables.py`` reads)."""
+    spec, summary = part["spec"], part["summary"]
+    return {
+        "experiment": part["experiment"],
+        "worlds": spec.runs,
+        "executions": spec.executions,
+        "runs": len(part["rows"]),
+        "ran": part["ran"],
+        "wall_s": part["wall_s"],
+        "figures": [f"{part['experiment']}/{f.file}" for f in spec.figures],
+        "paper_figures": paper_figures(spec, summary),
+        "energy": summary.get("energy") or [],
+        "summary": {
+            k: summary.get(k) for k in ("runs", "means", "comparisons", "safety", "energy", "cells")
+        },
+    }
 
 
 def paper_figures(spec: ExperimentSpec, summary: Mapping[str, Any]) -> list[dict[str, Any]]:
