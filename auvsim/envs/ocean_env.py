@@ -68,16 +68,15 @@ import time
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from omegaconf import OmegaConf
 
 from auvsim.config.schema import ConfigError
+from auvsim.envs import spaces as env_spaces
 from auvsim.envs.loop import SENSING_MODES, SteppedMission
+from auvsim.envs.spaces import ACTION_KINDS, LAND_CLEARANCE_CAP_M
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
-ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
-LAND_CLEARANCE_CAP_M = 1000.0
 #: Failures that cost ``land_penalty``: land or a no-go area under the hull, or leaving the
 #: charted region (the world is not defined outside it).
 LAND_FAILURES = ("collision with land or a no-go area", "left_region")
@@ -195,44 +194,9 @@ class AUVOceanEnv(gym.Env):
         self._grid_offsets = np.stack((ex, ny), -1).reshape(-1, 2)
         self._line_m = 3.0 * self.decision_period_s * hi + 100.0  # never ends within a step
 
-        if action == "course":
-            self.action_space = spaces.Box(-np.pi, np.pi, (1,), np.float32)
-        elif action == "course_speed":
-            self.action_space = spaces.Box(
-                np.array([-np.pi, lo], np.float32), np.array([np.pi, hi], np.float32)
-            )
-        elif action == "waypoint":
-            r = float(waypoint_range_m)
-            self.action_space = spaces.Box(-r, r, (2,), np.float32)
-        else:
-            r = float(waypoint_range_m)
-            self.action_space = spaces.Box(-r, r, (2, 2), np.float32)
-        inf = np.inf
-        k = self.n_obstacles
-
-        def box(shape, low=-inf, high=inf):
-            return spaces.Box(low, high, shape, np.float32)
-
-        self.observation_space = spaces.Dict(
-            {
-                "pose": spaces.Box(
-                    np.array([-inf, -inf, -np.pi], np.float32),
-                    np.array([inf, inf, np.pi], np.float32),
-                ),
-                "velocity": box((3,)),
-                "goal": box((2,)),
-                "current": box((2,)),
-                "current_grid": box((g, g, 2)),
-                "obstacles": box((k, 4)),
-                "obstacle_cov": box((k, 2, 2)),
-                "obstacle_mask": spaces.MultiBinary(k),
-                "land_clearance": box((1,), 0.0, LAND_CLEARANCE_CAP_M),
-                "plan": box((2, 2)),
-                "plan_valid": spaces.MultiBinary(1),
-                "emergency": spaces.MultiBinary(1),
-                "time": box((1,), 0.0),
-            }
-        )
+        # One definition of the spaces for Gymnasium and dm_env (auvsim.envs.spaces).
+        self.action_space = env_spaces.gym_action_space(action, (lo, hi), waypoint_range_m)
+        self.observation_space = env_spaces.gym_observation_space(self.n_obstacles, g)
         self.mission: SteppedMission | None = None
         self._seeded = False
 
