@@ -11,8 +11,8 @@ z up; the hull floats at z = 0 on its planar joints):
 * the obstacles as mocap bodies ``obstacle_k`` (a cylinder of the obstacle's radius), the vortex
   cores as translucent mocap discs ``vortex_k`` (radius δ, updated as δ varies; blue for
   counter-clockwise Γ > 0, orange for clockwise);
-* the plan in force as :data:`N_PLAN_SITES` sites ``plan_k`` spread along it, the start and
-  the goal as sites;
+* the plan in force as :data:`N_PLAN_SITES` sites ``plan_k`` spread along it (in the top
+  views' group, see below), the start and the goal as sites;
 * cameras ``top`` (orthographic, north-up, the whole region; fovy is its vertical extent in
   metres, sized for the aspect ratio given) and ``chase`` (behind and above the hull, fixed in
   its body, so it turns with the heading).
@@ -20,9 +20,10 @@ z up; the hull floats at z = 0 on its planar joints):
 A hull of 1.6 m spans under a pixel of a top view of a 500-1500 m region, so the hull body also
 carries a *marker* (geom group :data:`MARKER_GROUP`, an ellipsoid of a 60th of the region
 pointing along the hull's x axis; obstacles get the same treatment). Group 3 is hidden by
-MuJoCo's default visual options: :func:`top_view_option` turns it on for top views, the chase
-view shows the true hull. None of these geoms collide (contype 0): the hull's dynamics stay the
-testbed's own (:mod:`auvsim.vehicle`), the scene only shows them (:mod:`auvsim.suite.physics`).
+MuJoCo's default visual options: :func:`top_view_option` turns it on (geoms and sites) for
+top views; the chase view shows the true hull. None of these geoms collide (contype 0): the
+hull's dynamics stay the testbed's own (:mod:`auvsim.vehicle`), the scene only shows them
+(:mod:`auvsim.suite.physics`).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ __all__ = [
     "build_arena",
     "land_rectangles",
     "frame_top_camera",
+    "show_top_view_groups",
     "top_view_option",
 ]
 
@@ -95,8 +97,9 @@ def build_arena(world, static_zones=(), *, top_aspect: float = 4.0 / 3.0):
     root.visual.headlight.specular = (0.0, 0.0, 0.0)
     wb = root.worldbody
     # A software renderer (EGL or OSMesa without a GPU) pays for every triangle: no shadow
-    # pass, coarse spheres and cylinders.
+    # pass, no multisampling, coarse spheres and cylinders.
     root.visual.quality.shadowsize = 0
+    root.visual.quality.offsamples = 0  # no multisampling: a quarter of the fill cost
     root.visual.quality.numslices = 16
     root.visual.quality.numstacks = 2
     wb.add(
@@ -133,9 +136,9 @@ def build_arena(world, static_zones=(), *, top_aspect: float = 4.0 / 3.0):
             pos=(0, 0, -0.5), rgba=(0.3, 0.6, 1.0, 0.35), **no_contact,
         )  # fmt: skip
     site_r = span / 400.0
-    for k in range(N_PLAN_SITES):
+    for k in range(N_PLAN_SITES):  # top views only: from the chase camera they wall the view
         wb.add(
-            "site", name=f"plan_{k}", type="box", size=(site_r, site_r, 0.5),
+            "site", name=f"plan_{k}", type="box", size=(site_r, site_r, 0.5), group=MARKER_GROUP,
             pos=(cx, cy, FLOOR_Z - 10), rgba=(0.1, 0.9, 0.3, 1),
         )  # fmt: skip
     for name, xy, rgba in (
@@ -202,9 +205,9 @@ def _attach_hull(root, marker_m: float) -> None:
         pos=(0, 0, 1.5), rgba=(1.0, 0.85, 0.1, 1), group=MARKER_GROUP,
         contype=0, conaffinity=0, density=0,
     )  # fmt: skip
-    pitch = np.radians(25.0)  # looking forward and 25 deg down, at the hull from 30 m behind
+    pitch = np.radians(25.0)  # looking forward and 25 deg down, at the hull from 14 m behind
     body.add(
-        "camera", name="chase", pos=(-30.0, 0.0, 14.0), fovy=50,
+        "camera", name="chase", pos=(-14.0, 0.0, 6.5), fovy=45,
         xyaxes=(0, -1, 0, np.sin(pitch), 0, np.cos(pitch)),
     )  # fmt: skip
     root.attach(hull)
@@ -217,10 +220,16 @@ def frame_top_camera(physics) -> None:
     model.cam_fovy[model.name2id("top", "camera")] = extent
 
 
+def show_top_view_groups(option):
+    """Turn on the top views' group (markers, plan sites) in a ``MjvOption`` (MuJoCo's or
+    dm_control's); returns it."""
+    option.geomgroup[MARKER_GROUP] = 1
+    option.sitegroup[MARKER_GROUP] = 1
+    return option
+
+
 def top_view_option():
-    """Visual options for a top view: the markers' group shown (the chase view hides it)."""
+    """dm_control visual options for a top view (``physics.render(scene_option=...)``)."""
     from dm_control.mujoco import wrapper
 
-    option = wrapper.MjvOption()
-    option.geomgroup[MARKER_GROUP] = 1
-    return option
+    return show_top_view_groups(wrapper.MjvOption())
