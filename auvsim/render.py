@@ -33,7 +33,7 @@ import numpy as np
 __all__ = ["Replay", "load_replay", "main", "render_mission", "row_at"]
 
 STRIP_PX = 28  # the overlay strip under the views [px]
-TOP_SHARE = 0.6  # the top view's share of the frame's width
+TOP_SHARE = 0.7  # the top view's share of the frame's width
 DEFAULT_VIDEO_S = 30.0
 
 

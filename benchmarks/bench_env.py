@@ -11,13 +11,23 @@ Prints one JSON object, measured side by side in one run on the same scenario an
 * ``physics_only``: the hull and guidance alone flying the same world (no sensing, no
   observation): the ceiling of any environment step, and the single env's share of it;
 * ``vector_2proc``: ``gymnasium.vector.AsyncVectorEnv`` with two processes (steps/s counts
-  the steps of both envs), and its ratio to ``single``.
+  the steps of both envs), and its ratio to ``single``; ``vector_2proc_spawn_1thread``: the
+  same with spawned workers whose BLAS/OpenMP/numba pools are held to one thread (environment
+  variables set before the workers start), so two workers cannot oversubscribe two cores;
+  ``vector_over_single_with_resets`` compares like with like: the vector env's steps include
+  its auto-resets, so the single env's figure here includes its resets too;
+* ``dm_control_single`` / ``dm_control_fcp_plan_following``: the same two settings through
+  ``auvsim.suite.load("auv", scenario)`` (dm_env TimeSteps, the scene posed every step, no
+  pixels), and their ratio to the Gymnasium rows (target: >= 1000x per CPU second).
 
 ``rtf_cpu`` divides by this process's CPU time instead of wall time: on a shared machine it
 is the figure that does not depend on what else runs (the vector env's children are not in
 it, so it has wall-time figures only). Only ``step`` calls are timed (the vector env's
 include its auto-resets); ``reset_s`` is the mean time of a reset (world, hull, 200 s of
 pre-departure sensing).
+
+``cpu_probe_s``: a fixed pure-Python loop timed before and after (bench_mission.py's), to
+tell a slow run from a loaded machine.
 
 Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
 """
@@ -29,6 +39,14 @@ import json
 import os
 import time
 import warnings
+
+
+def cpu_probe_s() -> float:
+    """Wall seconds of a fixed pure-Python loop (as bench_mission.py's): about 0.5 s when the
+    machine is quiet, more when other work shares the core."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return round(time.perf_counter() - t0, 3)
 
 
 def _make(scenario: str, period: float, planner: str | None, sensing: str | None = None):
@@ -64,13 +82,42 @@ def _single(scenario, period, steps, planner, policy_cls, sensing=None):
             obs, _ = env.reset(seed=seed)
             resets.append(time.perf_counter() - t0)
             seed += 1
+    return _figures(steps, sim, wall, cpu, resets)
+
+
+def _figures(steps, sim, wall, cpu, resets):
     return {
         "steps_per_s": round(steps / wall, 1),
         "rtf": round(sim / wall, 1),
         "rtf_cpu": round(sim / cpu, 1),
         "wall_s": round(wall, 2),
         "reset_s": round(sum(resets) / len(resets), 3) if resets else None,
+        "steps_per_s_with_resets": round(steps / (wall + sum(resets)), 1),
     }
+
+
+def _dm_control(scenario, period, steps, planner, policy_cls, sensing=None):
+    """The same loop through ``auvsim.suite.load`` (dm_env TimeSteps; resets timed apart)."""
+    from auvsim import suite
+
+    kwargs = {"random": 0, "decision_period_s": period, "planner": planner, "sensing": sensing}
+    env = suite.load("auv", scenario, task_kwargs=kwargs)
+    policy = policy_cls(env.task.env.action_space)
+    ts = env.reset()
+    ts = env.step(policy(ts.observation))  # warm-up
+    sim, wall, cpu, resets = 0.0, 0.0, 0.0, []
+    for _ in range(steps):
+        t_sim = env.physics.time()
+        t0, c0 = time.perf_counter(), time.process_time()
+        ts = env.step(policy(ts.observation))
+        wall += time.perf_counter() - t0
+        cpu += time.process_time() - c0
+        sim += env.physics.time() - t_sim
+        if ts.last():
+            t0 = time.perf_counter()
+            ts = env.reset()
+            resets.append(time.perf_counter() - t0)
+    return _figures(steps, sim, wall, cpu, resets)
 
 
 def _physics_only(scenario, period, steps):
@@ -92,12 +139,34 @@ def _physics_only(scenario, period, steps):
     return {"rtf": round(sim / wall, 1), "rtf_cpu": round(sim / cpu, 1), "wall_s": round(wall, 2)}
 
 
-def _vector(scenario, period, steps, n):
+#: The thread pools a worker process could start (BLAS, OpenMP, numba's parallel layer).
+THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
+)
+
+
+def _vector(scenario, period, steps, n, spawn_one_thread=False):
+    from functools import partial
+
     from gymnasium.vector import AsyncVectorEnv
 
     from auvsim.envs import GreedyHeadingPolicy
 
-    venv = AsyncVectorEnv([lambda: _make(scenario, period, None) for _ in range(n)])
+    saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
+    if spawn_one_thread:  # read by the spawned workers' numpy/numba at their import
+        os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))
+    make = partial(_make, scenario, period, None)
+    try:
+        venv = AsyncVectorEnv([make] * n, context="spawn" if spawn_one_thread else None)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     try:
         policy = GreedyHeadingPolicy(venv.single_action_space)
         obs, _ = venv.reset(seed=list(range(n)))
@@ -125,12 +194,16 @@ def main() -> None:
     args = ap.parse_args()
     from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy
 
+    probe_before = cpu_probe_s()
     single = _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
     quiet = _single(
         args.scenario, args.period, args.steps, None, GreedyHeadingPolicy, sensing="duty_cycle"
     )
     duty = _single(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
+    dm_single = _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+    dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vec = _vector(args.scenario, args.period, args.steps // 2, 2)
+    vec_spawn = _vector(args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True)
     physics = _physics_only(args.scenario, args.period, args.steps)
     out = {
         "scenario": args.scenario,
@@ -140,9 +213,22 @@ def main() -> None:
         "single_fcp_plan_following": duty,
         "vector_2proc": vec,
         "vector_over_single": round(vec["steps_per_s"] / single["steps_per_s"], 2),
+        "vector_over_single_with_resets": round(
+            vec["steps_per_s"] / single["steps_per_s_with_resets"], 2
+        ),
+        "vector_2proc_spawn_1thread": vec_spawn,
+        "vector_spawn_1thread_over_single_with_resets": round(
+            vec_spawn["steps_per_s"] / single["steps_per_s_with_resets"], 2
+        ),
+        "dm_control_single": dm_single,
+        "dm_control_fcp_plan_following": dm_duty,
+        "dm_control_over_gymnasium_cpu": round(dm_single["rtf_cpu"] / single["rtf_cpu"], 3),
+        "dm_control_over_gymnasium_fcp_cpu": round(dm_duty["rtf_cpu"] / duty["rtf_cpu"], 3),
+        "dm_control_fcp_meets_target_cpu": dm_duty["rtf_cpu"] >= 1000.0,
         "physics_only": physics,
         "single_over_physics_only_cpu": round(single["rtf_cpu"] / physics["rtf_cpu"], 2),
         "load_average_1min": round(os.getloadavg()[0], 2),
+        "cpu_probe_s": [probe_before, cpu_probe_s()],
         "target_rtf": 1000.0,
         "single_meets_target_cpu": single["rtf_cpu"] >= 1000.0,
     }
