@@ -168,12 +168,6 @@ def render_mission(
     progress: bool = True,
 ) -> dict:
     """Render ``run_dir`` to ``out`` (default ``run_dir/mission.mp4``); returns the figures."""
-    import imageio_ffmpeg
-    import mujoco
-
-    from auvsim.suite.arena import build_arena, show_top_view_groups
-    from auvsim.suite.physics import AUVPhysics
-
     _check_options(fps, frames_per_sim_s, width, height)
     if not Path(run_dir).is_dir():
         raise RenderError(f"RUN_DIR {str(run_dir)!r} is not a directory")
@@ -189,44 +183,11 @@ def render_mission(
     if frames_per_sim_s is None:
         frames_per_sim_s = fps * DEFAULT_VIDEO_S / max(replay.duration_s, 1e-9)
     times = np.arange(0.0, replay.duration_s + 1e-9, 1.0 / frames_per_sim_s)
-    view_h = height - STRIP_PX
-    top_w = int(round(width * TOP_SHARE / 2)) * 2
-    chase_w = width - top_w
-    zones = replay.cfg.scenario.get("static_zones", None) or ()
-    physics = AUVPhysics.from_arena(build_arena(replay.world, zones, top_aspect=top_w / view_h))
-    model, data = physics.model.ptr, physics.data.ptr
-    top = mujoco.Renderer(model, view_h, top_w)
-    chase = mujoco.Renderer(model, view_h, chase_w)
-    top_option = show_top_view_groups(mujoco.MjvOption())
     tmp = out.with_name(out.name + ".part")
-    writer = imageio_ffmpeg.write_frames(
-        str(tmp), (width, height), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-        macro_block_size=1, quality=6, ffmpeg_log_level="error", output_params=["-f", "mp4"],
-    )  # fmt: skip
-    writer.send(None)
-    frame = np.zeros((height, width, 3), np.uint8)
-    render_s = 0.0
-    bar = _progress_bar(len(times), progress)
     try:
-        for t in times:
-            k, label = pose_frame(physics, replay, float(t))
-            c0 = time.perf_counter()
-            top.update_scene(data, camera="top", scene_option=top_option)
-            frame[:view_h, :top_w] = top.render()
-            chase.update_scene(data, camera="th_b050r/chase")
-            frame[:view_h, top_w:] = chase.render()
-            render_s += time.perf_counter() - c0
-            speed = math.hypot(replay.rows["vg_x"][k], replay.rows["vg_y"][k])
-            _strip(frame, f"t {t:6.0f} s   speed {speed:4.2f} m/s   {label}", t / times[-1])
-            writer.send(frame)
-            bar.update(1)
-        writer.close()
+        render_s = _write_video(replay, times, tmp, fps, (width, height), progress)
         os.replace(tmp, out)
     finally:
-        writer.close()  # ends ffmpeg (again, harmlessly, after a normal close)
-        bar.close()
-        top.close()
-        chase.close()
         if tmp.exists():
             tmp.unlink()
     return {
@@ -238,6 +199,53 @@ def render_mission(
         "render_s": round(render_s, 2),
         "wall_s": round(time.perf_counter() - t0, 2),
     }
+
+
+def _write_video(replay: Replay, times, path: Path, fps: float, size, progress: bool) -> float:
+    """Pose, render and encode one frame per time of ``times`` into ``path``; returns the
+    seconds spent rendering (MuJoCo's scene update and draw, both views)."""
+    import imageio_ffmpeg
+    import mujoco
+
+    from auvsim.suite.arena import build_arena, show_top_view_groups
+    from auvsim.suite.physics import AUVPhysics
+
+    width, height = size
+    view_h = height - STRIP_PX
+    top_w = int(round(width * TOP_SHARE / 2)) * 2
+    zones = replay.cfg.scenario.get("static_zones", None) or ()
+    physics = AUVPhysics.from_arena(build_arena(replay.world, zones, top_aspect=top_w / view_h))
+    data = physics.data.ptr
+    top = mujoco.Renderer(physics.model.ptr, view_h, top_w)
+    chase = mujoco.Renderer(physics.model.ptr, view_h, width - top_w)
+    top_option = show_top_view_groups(mujoco.MjvOption())
+    writer = imageio_ffmpeg.write_frames(
+        str(path), (width, height), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+        macro_block_size=1, quality=6, ffmpeg_log_level="error", output_params=["-f", "mp4"],
+    )  # fmt: skip
+    writer.send(None)
+    frame = np.zeros((height, width, 3), np.uint8)
+    render_s, t_end = 0.0, max(float(times[-1]), 1e-9)
+    bar = _progress_bar(len(times), progress)
+    try:
+        for t in times:
+            k, label = pose_frame(physics, replay, float(t))
+            c0 = time.perf_counter()
+            top.update_scene(data, camera="top", scene_option=top_option)
+            frame[:view_h, :top_w] = top.render()
+            chase.update_scene(data, camera="th_b050r/chase")
+            frame[:view_h, top_w:] = chase.render()
+            render_s += time.perf_counter() - c0
+            speed = math.hypot(replay.rows["vg_x"][k], replay.rows["vg_y"][k])
+            _strip(frame, f"t {t:6.0f} s   speed {speed:4.2f} m/s   {label}", t / t_end)
+            writer.send(frame)
+            bar.update(1)
+    finally:
+        writer.close()  # ends ffmpeg and waits for it: the file is complete
+        bar.close()
+        top.close()
+        chase.close()
+    return render_s
 
 
 def _progress_bar(total: int, show: bool):

@@ -38,6 +38,7 @@ __all__ = [
     "LAND_TOP_Z",
     "MARKER_GROUP",
     "N_PLAN_SITES",
+    "PARKED_Z",
     "SURFACE_Z",
     "build_arena",
     "land_rectangles",
@@ -55,6 +56,8 @@ LAND_GROUP = 1
 #: The attached hull's model name: its joints and sites are named ``th_b050r/<name>``.
 HULL_MODEL = "th_b050r"
 TOP_EXTENT = "top_extent_m"
+PARKED_Z = FLOOR_Z - 10.0  # below the opaque floor: out of every view
+_NO_CONTACT = {"contype": 0, "conaffinity": 0}
 
 
 def _hull_model():
@@ -78,7 +81,6 @@ def build_arena(world, static_zones=(), *, top_aspect: float = 4.0 / 3.0):
 
     (x0, y0), (x1, y1) = world.chart.bounds
     w, h = x1 - x0, y1 - y0
-    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
     span = max(w, h)
     root = mjcf.RootElement(model="auv_arena")
     root.option.timestep = 1.0  # the mission tick [s]: the scene is posed, never integrated
@@ -86,6 +88,30 @@ def build_arena(world, static_zones=(), *, top_aspect: float = 4.0 / 3.0):
     root.option.flag.contact = "disable"
     root.option.flag.constraint = "disable"
     root.size.nuserdata = 2  # the water velocity at the hull (east, north) [m/s]
+    _add_sea(root, world.chart.bounds)
+    _add_land(root, world.chart)
+    for i, z in enumerate(static_zones):
+        root.worldbody.add(
+            "geom", name=f"static_zone_{i}", type="cylinder", size=(float(z.radius), 2.0),
+            pos=(float(z.x), float(z.y), 0.0), rgba=(0.85, 0.2, 0.8, 0.55), **_NO_CONTACT,
+        )  # fmt: skip
+    _add_movers(root, world, marker_m=span / 60.0)
+    _add_sites(root, world, site_m=span / 400.0)
+    # MuJoCo's compiler caps fovy at 180 (degrees) even for an orthographic camera, whose fovy
+    # is the vertical extent [m]: the extent travels as a custom numeric and
+    # :func:`frame_top_camera` writes it into the compiled model.
+    centre = (0.5 * (x0 + x1), 0.5 * (y0 + y1), 2.0 * span)
+    root.worldbody.add("camera", name="top", pos=centre, projection="orthographic", fovy=1)
+    root.custom.add("numeric", name=TOP_EXTENT, data=[1.02 * max(h, w / float(top_aspect))])
+    _attach_hull(root, span / 60.0)
+    return root
+
+
+def _add_sea(root, bounds) -> None:
+    """Light, render quality, the sea floor and the translucent surface over the region."""
+    (x0, y0), (x1, y1) = bounds
+    w, h = x1 - x0, y1 - y0
+    cx, cy, span = 0.5 * (x0 + x1), 0.5 * (y0 + y1), max(w, h)
     getattr(root.visual, "global").offwidth = 1920
     getattr(root.visual, "global").offheight = 1080
     root.visual.map.znear = 0.001  # a fraction of the extent: far top camera, near chase view
@@ -95,67 +121,62 @@ def build_arena(world, static_zones=(), *, top_aspect: float = 4.0 / 3.0):
     root.visual.headlight.ambient = (0.3, 0.3, 0.3)
     root.visual.headlight.diffuse = (0.25, 0.25, 0.25)
     root.visual.headlight.specular = (0.0, 0.0, 0.0)
-    wb = root.worldbody
-    # A software renderer (EGL or OSMesa without a GPU) pays for every triangle: no shadow
-    # pass, no multisampling, coarse spheres and cylinders.
+    # A software renderer (EGL or OSMesa without a GPU) pays for every triangle and pixel: no
+    # shadow pass, no multisampling (a quarter of the fill cost), coarse spheres and cylinders.
     root.visual.quality.shadowsize = 0
-    root.visual.quality.offsamples = 0  # no multisampling: a quarter of the fill cost
+    root.visual.quality.offsamples = 0
     root.visual.quality.numslices = 16
     root.visual.quality.numstacks = 2
+    wb = root.worldbody
     wb.add(
         "light", name="sun", pos=(cx, cy, 2.0 * span), dir=(0, 0, -1), directional=True,
         castshadow=False, diffuse=(0.5, 0.5, 0.5), specular=(0, 0, 0),
     )  # fmt: skip
-    no_contact = {"contype": 0, "conaffinity": 0}
     wb.add(
         "geom", name="sea_floor", type="box", size=(0.5 * w, 0.5 * h, 0.5),
-        pos=(cx, cy, FLOOR_Z - 0.5), rgba=(0.08, 0.2, 0.3, 1), **no_contact,
+        pos=(cx, cy, FLOOR_Z - 0.5), rgba=(0.08, 0.2, 0.3, 1), **_NO_CONTACT,
     )  # fmt: skip
     wb.add(
         "geom", name="sea_surface", type="box", size=(0.5 * w, 0.5 * h, 0.01),
-        pos=(cx, cy, SURFACE_Z), rgba=(0.2, 0.45, 0.7, 0.25), **no_contact,
+        pos=(cx, cy, SURFACE_Z), rgba=(0.2, 0.45, 0.7, 0.25), **_NO_CONTACT,
     )  # fmt: skip
-    _add_land(root, world.chart, no_contact)
-    for i, z in enumerate(static_zones):
-        wb.add(
-            "geom", name=f"static_zone_{i}", type="cylinder", size=(float(z.radius), 2.0),
-            pos=(float(z.x), float(z.y), 0.0), rgba=(0.85, 0.2, 0.8, 0.55), **no_contact,
-        )  # fmt: skip
-    marker = span / 60.0
+
+
+def _add_movers(root, world, marker_m: float) -> None:
+    """Obstacles and vortex cores as mocap bodies, parked under the floor until posed."""
+    wb = root.worldbody
     for k, r in enumerate(np.asarray(world.obstacle_radii, float)):
-        body = wb.add("body", name=f"obstacle_{k}", mocap=True, pos=(cx, cy, FLOOR_Z - 10))
-        body.add("geom", type="cylinder", size=(r, 1.5), rgba=(0.9, 0.15, 0.1, 1), **no_contact)
+        body = wb.add("body", name=f"obstacle_{k}", mocap=True, pos=(0, 0, PARKED_Z))
+        body.add("geom", type="cylinder", size=(r, 1.5), rgba=(0.9, 0.15, 0.1, 1), **_NO_CONTACT)
         body.add(
-            "geom", type="cylinder", size=(max(r, 0.4 * marker), 0.2), pos=(0, 0, 2.0),
-            rgba=(0.95, 0.1, 0.1, 1), group=MARKER_GROUP, **no_contact,
+            "geom", type="cylinder", size=(max(r, 0.4 * marker_m), 0.2), pos=(0, 0, 2.0),
+            rgba=(0.95, 0.1, 0.1, 1), group=MARKER_GROUP, **_NO_CONTACT,
         )  # fmt: skip
     for k in range(world.n_vortices):
-        body = wb.add("body", name=f"vortex_{k}", mocap=True, pos=(cx, cy, FLOOR_Z - 10))
+        body = wb.add("body", name=f"vortex_{k}", mocap=True, pos=(0, 0, PARKED_Z))
         body.add(
             "geom", name=f"vortex_{k}_core", type="cylinder", size=(1.0, 0.05),
-            pos=(0, 0, -0.5), rgba=(0.3, 0.6, 1.0, 0.35), **no_contact,
+            pos=(0, 0, -0.5), rgba=(0.3, 0.6, 1.0, 0.35), **_NO_CONTACT,
         )  # fmt: skip
-    site_r = span / 400.0
-    for k in range(N_PLAN_SITES):  # top views only: from the chase camera they wall the view
+
+
+def _add_sites(root, world, site_m: float) -> None:
+    """The plan's sites (top views only: from the chase camera they wall the view), start
+    and goal."""
+    wb = root.worldbody
+    for k in range(N_PLAN_SITES):
         wb.add(
-            "site", name=f"plan_{k}", type="box", size=(site_r, site_r, 0.5), group=MARKER_GROUP,
-            pos=(cx, cy, FLOOR_Z - 10), rgba=(0.1, 0.9, 0.3, 1),
+            "site", name=f"plan_{k}", type="box", size=(site_m, site_m, 0.5), group=MARKER_GROUP,
+            pos=(0, 0, PARKED_Z), rgba=(0.1, 0.9, 0.3, 1),
         )  # fmt: skip
     for name, xy, rgba in (
         ("start", world.start, (1, 1, 1, 1)),
         ("goal", world.goal, (1, 1, 0, 1)),
     ):
         wb.add(
-            "site", name=name, type="cylinder", size=(2.0 * site_r, 0.5),
+            "site", name=name, type="cylinder", size=(2.0 * site_m, 0.5),
             pos=(float(xy[0]), float(xy[1]), FLOOR_Z + 0.5), rgba=rgba,
         )  # fmt: skip
-    # MuJoCo's compiler caps fovy at 180 (degrees) even for an orthographic camera, whose fovy
-    # is the vertical extent [m]: the extent travels as a custom numeric and
-    # :func:`frame_top_camera` writes it into the compiled model.
-    wb.add("camera", name="top", pos=(cx, cy, 2.0 * span), projection="orthographic", fovy=1)
-    root.custom.add("numeric", name=TOP_EXTENT, data=[1.02 * max(h, w / float(top_aspect))])
-    _attach_hull(root, marker)
-    return root
 
 
 def land_rectangles(water: np.ndarray) -> np.ndarray:
@@ -182,7 +203,7 @@ def land_rectangles(water: np.ndarray) -> np.ndarray:
     return np.array(sorted(done), dtype=int).reshape(-1, 4)
 
 
-def _add_land(root, chart, no_contact: dict) -> None:
+def _add_land(root, chart) -> None:
     """Land and cages as boxes from :func:`land_rectangles` (from the floor to LAND_TOP_Z)."""
     res = float(chart.resolution_m)
     x0, y0 = chart.origin_xy
@@ -192,7 +213,7 @@ def _add_land(root, chart, no_contact: dict) -> None:
             "geom", name=f"land_{n}", type="box",
             size=(0.5 * (i1 - i0) * res, 0.5 * (j1 - j0) * res, half_z),
             pos=(x0 + 0.5 * (i0 + i1) * res, y0 + 0.5 * (j0 + j1) * res, FLOOR_Z + half_z),
-            rgba=(0.45, 0.55, 0.3, 1), group=LAND_GROUP, **no_contact,
+            rgba=(0.45, 0.55, 0.3, 1), group=LAND_GROUP, **_NO_CONTACT,
         )  # fmt: skip
 
 

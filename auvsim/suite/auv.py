@@ -135,7 +135,7 @@ class MissionTask(base.Task):
             physics.pose_hull(t_s, v.position, v.heading_rad, v.ground_velocity, v.yaw_rate, water)
         physics.pose_world(ms.world, t_s)
         physics.pose_plan(None if ms.cursor is None else ms.cursor.path)
-        physics.forward()
+        # No mj_forward here: the Environment's reset context and physics.step() follow.
 
     # ------------------------------------------------------------------ dm_control Task API
     def action_spec(self, physics):

@@ -24,12 +24,11 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from auvsim.suite.arena import FLOOR_Z, HULL_MODEL, frame_top_camera
+from auvsim.suite.arena import HULL_MODEL, PARKED_Z, frame_top_camera
 
 __all__ = ["AUVPhysics"]
 
 _JOINTS = tuple(f"{HULL_MODEL}/{j}" for j in ("surge_x", "sway_y", "yaw"))
-_PARKED_Z = FLOOR_Z - 10.0  # below the opaque floor: out of every view
 
 
 class AUVPhysics(mjcf.Physics):
@@ -132,7 +131,7 @@ class AUVPhysics(mjcf.Physics):
         out of sight without one)."""
         sites = self.model.site_pos[self._plan_sites]
         if path_xy is None or len(path_xy) < 2:
-            sites[:, 2] = _PARKED_Z
+            sites[:, 2] = PARKED_Z
         else:
             p = np.asarray(path_xy, float)
             s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))))

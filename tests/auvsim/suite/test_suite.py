@@ -184,7 +184,7 @@ def _plan_following(task, seed):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
-@pytest.mark.parametrize("task", [t for _, t in suite.BENCHMARKING])
+@pytest.mark.parametrize("task", [t for _, t in suite.ALL_TASKS])
 def test_plan_following_execution_time_equals_gymnasium_and_auvsim_run(task, seed):
     from auvsim.mission import run_from_overrides
 
