@@ -31,7 +31,7 @@ from auvsim.envs import spaces as env_spaces
 from auvsim.suite.arena import build_arena, top_view_option
 from auvsim.suite.physics import AUVPhysics
 
-__all__ = ["SUITE", "TASK_SCENARIOS", "MissionTask", "make_environment"]
+__all__ = ["SUITE", "TASK_SCENARIOS", "MissionTask", "make_environment", "plan_in_force"]
 
 #: Task name -> scenario; the first four are the paper's (Sec. 5.1-5.4).
 TASK_SCENARIOS = OrderedDict(
@@ -45,6 +45,15 @@ TASK_SCENARIOS = OrderedDict(
 #: The tasks of ``BENCHMARKING`` (the paper's scenarios).
 BENCHMARK_TASKS = ("open_water", "dynamic_obstacles", "replanning", "luxi")
 SUITE = {name: None for name in TASK_SCENARIOS}  # filled below with their constructors
+
+
+def plan_in_force(plans) -> np.ndarray | None:
+    """The path (n, 2) [m] of the latest feasible plan of a mission's ``plans`` (its
+    ``PlanLog`` list; a re-plan that kept the rest of the path logs that rest), or None."""
+    for log in reversed(plans):
+        if log.feasible and log.path is not None and len(log.path) >= 2:
+            return np.asarray(log.path, float)
+    return None
 
 
 class MissionTask(base.Task):
@@ -134,7 +143,7 @@ class MissionTask(base.Task):
             water = ms.world.current.velocity(v.position, t_s)
             physics.pose_hull(t_s, v.position, v.heading_rad, v.ground_velocity, v.yaw_rate, water)
         physics.pose_world(ms.world, t_s)
-        physics.pose_plan(None if ms.cursor is None else ms.cursor.path)
+        physics.pose_plan(plan_in_force(ms.plans))
         # No mj_forward here: the Environment's reset context and physics.step() follow.
 
     # ------------------------------------------------------------------ dm_control Task API

@@ -31,10 +31,10 @@ def _assert_same_timestep(a, b):
         np.testing.assert_array_equal(a.observation[key], b.observation[key], err_msg=key)
 
 
-def _mixin_case(task: str):
+def _mixin_case(task: str, **task_kwargs):
     class Case(test_utils.EnvironmentTestMixin, absltest.TestCase):
         def make_object_under_test(self):
-            return _load(task, random=0)
+            return _load(task, random=0, **task_kwargs)
 
         def make_action_sequence(self):
             for _ in range(14):  # 14 x 5 s > 60 s: the episode is truncated within it
@@ -46,6 +46,9 @@ def _mixin_case(task: str):
 
 for _domain, _task in suite.ALL_TASKS:
     globals()[f"TestEnvironmentContract_{_task}"] = _mixin_case(_task)
+TestEnvironmentContract_luxi_chase_pixels = _mixin_case(
+    "luxi", pixels=True, pixel_size=(48, 64), camera="chase", action="line", planner="fcp"
+)
 
 
 def test_all_tasks_and_benchmarking_are_the_suite_tuples():
