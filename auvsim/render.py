@@ -27,6 +27,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -50,8 +51,8 @@ class Replay:
     ``current_y``, ... each (n,)); ``plans`` [(t_s, path (m, 2) [m], label)] sorted by time.
     """
 
-    cfg: object
-    world: object
+    cfg: Any  # the run's OmegaConf DictConfig
+    world: Any  # its auvsim.world.truth.TruthWorld
     rows: dict
     plans: list
     note: str | None = None

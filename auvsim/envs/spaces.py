@@ -15,8 +15,12 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from gymnasium import spaces as gym_spaces
 
 __all__ = [
     "ACTION_KINDS",
@@ -109,7 +113,7 @@ def observation_fields(n_obstacles: int, grid_size: int) -> OrderedDict[str, Fie
 
 
 # ---------------------------------------------------------------------- Gymnasium
-def gym_action_space(kind: str, speed_range_mps, waypoint_range_m):
+def gym_action_space(kind: str, speed_range_mps, waypoint_range_m) -> gym_spaces.Box:
     """The action as a ``gymnasium.spaces.Box`` (float32)."""
     from gymnasium import spaces
 
@@ -117,11 +121,11 @@ def gym_action_space(kind: str, speed_range_mps, waypoint_range_m):
     return spaces.Box(low, high, dtype=np.float32)
 
 
-def gym_observation_space(n_obstacles: int, grid_size: int):
+def gym_observation_space(n_obstacles: int, grid_size: int) -> gym_spaces.Dict:
     """The observation as a ``gymnasium.spaces.Dict`` of ``Box`` / ``MultiBinary``."""
     from gymnasium import spaces
 
-    out = {}
+    out: dict[str, Any] = {}
     for name, f in observation_fields(n_obstacles, grid_size).items():
         out[name] = spaces.MultiBinary(f.shape[0]) if f.binary else spaces.Box(f.low, f.high)
     return spaces.Dict(out)

@@ -108,8 +108,8 @@ class MissionTask(base.Task):
                 (height, width, 3), np.uint8, 0, 255, name="pixels"
             )
         self._episodes = 0
-        self._arena_key = None
-        self._observation: dict | None = None
+        self._arena_key: tuple | None = None
+        self._observation: dict = {}
         self._reward = 0.0
         self._terminated = self._truncated = False
         self.info: dict = {}
@@ -131,6 +131,7 @@ class MissionTask(base.Task):
         the step ended in), the truth's obstacles and vortices at the mission time, the
         reference plan in force."""
         ms = self.env.mission
+        assert ms is not None, "the episode's mission is built by env.reset()"
         t_s = max(float(ms.t_s), 0.0)
         rows = ms.trajectory[-1] if ms.trajectory else None
         if rows is not None and len(rows.t_s):
@@ -161,6 +162,7 @@ class MissionTask(base.Task):
         self._episodes += 1
         self._observation, self.info = self.env.reset(seed=seed)
         self._reward, self._terminated, self._truncated = 0.0, False, False
+        assert self.env.mission is not None
         world = self.env.mission.world
         key = self._scene_key(world)
         if key != self._arena_key:  # a world of another layout: its own scene

@@ -166,9 +166,11 @@ def test_pixels_are_an_observation():
     assert not np.array_equal(a, b)  # the hull marker moved
 
 
-def _plan_following(task, seed):
-    """dm_control and Gymnasium plan-following episodes of one seed -> their execution times."""
-    kw = {"planner": "fcp", "action": "line"}
+def _plan_following(task, seed, steering="agent"):
+    """dm_control and Gymnasium plan-following episodes of one seed -> their last infos and
+    the dm_control return. ``steering="agent"``: the plan-following policy's actions steer;
+    ``"plan"``: the plan itself is flown (the action is checked, not used)."""
+    kw = {"planner": "fcp", "action": "line", "steering": steering}
     env = suite.load("auv", task, task_kwargs={"random": seed, **kw})
     policy = PlanFollowingPolicy(env.task.env.action_space)
     ts = env.reset()
@@ -189,21 +191,30 @@ def _plan_following(task, seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("task", [t for _, t in suite.ALL_TASKS])
 def test_plan_following_execution_time_equals_gymnasium_and_auvsim_run(task, seed):
+    """Flying the plan through the suite is `auvsim.run planner=fcp` to the bit, and the
+    plan-following policy's episode is the Gymnasium env's to the bit."""
     from auvsim.mission import run_from_overrides
 
-    dm_info, gym_info, returns = _plan_following(task, seed)
-    assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
-    assert dm_info["reached_goal"] and returns == pytest.approx(
-        1000.0 - dm_info["execution_time_s"], abs=1e-6
-    )
+    dm_info, gym_info, returns = _plan_following(task, seed, steering="plan")
     mission = run_from_overrides([f"scenario={task}", "planner=fcp", f"seed={seed}"])
-    # The Gymnasium env's documented agreement with the mission (README: at most 0.11 %).
-    assert dm_info["execution_time_s"] == pytest.approx(mission["execution_time_s"], rel=2e-3)
+    assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
+    assert dm_info["execution_time_s"] == mission["execution_time_s"]
+    assert dm_info["reached_goal"] == mission["reached_goal"]
+    dm_info, gym_info, returns = _plan_following(task, seed, steering="agent")
+    assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
+    assert dm_info["replans"] == gym_info["replans"]
 
 
-def test_plan_following_short_episode_equals_gymnasium():
-    """The fast version of the slow test above: open_water seed 0, the whole episode."""
-    dm_info, gym_info, returns = _plan_following("open_water", 0)
+def test_plan_following_short_episode_equals_gymnasium_and_the_mission():
+    """The fast version of the slow test above: open_water seed 0, whole episodes."""
+    from auvsim.mission import run_from_overrides
+
+    dm_info, gym_info, returns = _plan_following("open_water", 0, steering="plan")
+    mission = run_from_overrides(["scenario=open_water", "planner=fcp", "seed=0"])
+    assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
+    assert dm_info["execution_time_s"] == mission["execution_time_s"]
+    assert returns == pytest.approx(1000.0 - dm_info["execution_time_s"], abs=1e-6)
+    dm_info, gym_info, returns = _plan_following("open_water", 0, steering="agent")
     assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
     assert returns == pytest.approx(1000.0 - dm_info["execution_time_s"], abs=1e-6)
 
