@@ -166,6 +166,19 @@ def test_pixels_are_an_observation():
     assert not np.array_equal(a, b)  # the hull marker moved
 
 
+def test_dm_controls_pixels_wrapper_renders_the_top_camera_too():
+    from dm_control.suite.wrappers import pixels
+
+    env = pixels.Wrapper(
+        _load("open_water", random=0),
+        pixels_only=False,
+        render_kwargs={"height": 60, "width": 80, "camera_id": "top"},
+    )
+    ts = env.reset()
+    assert ts.observation["pixels"].shape == (60, 80, 3) and "pose" in ts.observation
+    assert ts.observation["pixels"].std() > 1.0
+
+
 def _plan_following(task, seed, steering="agent"):
     """dm_control and Gymnasium plan-following episodes of one seed -> their last infos and
     the dm_control return. ``steering="agent"``: the plan-following policy's actions steer;
