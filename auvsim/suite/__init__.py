@@ -28,6 +28,7 @@ import os
 # MUJOCO_GL yourself (glfw, osmesa) before importing this package to choose another backend.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from auvsim.errors import ConfigError  # noqa: E402
 from auvsim.suite import auv  # noqa: E402
 from auvsim.suite.auv import BENCHMARK_TASKS, TASK_SCENARIOS, MissionTask  # noqa: E402
 from auvsim.suite.physics import AUVPhysics  # noqa: E402
@@ -63,7 +64,7 @@ def load(domain_name: str = DOMAIN, task_name: str = "open_water", task_kwargs=N
         environment_kwargs: ``dm_control.rl.control.Environment``'s keywords.
     """
     if domain_name != DOMAIN:
-        raise ValueError(f"domain_name must be {DOMAIN!r}; got {domain_name!r}")
+        raise ConfigError(f"domain_name must be {DOMAIN!r}; got {domain_name!r}")
     constructor = auv.SUITE.get(task_name)
     if constructor is None:  # any scenario of auvsim/conf/scenario (ConfigError if unknown)
         return auv.make_environment(task_name, task_kwargs, environment_kwargs)

@@ -28,6 +28,7 @@ import numpy as np
 from dm_control.suite import base
 
 from auvsim.envs import spaces as env_spaces
+from auvsim.errors import ConfigError
 from auvsim.suite.arena import build_arena, top_view_option
 from auvsim.suite.physics import AUVPhysics
 
@@ -82,10 +83,10 @@ class MissionTask(base.Task):
         from auvsim.envs.ocean_env import AUVOceanEnv
 
         if camera not in ("top", "chase"):
-            raise ValueError(f"camera must be 'top' or 'chase'; got {camera!r}")
+            raise ConfigError(f"camera must be 'top' or 'chase'; got {camera!r}")
         height, width = (int(v) for v in pixel_size)
         if not (1 <= height <= 1080 and 1 <= width <= 1920):
-            raise ValueError(
+            raise ConfigError(
                 f"pixel_size must be (height, width) up to 1080 x 1920; got {pixel_size}"
             )
         self._first_seed = int(random) if isinstance(random, int | np.integer) else None

@@ -13,6 +13,7 @@ from dm_env import test_utils  # noqa: E402
 from auvsim import suite  # noqa: E402
 from auvsim.envs import AUVOceanEnv, PlanFollowingPolicy  # noqa: E402
 from auvsim.envs.spaces import ACTION_KINDS  # noqa: E402
+from auvsim.errors import ConfigError  # noqa: E402
 
 #: Short missions: a 20 s pre-departure sensing and a 60 s limit end every episode quickly
 #: (by truncation), so the mixin's longer action sequence meets a LAST step.
@@ -65,8 +66,21 @@ def test_all_tasks_and_benchmarking_are_the_suite_tuples():
     assert isinstance(env, control.Environment)
     assert isinstance(env.physics, Physics) and isinstance(env.physics, suite.AUVPhysics)
     assert isinstance(env.task, base.Task)
-    with pytest.raises(ValueError, match="'auv'"):
+    with pytest.raises(ConfigError, match="'auv'"):
         suite.load("cartpole", "swingup")
+
+
+def test_bad_task_arguments_are_one_clear_line():
+    for task, kwargs, words in (
+        ("atlantis", {}, ("atlantis", "open_water")),  # names the choices
+        ("open_water", {"camera": "side"}, ("camera", "'top' or 'chase'")),
+        ("open_water", {"pixel_size": (0, 10)}, ("pixel_size",)),
+        ("open_water", {"action": "rudder"}, ("course, course_speed, waypoint, line",)),
+        ("open_water", {"overrides": ["mission.max_time_s=-5"]}, ("max_time_s",)),
+    ):
+        with pytest.raises(ConfigError) as exc:
+            suite.load("auv", task, task_kwargs=kwargs)
+        assert "\n" not in str(exc.value) and all(w in str(exc.value) for w in words), exc.value
 
 
 def test_any_scenario_with_overrides_is_a_task():
