@@ -28,7 +28,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ENDINGS", "METRIC_KEYS", "build_metrics", "metrics_record", "planner_label"]
+__all__ = [
+    "ENDINGS",
+    "METRIC_KEYS",
+    "build_metrics",
+    "finite_or_none",
+    "metrics_record",
+    "planner_label",
+]
 
 METRIC_KEYS = (
     "scenario",
@@ -64,7 +71,7 @@ ENDINGS = ("finished", "failed", "stalled", "diverged", "interrupted", "crashed"
 _STOPPED = ("interrupted", "crashed")
 
 
-def _finite_or_none(x: float | None) -> float | None:
+def finite_or_none(x: float | None) -> float | None:
     """JSON has no infinity: an unbounded or undefined figure is ``null``."""
     return float(x) if x is not None and math.isfinite(x) else None
 
@@ -101,7 +108,7 @@ def _plan_rows(plans: Sequence) -> list[dict]:
         {
             "t_s": p.t_s,
             "cpu_s": p.cpu_s,
-            "expected_time_s": _finite_or_none(p.expected_time_s),
+            "expected_time_s": finite_or_none(p.expected_time_s),
             "trigger": p.trigger,
         }
         for p in plans
@@ -187,14 +194,14 @@ def metrics_record(
         "seed": int(cfg.seed),
         "reached_goal": bool(reached),
         "failure": failure,
-        "expected_time_s": _finite_or_none(_expected_arrival_s(plans)),
+        "expected_time_s": finite_or_none(_expected_arrival_s(plans)),
         "execution_time_s": sim_time + penalty,
         "sim_time_s": sim_time,
         "penalty_time_s": penalty,
-        "energy_j": _finite_or_none(energy_j),
+        "energy_j": finite_or_none(energy_j),
         "path_length_m": path_len,
-        "min_obstacle_clearance_m": _finite_or_none(min_obstacle),
-        "min_land_clearance_m": _finite_or_none(min_land),
+        "min_obstacle_clearance_m": finite_or_none(min_obstacle),
+        "min_land_clearance_m": finite_or_none(min_land),
         "collisions": int(threats.collisions) if threats is not None else 0,
         "emergency_maneuvers": int(threats.manoeuvres) if threats is not None else 0,
         "replans": max(0, len(plans) - 1),

@@ -32,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from auvsim.mission.outputs import atomic_write, finite_or_none
+from auvsim.mission.metrics import finite_or_none
+from auvsim.mission.outputs import atomic_write
 from planner.forecast.providers import predict_tracks
 
 __all__ = [
