@@ -51,8 +51,7 @@ def test_every_scenario_composes_and_builds_its_world(scenario):
 @pytest.mark.parametrize("planner", PLANNER_NAMES)
 @pytest.mark.parametrize("scenario", known_scenarios())
 def test_every_scenario_flies_seed_0_with_every_planner_deterministically(scenario, planner):
-    from auvsim.mission.runner import run_from_overrides
-
+    run_from_overrides = _run_fn_of(scenario)
     over = [f"scenario={scenario}", f"planner={planner}", "seed=0", *CAP]
     first = run_from_overrides(over)
     second = run_from_overrides(over)
@@ -60,6 +59,21 @@ def test_every_scenario_flies_seed_0_with_every_planner_deterministically(scenar
     assert first["plans"], "no plan at departure"
     assert first["reached_goal"] or first["failure"] is not None
     assert first["sim_time_s"] > 0 and math.isfinite(first["execution_time_s"])
+
+
+def _long_range(scenario: str) -> bool:
+    from auvsim.config.schema import compose
+
+    lr = compose([f"scenario={scenario}"]).scenario.get("long_range")
+    return bool(lr is not None and lr.get("enabled", False))
+
+
+def _run_fn_of(scenario: str):
+    """The experiments' run function for the scenario: the mission, or the long-range
+    mission for a scenario that flies days through altimetry maps."""
+    from auvsim.experiment.runfns import resolve_run_fn
+
+    return resolve_run_fn("long_range" if _long_range(scenario) else "mission")
 
 
 def _env_ids() -> list[str]:

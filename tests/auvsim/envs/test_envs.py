@@ -305,9 +305,22 @@ def _plan_steered_episode(scenario: str, seed: int) -> dict:
             return {k: info[k] for k in METRIC_KEYS}
 
 
+def _tick_scenarios() -> list[str]:
+    """Every scenario flown by the mission tick (the long-range mission through altimetry
+    maps, days at a time, has its own runner and no env)."""
+    from auvsim.config.schema import compose
+
+    out = []
+    for name in known_scenarios():
+        lr = compose([f"scenario={name}"]).scenario.get("long_range")
+        if not (lr is not None and lr.get("enabled", False)):
+            out.append(name)
+    return out
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(5))
-@pytest.mark.parametrize("scenario", known_scenarios())
+@pytest.mark.parametrize("scenario", _tick_scenarios())
 def test_the_plan_steered_env_is_the_mission_to_the_tick(scenario, seed):
     """One tick for both: the env's plan-following run gives ``auvsim.run planner=fcp``'s
     metrics.json exactly (timing keys aside), emergencies included."""
