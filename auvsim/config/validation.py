@@ -102,6 +102,8 @@ _OWN_RULES: dict[str, str] = {
     "scenario.current.random.drift_speed_mps": "[0, inf)",
     "scenario.current.random.speed_cap_mps": "(0, inf)",
     "scenario.current.random.margin_m": "[0, inf)",
+    "scenario.current.random.route_fractions[*]": "(0, 1)",
+    "scenario.current.random.route_offset_m": "[0, inf)",
     "scenario.current.q_centre": "[0, inf)",
     "scenario.current.q_gamma": "[0, inf)",
     "scenario.current.q_delta": "[0, inf)",
@@ -125,6 +127,10 @@ _OWN_RULES: dict[str, str] = {
     "scenario.obstacles.random.spawn_box[*]": "(-inf, inf)",
     "scenario.obstacles.random.min_distance_to_start_m": "[0, inf)",
     "scenario.obstacles.q": "[0, inf)",
+    "scenario.obstacles.explicit[*].turn_rate_rad_s": "[-1, 1]",
+    "scenario.obstacles.turn_rate_range_rad_s[*]": "[0, 1]",
+    "scenario.obstacles.mean_straight_s": "(0, inf)",
+    "scenario.obstacles.mean_turn_s": "(0, inf)",
     "scenario.obstacles.truth_dt_s": "(0, inf)",
     "scenario.static_zones[*].x": "(-inf, inf)",
     "scenario.static_zones[*].y": "(-inf, inf)",
@@ -270,6 +276,13 @@ def check_relations(cfg: DictConfig) -> None:
             raise _error(
                 f"scenario.current.random.margin_m ({margin:g}) leaves no room in the "
                 f"{w:g} m x {h:g} m region: it must be < {min(w, h) / 2:g}"
+            )
+        n_route = len(cur.random.route_fractions)
+        if n_route > int(cur.random.count):
+            raise _error(
+                f"scenario.current.random.route_fractions has {n_route} entries but "
+                f"scenario.current.random.count is {cur.random.count}: at most count vortices "
+                "can be placed on the route"
             )
     box = list(sc.obstacles.random.spawn_box)
     if box:
