@@ -6,7 +6,9 @@ would cost minutes per simulated day:
 
 * **truth**: the geostrophic current of the daily ADT maps on the region's tangent plane,
   linear in time between maps (:func:`planner.currents.gridded.load_altimetry_maps`);
-  t = 0 is the departure day's map time, the seed is the departure day;
+  t = 0 is the departure day's map time; the seed numbers the departures: seed s departs on
+  the file's day ``history_days + latency_days - 1 + s`` (seed 0: the first day with enough
+  past maps, 2005-04-07 for the shipped record);
 * **the vehicle**: the steady-state crab model of the path follower
   (:mod:`auvsim.vehicle.long_range`), the energy from the full hull's cruise power;
 * **what it knows** (one arm each, honest about it): at mission time t the newest map it
@@ -127,7 +129,7 @@ def departure_days(cfg_lr, n_days_in_file: int) -> tuple[int, int]:
 
 
 def build_med_world(cfg) -> MedWorld:
-    """The maps around departure day ``cfg.seed``, start and goal on the tangent plane."""
+    """The maps around the departure of ``cfg.seed``, start and goal on the tangent plane."""
     import xarray as xr
 
     from planner.currents.altimetry import lonlat_to_tangent_plane
@@ -138,11 +140,12 @@ def build_med_world(cfg) -> MedWorld:
     with xr.open_dataset(path) as ds:
         dates = np.asarray(ds["time"].values)
     first_dep, last_dep = departure_days(lr, dates.size)
-    day = int(cfg.seed)
-    if not first_dep <= day <= last_dep:
+    day = first_dep + int(cfg.seed)
+    if day > last_dep:
         raise ValueError(
-            f"seed {day} is not a departure day of {path.name}: accepted {first_dep}..{last_dep} "
-            f"(history_days + latency before it, max_days after it)"
+            f"seed {int(cfg.seed)} is past the last departure of {path.name}: accepted "
+            f"0..{last_dep - first_dep} (departure days {str(dates[first_dep])[:10]} .. "
+            f"{str(dates[last_dep])[:10]}: history_days + latency before, max_days after)"
         )
     first = day - int(lr.history_days) - int(lr.latency_days) + 1
     last = min(dates.size - 1, day + int(math.ceil(float(lr.max_days))))

@@ -1,15 +1,15 @@
 # Issue 27: does prediction pay in the real ocean? Paired departures through the Algerian
-# basin's altimetry (scenario=med_eddies, seed = departure day), every arm, both vehicle
+# basin's altimetry (scenario=med_eddies, seed s = departure on 2005-04-07 + s days), every arm, both vehicle
 # speeds. Run with the long-range run function:
 #   python -m auvsim.experiment experiment=med_eddies run_fn=long_range workers=2
-# runs=3 departures (days 10-12, 2005-04-11 .. 04-13) x 4 arms x 2 speeds = 24 missions: the
+# runs=3 departures (seeds 4-6, 2005-04-11 .. 04-13) x 4 arms x 2 speeds = 24 missions: the
 # size this loaded shared machine could run (README "The real ocean"); more departures:
-# runs=70 base_seed=6 (days 6-75) fits the record (departure days 6..82).
+# runs=77 base_seed=0 covers every departure of the record (2005-04-07 .. 06-22).
 name: med_eddies
 title: "The real ocean: FCP on tracked altimetry eddies vs SCP, OCIP and the oracle"
 scenario: med_eddies
 runs: 3
-base_seed: 10
+base_seed: 4
 overrides: []
 arms:
   - {name: ocip, planner: ocip}

@@ -2,7 +2,7 @@
 # Mediterranean) through 91 days of CMEMS DUACS altimetry (1 April - 30 June 2005, daily,
 # models/currents/med_2005/): the truth is the surface geostrophic current of the daily ADT
 # maps on the tangent plane at the region's south-west corner, linear in time between maps.
-# seed = the departure day (0 = 2005-04-01); the vehicle knows the map of day d-1 at
+# seed s departs on 2005-04-07 + s days (0..76); the vehicle knows the map of day d-1 at
 # departure on day d (NRT latency) and gets a new map each day en route (a re-plan).
 # Open water: the box lies between the Algerian coast (south of 37.0 N) and the Balearic
 # Islands (north of 38.6 N east of 4 E is open sea). About 185 km from start to goal: two

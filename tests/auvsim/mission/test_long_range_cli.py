@@ -11,10 +11,15 @@ from auvsim.run import main
 
 def test_a_seed_that_is_not_a_departure_day_is_bad_input(tmp_path, capsys):
     run_dir = tmp_path / "run"
-    rc = main(["scenario=med_eddies", "seed=90", f"hydra.run.dir={run_dir}"])
+    rc = main(["scenario=med_eddies", "seed=77", f"hydra.run.dir={run_dir}"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 1 and "accepted 6..82" in err[0] and err[0].startswith("error: ")
+    assert (
+        len(err) == 1
+        and "accepted 0..76" in err[0]
+        and "2005-06-22" in err[0]
+        and err[0].startswith("error: ")
+    )
     assert not run_dir.exists()
 
 
@@ -28,7 +33,7 @@ def test_an_out_of_range_long_range_key_is_refused(tmp_path, capsys):
 @pytest.mark.slow
 def test_fcp_flies_to_the_goal_and_expects_its_time(tmp_path):
     run_dir = tmp_path / "run"
-    rc = main(["scenario=med_eddies", "seed=30", "planner=fcp", "quiet=true",
+    rc = main(["scenario=med_eddies", "seed=24", "planner=fcp", "quiet=true",
                f"hydra.run.dir={run_dir}"])  # fmt: skip
     assert rc == 0
     m = json.loads((run_dir / "metrics.json").read_text())
