@@ -77,12 +77,15 @@ class IMMSettings:
         mean_turn_s: mean sojourn in the CT mode [s].
         turn_rate_std_rad_s: σ_ω, the prior of a turn's rate [rad/s] (the CV mode's ω).
         turn_rate_q: random-walk intensity of ω in the CT mode [rad/s^1.5].
+        turn_q_scale: the CT mode's white acceleration noise as a multiple of the CV mode's
+            (the tracker's ``q``).
     """
 
     mean_straight_s: float = 150.0
     mean_turn_s: float = 100.0
     turn_rate_std_rad_s: float = 0.0127
     turn_rate_q: float = 1e-4
+    turn_q_scale: float = 1.0
 
     def __post_init__(self) -> None:
         if not (self.mean_straight_s > 0 and self.mean_turn_s > 0):
@@ -217,7 +220,10 @@ class TimedIMM(IMMEstimator):
 
 def new_imm(q: float, s: IMMSettings, x: np.ndarray, P: np.ndarray, mu: np.ndarray) -> TimedIMM:
     """An IMM whose two modes start from states x (2, 5), covariances P (2, 5, 5)."""
-    filters = [ConstantVelocityKF(q, s.turn_rate_std_rad_s), CoordinatedTurnUKF(q, s.turn_rate_q)]
+    filters = [
+        ConstantVelocityKF(q, s.turn_rate_std_rad_s),
+        CoordinatedTurnUKF(q * s.turn_q_scale, s.turn_rate_q),
+    ]
     for f, xj, Pj in zip(filters, x, P, strict=True):
         f.x, f.P = np.array(xj, float), np.array(Pj, float)
     return TimedIMM(filters, np.asarray(mu, float), s)
@@ -234,6 +240,7 @@ def mixture_from_modes(imm: TimedIMM, q: float) -> ModeMixture:
         q=q,
         turn_rate_std_rad_s=s.turn_rate_std_rad_s,
         turn_rate_q=s.turn_rate_q,
+        turn_q_scale=s.turn_q_scale,
     )
 
 
@@ -246,7 +253,9 @@ def predict_mixture(
 
     Returns the combined means (n_steps + 1, 5) and covariances (n_steps + 1, 5, 5).
     """
-    s = IMMSettings(*modes.mean_sojourn_s, modes.turn_rate_std_rad_s, modes.turn_rate_q)
+    s = IMMSettings(
+        *modes.mean_sojourn_s, modes.turn_rate_std_rad_s, modes.turn_rate_q, modes.turn_q_scale
+    )
     imm = new_imm(modes.q, s, modes.x, modes.P, modes.probabilities)
     _predict_in_substeps(imm, first_dt_s)
     xs, Ps = [imm.x.copy()], [imm.P.copy()]

@@ -259,6 +259,7 @@ class ModeMixture:
         q: white acceleration noise of both modes [m/s^1.5] (Eq. 7).
         turn_rate_std_rad_s: σ_ω, the CV mode's turn-rate prior [rad/s].
         turn_rate_q: random-walk intensity of ω in the CT mode [rad/s^1.5].
+        turn_q_scale: the CT mode's acceleration noise as a multiple of ``q``.
     """
 
     x: np.ndarray
@@ -268,6 +269,7 @@ class ModeMixture:
     q: float
     turn_rate_std_rad_s: float
     turn_rate_q: float
+    turn_q_scale: float = 1.0
 
 
 @dataclass
