@@ -12,7 +12,8 @@ and only then writes the run directory: ``config.yaml`` (resolved), ``metrics.js
   mission is recorded there the same way (``internal error: ...``) and exits 1;
 * SIGINT/SIGTERM -> ``metrics.json`` with ``failure: "interrupted"``, the trajectory flown so
   far, a closed recording, exit 130;
-* ``quiet=true`` prints only the run directory;
+* ``quiet=true`` prints only the run directory; ``figures=true`` also draws ``map.png`` and
+  ``timeline.png`` (:mod:`auvsim.figures`) from the run's files;
 * Hydra's own flags work: ``-m``/``--multirun`` sweeps (comma lists, ``range(...)``) into
   ``multirun/<date>/<time>/<n>-<scenario>-<planner>-seed<seed>`` with Hydra's launcher
   (``hydra/launcher=joblib`` or ``ray`` when those plugins are installed); ``--cfg job|hydra|all``,
@@ -46,7 +47,7 @@ from auvsim.config.prepare import (
     write_config,
 )
 from auvsim.config.schema import compose
-from auvsim.errors import ConfigError, first_line
+from auvsim.errors import ConfigError, first_line, one_line
 
 __all__ = ["OUTPUT_FILES", "build_world", "check_run_dir", "main", "prepare"]
 
@@ -83,7 +84,9 @@ def build_mission(cfg, world, progress: bool):
     try:
         return Mission(cfg, world, recorder=None, progress=progress)
     except (ValueError, TypeError) as exc:
-        raise ConfigError(f"the configuration cannot build the mission: {first_line(exc)}") from None
+        raise ConfigError(
+            f"the configuration cannot build the mission: {first_line(exc)}"
+        ) from None
 
 
 def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") -> None:
@@ -143,7 +146,8 @@ def summary_lines(cfg, world) -> list[str]:
 # --------------------------------------------------------------------------- one run
 def _fly(cfg, world, mission, run_dir: Path) -> int:
     """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
-    from auvsim.mission.loop import run_mission, summary_table
+    from auvsim.mission.outputs import summary_table
+    from auvsim.mission.runner import run_mission
 
     try:
         try:
@@ -166,6 +170,8 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         )
         exc.reported = True
         raise
+    if cfg.get("figures", False):
+        _draw_figures(run_dir)
     crashed = str(m.get("failure") or "").startswith("internal error")
     if crashed:
         print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
@@ -183,12 +189,23 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     return 1 if crashed else 0
 
 
+def _draw_figures(run_dir: Path) -> None:
+    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures); a
+    figure that fails says so in one line and the run's other files stand."""
+    from auvsim.figures import draw_run_figures
+
+    try:
+        draw_run_figures(run_dir)
+    except Exception as exc:  # a figure never costs the run its result
+        print(f"figures: {one_line(exc)}", file=sys.stderr)
+
+
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:
     """metrics.json (failure interrupted) and an empty trajectory.csv of a run stopped between
     writing its config and starting the mission."""
     import json
 
-    from auvsim.mission.loop import write_trajectory_csv
+    from auvsim.mission.outputs import write_trajectory_csv
     from auvsim.mission.safeguards import INTERRUPTED, partial_metrics, signals_deferred
 
     with signals_deferred():
@@ -358,7 +375,8 @@ def app_help(overrides: list[str]) -> str:
             "== Config (override anything: key=value) ==",
             OmegaConf.to_yaml(plain_config(cfg)).rstrip(),
             "",
-            "Every key with its unit: auvsim/config/schema.py; accepted ranges: auvsim/config/validation.py.",
+            "Every key with its unit: auvsim/config/schema.py; "
+            "accepted ranges: auvsim/config/validation.py.",
         ]
     )
 

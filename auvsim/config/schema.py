@@ -23,7 +23,8 @@ from omegaconf import MISSING, DictConfig
 # component it configures, never written here (tests/auvsim/config/test_defaults.py compares every
 # pair, so a literal that creeps back in, or a key mapped onto the wrong field, is caught).
 # All of those classes live in light modules (no scipy, no numba: a bad override is answered
-# before any simulator code loads, tests/test_import_cost.py): the sensors' in auvsim.onboard.sensors,
+# before any simulator code loads, tests/test_import_cost.py): the sensors' in
+# auvsim.onboard.sensors,
 # DE's, JADE's and the polish's in their own planner modules, and those of the modules that
 # load scipy/numba (evaluate, forecast, planners, testbed) in planner.settings. The names the
 # planner accepts (planner names and aliases, optimisers, time modes, radius methods) come
@@ -63,8 +64,6 @@ CURRENT_KINDS = ("vortices", "uniform", "none")
 REPLAN_MODES = ("none", "interval", "trigger")
 
 
-
-
 # --------------------------------------------------------------------------- scenario schema
 @dataclass
 class VortexSpec:
@@ -92,6 +91,11 @@ class VortexGenerator:
     # Eddies in a tidal stream are carried by it: add the tide's velocity at each centre at
     # departure to the drawn drift (issue 11; needs the `tide` part).
     drift_with_tide: bool = False
+    # Vortices on the route (issue 23): the first len(route_fractions) of the `count` vortices
+    # are centred on the straight start-goal line at these fractions of its length, shifted
+    # sideways by a uniform draw in [-route_offset_m, route_offset_m] (m); [] = none.
+    route_fractions: list[float] = field(default_factory=list)
+    route_offset_m: float = 0.0
 
 
 @dataclass
@@ -124,7 +128,8 @@ class TideSpec:
 
 @dataclass
 class GriddedSpec:
-    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the rules)."""
+    """An ocean-model forecast in a CF netCDF file (see planner/currents/gridded.py for the
+    rules)."""
 
     file: str = ""  # absolute, or relative to the working directory or the repository
     start_time: str | None = None  # ISO date-time of mission t = 0; None = the file's first
@@ -204,7 +209,8 @@ class StaticZone:
 
 @dataclass
 class SonarConfig:
-    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these are)."""
+    """The sonar's settings by name (auvsim.onboard.sensors.SonarSettings, whose defaults these
+    are)."""
 
     range_m: float = SonarSettings.range_m
     fov_deg: float = SonarSettings.fov_deg
@@ -279,7 +285,8 @@ class PlannerConfig:
     """DE planner (Table 1 defaults) and the forecast it plans against."""
 
     name: str = "fcp"
-    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class" or an
+    # A user's path planner (auvsim.onboard.builder.make_planner): "module.Class", "module:Class"
+    # or an
     # `auvsim.planners` entry point, built as target(cfg, rng); None = the paper's DE planner.
     _target_: str | None = None
     # What the planner plans against: auto (fcp -> kalman forecast maps; scp and ocip -> the
@@ -367,6 +374,7 @@ class AppConfig:
     quiet: bool = False  # no progress bar or summary table (the run directory is still printed)
     overwrite: bool = False  # allow writing into a run directory that already holds files
     viewer: bool = False  # open the Rerun viewer on the recording (never in CI)
+    figures: bool = False  # draw map.png and timeline.png into the run directory (auvsim.figures)
 
 
 def _register() -> None:

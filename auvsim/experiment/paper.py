@@ -141,7 +141,12 @@ def run_paper(
                 "runs": len(p["rows"]),
                 "ran": p["ran"],
                 "wall_s": p["wall_s"],
-                "figures": [f"{p['experiment']}/{f.file}" for f in p["spec"].figures],
+                # The figures drawn (a path map needs missions: none for another run_fn).
+                "figures": [
+                    f"{p['experiment']}/{f.file}"
+                    for f in p["spec"].figures
+                    if (out_dir / p["experiment"] / f.file).is_file()
+                ],
                 "paper_figures": paper_figures(p["spec"], p["summary"]),
             }
             for p in parts
@@ -356,7 +361,10 @@ def render_paper(report: Mapping[str, Any]) -> str:
 def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int:
     """The CLI's ``experiment=paper`` branch (arguments already checked by the caller)."""
     if grid is not None:
-        return bad_input("auvsim.experiment", "experiment=paper takes no grid (run a grid on one experiment instead)")
+        return bad_input(
+            "auvsim.experiment",
+            "experiment=paper takes no grid (run a grid on one experiment instead)",
+        )
     try:
         run_fn = resolve_run_fn(cfg.run_fn)
         executions = cfg.executions
