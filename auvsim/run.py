@@ -263,6 +263,12 @@ def _planner_pattern(pattern: str, cfg) -> str:
     return pattern.replace("${planner.name}", planner_label(cfg))
 
 
+def _unresolved(cfg, node: str, leaf: str) -> str:
+    """The text of ``node.leaf`` before interpolation (``runs/${scenario.name}/...``)."""
+    raw = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)
+    return str(raw[leaf]) if isinstance(raw, dict) else ""
+
+
 def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run.dir") -> None:
     """A run flown by ``planner._target_=my_planner.StraightLinePlanner`` goes into
     ``runs/<scenario>/my_planner.StraightLinePlanner-seed<seed>-<time>``, not ``fcp-...``
@@ -270,8 +276,8 @@ def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run
     if any(o.lstrip("+~").startswith(f"{key}=") for o in overrides):
         return
     node, _, leaf = key.rpartition(".")
-    pattern = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)[leaf]
-    named = _planner_pattern(str(pattern), cfg)
+    pattern = _unresolved(cfg, node, leaf)
+    named = _planner_pattern(pattern, cfg)
     if named != pattern:
         OmegaConf.update(cfg, key, named, merge=False)
 
@@ -453,7 +459,7 @@ def _sweep_subdir_naming_the_planner(jobs: list[list[str]], overrides: list[str]
     named = set()
     for job in jobs:
         cfg = compose([*job, "hydra.mode=MULTIRUN"], with_hydra=True)
-        pattern = str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"])
+        pattern = _unresolved(cfg, "hydra.sweep", "subdir")
         named.add((pattern, _planner_pattern(pattern, cfg)))
     if len(named) != 1:
         return []
@@ -486,7 +492,7 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)  # fmt: skip
             return 1
         except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback
-            if is_machine_fault(exc):  # a full disk outside our own writers: a write fault
+            if isinstance(exc, OSError) and is_machine_fault(exc):  # a full disk, elsewhere
                 print(f"error: {WriteFault.of(exc).line()}", file=sys.stderr)
                 return EXIT_WRITE_FAULT
             if os.environ.get("AUVSIM_TRACEBACK"):

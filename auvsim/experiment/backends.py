@@ -104,7 +104,7 @@ def execute_task(run_fn: RunFn, task: RunTask, run_dir: str | None = None) -> di
     except MemoryError as e:
         rec.update(status="error", error=f"{OUT_OF_MEMORY}: {one_line(e)}", metrics=None)
     except Exception as e:  # noqa: BLE001 - any failure of one run is data, not a crash
-        if is_machine_fault(e):
+        if isinstance(e, OSError) and is_machine_fault(e):
             fault = WriteFault.of(e)
             rec["write_fault"] = [fault.errno, fault.cause, fault.path]
         rec.update(status="error", error=one_line(e), metrics=None)

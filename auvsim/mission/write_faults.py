@@ -67,7 +67,8 @@ class WriteFault(OSError):
         if isinstance(exc, WriteFault):
             return exc
         where = exc.filename if path is None and exc.filename is not None else path
-        cause = MACHINE_ERRNOS.get(exc.errno) or _CAUSES.get(exc.errno)
+        code = exc.errno if exc.errno is not None else -1
+        cause = MACHINE_ERRNOS.get(code) or _CAUSES.get(code)
         if cause is None:
             cause = (exc.strerror or type(exc).__name__).lower()
         return cls(exc.errno, cause, str(where if where is not None else "a file"))

@@ -167,6 +167,8 @@ class RecorderProcess:
         """Forward the child's stderr, except Rerun's file-sink errors: the first becomes
         :attr:`write_fault` (reported once, as one line, at :meth:`close`)."""
         pipe = self._proc.stderr
+        if pipe is None:
+            return
         try:
             for raw in pipe:
                 line = raw.decode(errors="replace")
