@@ -367,7 +367,8 @@ def test_interrupted_run_with_a_collision_and_a_manoeuvre_reports_both(tmp_path)
     """SIGINT at t = 40 s, after a collision and an emergency manoeuvre at t = 19 s.
     (Mutation: partial metrics hard-code zero collisions -> this test fails.)"""
     from auvsim.config.prepare import prepare
-    from auvsim.mission.loop import Mission, run_mission
+    from auvsim.mission.loop import Mission
+    from auvsim.mission.runner import run_mission
     from auvsim.mission.safeguards import interrupt_signals
 
     cfg, world, _ = prepare(CHASED)
