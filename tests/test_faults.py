@@ -299,7 +299,9 @@ def test_a_run_that_cannot_write_its_files_stops_the_sweep_unstored(tmp_path):
 # ---------------------------------------------------------------------- dying workers
 def _one_arm(runs: int) -> ex.ExperimentSpec:
     d = ex.load_experiment("table2").with_sizes(runs=runs).to_mapping()
-    return ex.ExperimentSpec.from_mapping({**d, "arms": d["arms"][2:], "comparisons": []})
+    return ex.ExperimentSpec.from_mapping(
+        {**d, "arms": d["arms"][2:], "comparisons": [], "figures": []}
+    )
 
 
 def _check_killed_and_hungry(res, n_runs: int, killed_reason: str) -> None:

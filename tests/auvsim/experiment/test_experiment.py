@@ -348,7 +348,9 @@ def test_failure_reasons_are_counted_by_kind():
 
 def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     d = small("table2", runs=2).to_mapping()
-    spec = ex.ExperimentSpec.from_mapping({**d, "arms": d["arms"][2:], "comparisons": []})
+    spec = ex.ExperimentSpec.from_mapping(
+        {**d, "arms": d["arms"][2:], "comparisons": [], "figures": []}
+    )
     ex.run_sweep(
         spec,
         tmp_path,
