@@ -176,7 +176,7 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
             f"trajectory flown so far{recording} are in {run_dir}",
             file=sys.stderr,
         )
-        exc.reported = True
+        setattr(exc, "reported", True)  # noqa: B010 - main() then prints nothing more
         raise
     if cfg.get("figures", False):
         _draw_figures(run_dir)
@@ -371,7 +371,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
         if o.is_sweep_override():
             choices.append([f"{key}={v}" for v in o.sweep_string_iterator()])
         else:
-            choices.append([o.input_line])
+            choices.append([str(o.input_line)])
     return [list(c) for c in itertools.product(*choices)]
 
 

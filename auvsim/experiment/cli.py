@@ -117,7 +117,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         workers = _positive_int("workers", cfg.workers)
         runs = None if cfg.runs is None else _positive_int("runs", cfg.runs)
         executions = None if cfg.executions is None else _positive_int("executions", cfg.executions)
-        experiment = OmegaConf.to_container(cfg.experiment, resolve=True)
+        composed = OmegaConf.to_container(cfg.experiment, resolve=True)
+        if not isinstance(composed, dict):
+            raise ValueError(f"experiment must be a mapping, got {type(composed).__name__}")
+        experiment = {str(k): v for k, v in composed.items()}
         if not cfg.resume and "suite" in experiment:
             from auvsim.experiment import paper
 

@@ -147,6 +147,7 @@ class RecorderProcess:
 
     def _send_loop(self) -> None:
         pipe = self._proc.stdin
+        assert pipe is not None  # spawned with stdin=PIPE
         while True:
             blob = self._queue.get()
             if blob is _STOP_SENDER:
@@ -204,8 +205,8 @@ class RecorderProcess:
         self._sender.join(timeout_s)
         out = b""
         try:
-            if not self._sender.is_alive():  # input closed: the status, then the exit
-                out = self._proc.stdout.read()
+            if not self._sender.is_alive() and self._proc.stdout is not None:  # input closed:
+                out = self._proc.stdout.read()  # the status, then the exit
             self._proc.wait(timeout_s)
         except (OSError, subprocess.TimeoutExpired):
             pass
@@ -219,7 +220,8 @@ class RecorderProcess:
                 )
             for pipe in (self._proc.stdout, self._proc.stdin):  # stderr: its reader's
                 try:
-                    pipe.close()
+                    if pipe is not None:
+                        pipe.close()
                 except OSError:
                     pass
         if self.error is not None and not out:
