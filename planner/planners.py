@@ -195,7 +195,8 @@ def plan_path(
         ignore_current: evaluate with zero current (OCIP).
         seed_control_points: optional (k, r, 2) control points put into the first generation
             (after the warm start, before the random individuals), e.g. the rest of the path
-            being flown, so a re-plan can never do worse than carrying on as planned.
+            being flown, so a re-plan can never do worse than carrying on as planned. The
+            paper optimiser ignores them unless ``settings.paper_init == "seeded"``.
         start_heading_rad: the vehicle's heading at the start (a re-plan in flight): the path
             must leave along it. Implemented as a fixed control point ``lead_in_m`` ahead of
             the start, so the turning-radius check covers the turn from the current heading.
