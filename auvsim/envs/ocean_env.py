@@ -44,9 +44,10 @@ key                       shape        meaning [unit]
 ``time``                  (1,)         mission time since departure [s]
 ========================  ===========  ==================================================
 
-The estimates are the onboard ones (tracks, never the truth): the current is the Lamb-Oseen
-field (Eq. 10) of the vortex tracks predicted to now, the obstacles the Kalman tracks
-predicted to now (Eq. 6-7).
+The estimates are the onboard ones (tracks, never the truth): the current is the field the
+FCP forecast starts from (:func:`planner.forecast.providers.current_estimate_field`: the
+Lamb-Oseen field, Eq. 10, of the vortex tracks predicted to now, plus the onboard prior and
+mean-flow estimate), the obstacles the Kalman tracks predicted to now (Eq. 6-7).
 
 Reward, in seconds of mission time (so that minus the return is the paper's execution time
 plus the penalties): ``-elapsed`` each step, ``-emergency_penalty_s`` (30 s) per emergency
@@ -67,18 +68,17 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from omegaconf import OmegaConf
 
 from auvsim.config.schema import ConfigError
+from auvsim.envs import spaces as env_spaces
 from auvsim.envs.loop import SENSING_MODES, STEERING_MODES, SteppedMission
+from auvsim.envs.spaces import ACTION_KINDS, LAND_CLEARANCE_CAP_M
 from auvsim.mission.safeguards import LEFT_REGION
 from auvsim.mission.threats import LAND_FAILURE
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
-ACTION_KINDS = ("course", "course_speed", "waypoint", "line")
-LAND_CLEARANCE_CAP_M = 1000.0
 #: Failures that cost ``land_penalty``: land or a no-go area under the hull, or leaving the
 #: charted region (the world is not defined outside it).
 LAND_FAILURES = (LAND_FAILURE, LEFT_REGION)
@@ -108,6 +108,11 @@ class AUVOceanEnv(gym.Env):
         speed_range_mps: (v_min, v_max) of the ``course_speed`` action [m/s].
         waypoint_range_m: R of the ``waypoint`` action [m].
         collision_penalty, land_penalty, goal_bonus: reward terms [s].
+        steering: ``"agent"`` (the action steers; the default) or ``"plan"`` (the reference
+            plan is flown and the action ignored: the episode is ``auvsim.run``'s mission
+            tick for tick; needs ``planner``).
+        record: a directory: each episode writes ``episode-seed<seed>.rrd`` there (the Rerun
+            recording ``auvsim.run`` writes); None: no recording.
     """
 
     metadata = {"render_modes": []}
@@ -204,44 +209,9 @@ class AUVOceanEnv(gym.Env):
         self._grid_offsets = np.stack((ex, ny), -1).reshape(-1, 2)
         self._line_m = 3.0 * self.decision_period_s * hi + 100.0  # never ends within a step
 
-        if action == "course":
-            self.action_space = spaces.Box(-np.pi, np.pi, (1,), np.float32)
-        elif action == "course_speed":
-            self.action_space = spaces.Box(
-                np.array([-np.pi, lo], np.float32), np.array([np.pi, hi], np.float32)
-            )
-        elif action == "waypoint":
-            r = float(waypoint_range_m)
-            self.action_space = spaces.Box(-r, r, (2,), np.float32)
-        else:
-            r = float(waypoint_range_m)
-            self.action_space = spaces.Box(-r, r, (2, 2), np.float32)
-        inf = np.inf
-        k = self.n_obstacles
-
-        def box(shape, low=-inf, high=inf):
-            return spaces.Box(low, high, shape, np.float32)
-
-        self.observation_space = spaces.Dict(
-            {
-                "pose": spaces.Box(
-                    np.array([-inf, -inf, -np.pi], np.float32),
-                    np.array([inf, inf, np.pi], np.float32),
-                ),
-                "velocity": box((3,)),
-                "goal": box((2,)),
-                "current": box((2,)),
-                "current_grid": box((g, g, 2)),
-                "obstacles": box((k, 4)),
-                "obstacle_cov": box((k, 2, 2)),
-                "obstacle_mask": spaces.MultiBinary(k),
-                "land_clearance": box((1,), 0.0, LAND_CLEARANCE_CAP_M),
-                "plan": box((2, 2)),
-                "plan_valid": spaces.MultiBinary(1),
-                "emergency": spaces.MultiBinary(1),
-                "time": box((1,), 0.0),
-            }
-        )
+        # One definition of the spaces for Gymnasium and dm_env (auvsim.envs.spaces).
+        self.action_space = env_spaces.gym_action_space(action, (lo, hi), waypoint_range_m)
+        self.observation_space = env_spaces.gym_observation_space(self.n_obstacles, g)
         self.mission: SteppedMission | None = None
         self._seeded = False
 

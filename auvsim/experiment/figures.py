@@ -1,6 +1,7 @@
 """Figures of a sweep (matplotlib's object API on the Agg canvas: no pyplot, no display).
 
-``box`` (Fig. 12 / Fig. 15 style), ``safety_rate`` (Fig. 10), and for grid sweeps
+``box`` (Fig. 12 / Fig. 15 style), ``safety_rate`` (Fig. 10), ``paths`` (Figs. 8, 9, 11,
+13/14: the arms' path maps on one world, :mod:`auvsim.experiment.path_maps`), and for grid sweeps
 ``saving_vs_displacement`` (the saving of each comparison against the vortex drift during one
 crossing, in units of the vortex radius δ, with its interval) and ``saving_heatmap`` (the saving
 over the first two grid axes, significant cells marked).
@@ -9,6 +10,7 @@ over the first two grid axes, significant cells marked).
 from __future__ import annotations
 
 import math
+import os
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -19,6 +21,7 @@ import numpy as np
 from auvsim.experiment.spec import ExperimentSpec, GridAxis
 from auvsim.experiment.summary import per_world
 from auvsim.experiment.table import grid_cell_text
+from auvsim.mission.write_faults import writing
 
 _UNITS = {"s": "s", "m": "m", "j": "J", "mps": "m/s"}
 
@@ -77,6 +80,12 @@ def draw_figures(
             fig = _saving_vs_displacement(spec, summary, fs)
         elif fs.kind == "saving_heatmap":
             fig = _saving_heatmap(spec, summary, fs)
+        elif fs.kind == "paths":  # Figs. 8, 9, 11, 13/14: the arms' maps on one world
+            from auvsim.experiment.path_maps import draw_paths
+
+            fig = draw_paths(spec, rows, fs, Path(out_dir))
+            if fig is None:  # not a mission sweep: no run to fly again
+                continue
         else:
             saf = summary.get("safety") or {}
             fig = Figure(figsize=(5.5, 4.0), layout="constrained")
@@ -103,7 +112,10 @@ def draw_figures(
             ax.legend(loc="lower left", fontsize="small")
             ax.set_title(textwrap.fill(fs.title or "Safety rate", 60), fontsize="medium")
         p = Path(out_dir) / fs.file
-        fig.savefig(p, dpi=120)
+        tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+        with writing(p, tmp):  # a full disk leaves the previous figure, not half a PNG
+            fig.savefig(tmp, dpi=120, format=p.suffix.lstrip(".") or "png")
+            os.replace(tmp, p)
         paths.append(p)
     return paths
 

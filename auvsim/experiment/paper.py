@@ -186,7 +186,7 @@ def run_paper(
         "backend": backend,
         "workers": workers,
         "wall_s": wall,
-        "experiments": [part_report(p) for p in parts],
+        "experiments": [part_report(p, out_dir) for p in parts],
         "table2_readings": [
             table2_reading(p["spec"], p["rows"], p["summary"])
             for p in parts
@@ -198,10 +198,15 @@ def run_paper(
     return report
 
 
-def part_report(part: Mapping[str, Any]) -> dict[str, Any]:
+def part_report(part: Mapping[str, Any], out_dir: Path | None = None) -> dict[str, Any]:
     """One part's entry of ``paper.json``: sizes, wall time, figures, the paper's figures beside
-    ours, energy beside time and the part's summary (what ``scripts/readme_tables.py`` reads)."""
+    ours, energy beside time and the part's summary (what ``scripts/readme_tables.py`` reads).
+    With ``out_dir``, only the figures drawn there (a path map needs missions: none for
+    another run function)."""
     spec, summary = part["spec"], part["summary"]
+    figures = [f"{part['experiment']}/{f.file}" for f in spec.figures]
+    if out_dir is not None:
+        figures = [f for f in figures if (Path(out_dir) / f).is_file()]
     return {
         "experiment": part["experiment"],
         "worlds": spec.runs,
@@ -209,7 +214,7 @@ def part_report(part: Mapping[str, Any]) -> dict[str, Any]:
         "runs": len(part["rows"]),
         "ran": part["ran"],
         "wall_s": part["wall_s"],
-        "figures": [f"{part['experiment']}/{f.file}" for f in spec.figures],
+        "figures": figures,
         "paper_figures": paper_figures(spec, summary),
         "energy": summary.get("energy") or [],
         "summary": {

@@ -69,7 +69,9 @@ def test_existing_run_dir_refused_then_overwritten_quiet_prints_it(tmp_path):
     assert first.returncode == 0, first.stderr[-2000:]
     assert first.stdout.strip().splitlines() == [str(out)]  # quiet: the run directory only
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    assert set(before) == {"config.yaml", "metrics.json", "trajectory.csv"}
+    assert set(before) == {
+        "config.yaml", "metrics.json", "trajectory.csv", "plans.json", "truth.json"
+    }  # fmt: skip
     again = _cli([*SHORT, "seed=1", "quiet=true", f"hydra.run.dir={out}"], tmp_path)
     assert again.returncode == 2
     assert again.stderr.strip().splitlines() == [
@@ -201,7 +203,7 @@ def _short_mission(tmp_path):
 
 def test_interrupted_mission_writes_what_was_flown(tmp_path):
     """KeyboardInterrupt on the 60th tick: files written, failure interrupted, re-raised."""
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.recording import ENTITY_PATHS, read_entity_rows, read_trajectory
 
     cfg, world, mission = _short_mission(tmp_path)
@@ -229,7 +231,7 @@ def test_interrupted_mission_writes_what_was_flown(tmp_path):
 
 
 def test_internal_error_inside_the_mission_is_a_failed_run(tmp_path):
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
 
     cfg, world, mission = _short_mission(tmp_path)
     advance, ticks = mission.vehicle.advance, []
@@ -302,7 +304,7 @@ def test_stall_guard():
 
 def test_a_mission_whose_time_stops_moving_fails_as_stalled():
     """The hull flies nothing from the 5th tick on (for 40 ticks): the run must end, stalled."""
-    from auvsim.mission.loop import run_mission
+    from auvsim.mission.runner import run_mission
     from auvsim.vehicle.simulator import Trajectory
 
     cfg, world, mission = _short_mission(None)

@@ -254,6 +254,9 @@ def test_each_experiment_summary_has_its_rows_and_columns(name, tmp_path):
     else:
         assert s["safety"] is None
     for f in spec.figures:
+        if f.kind == "paths":  # path maps re-fly missions: none with SYN (test_path_maps.py)
+            assert not (tmp_path / f.file).exists()
+            continue
         png = (tmp_path / f.file).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
     if name == "table2":
@@ -369,7 +372,7 @@ def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     )
     rows = {r["run_id"]: r for r in read_csv(tmp_path / "results.csv")}
     assert rows["w0000-e00-fcp"]["status"] == "error"
-    assert rows["w0000-e00-fcp"]["error"].startswith("BrokenProcessPool")
+    assert rows["w0000-e00-fcp"]["error"] == "worker exited with status 3 in the middle of the run"
     assert rows["w0001-e00-fcp"]["status"] == "ok"
 
 
