@@ -32,10 +32,12 @@ from synthetic_mission import synthetic_run  # noqa: E402
 SYN = synthetic_run
 KNOWN = [
     "luxi",
+    "med_eddies",
     "paper",
     "replanning",
     "replanning_grid",
     "safety",
+    "safety_manoeuvring",
     "sensitivity",
     "sensitivity_obstacles",
     "table2",
