@@ -83,7 +83,7 @@ REJECTED: list[tuple[str, list[str], str]] = [
     ("control_dt_1e-300", ["mission.control_dt_s=1e-300"], "must be <= mission.control_dt_s"),
     ("presense_-1", ["mission.presense_s=-1"], "mission.presense_s must be in [0, inf)"),
     ("goal_radius_0", ["mission.goal_radius_m=0"], "mission.goal_radius_m must be in (0, inf)"),
-    ("population_2", ["planner.population=2"], "planner.population must be in int [4, 10000]"),
+    ("population_2", ["planner.population=2"], "planner.population must be in int [3, 10000]"),
     ("iterations_inf", ["planner.iterations=1e400"], "planner.iterations"),
     ("margin_too_big", [OW, "scenario.current.random.margin_m=300"], "leaves no room"),
     ("gamma_range_0", [OW, "scenario.current.random.gamma_range=[0,10]"], "gamma_range[0]"),
