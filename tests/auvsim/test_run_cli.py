@@ -93,7 +93,7 @@ def test_existing_run_dir_refused_then_overwritten_quiet_prints_it(tmp_path):
 def test_multirun_sweeps_into_multirun_directories(tmp_path):
     proc = _cli(["-m", *SHORT, "planner=ocip,scp", "seed=0,1", "quiet=true"], tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    sweeps = list((tmp_path / "multirun").glob("*/*"))
+    sweeps = list((tmp_path / "runs" / "multirun").glob("*/*"))  # see runs/README.md
     assert len(sweeps) == 1
     jobs = sorted(p.name for p in sweeps[0].iterdir() if p.is_dir())
     assert jobs == [
