@@ -176,7 +176,7 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
             f"trajectory flown so far{recording} are in {run_dir}",
             file=sys.stderr,
         )
-        exc.reported = True
+        setattr(exc, "reported", True)  # noqa: B010 - main() then prints nothing more
         raise
     if cfg.get("figures", False):
         _draw_figures(run_dir)
@@ -197,17 +197,6 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
     return 1 if crashed else 0
 
 
-def _draw_figures(run_dir: Path) -> None:
-    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures); a
-    figure that fails says so in one line and the run's other files stand."""
-    from auvsim.figures import draw_run_figures
-
-    try:
-        draw_run_figures(run_dir)
-    except Exception as exc:  # a figure never costs the run its result
-        print(f"figures: {one_line(exc)}", file=sys.stderr)
-
-
 def _report_write_fault(fault, run_dir: Path, mission=None) -> int:
     """One line on stderr for a run stopped by a write fault: the file, the cause and the
     complete files kept; exit status :data:`auvsim.mission.write_faults.EXIT_WRITE_FAULT`.
@@ -219,6 +208,17 @@ def _report_write_fault(fault, run_dir: Path, mission=None) -> int:
     tail = f"; kept in {run_dir}: {', '.join(kept)}" if kept else "; nothing of the run is kept"
     print(f"error: {fault.line()}{tail}", file=sys.stderr)
     return EXIT_WRITE_FAULT
+
+
+def _draw_figures(run_dir: Path) -> None:
+    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures); a
+    figure that fails says so in one line and the run's other files stand."""
+    from auvsim.figures import draw_run_figures
+
+    try:
+        draw_run_figures(run_dir)
+    except Exception as exc:  # a figure never costs the run its result
+        print(f"figures: {one_line(exc)}", file=sys.stderr)
 
 
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:
@@ -282,6 +282,12 @@ def _planner_pattern(pattern: str, cfg) -> str:
     return pattern.replace("${planner.name}", planner_label(cfg))
 
 
+def _unresolved(cfg, node: str, leaf: str) -> str:
+    """The text of ``node.leaf`` before interpolation (``runs/${scenario.name}/...``)."""
+    raw = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)
+    return str(raw[leaf]) if isinstance(raw, dict) else ""
+
+
 def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run.dir") -> None:
     """A run flown by ``planner._target_=my_planner.StraightLinePlanner`` goes into
     ``runs/<scenario>/my_planner.StraightLinePlanner-seed<seed>-<time>``, not ``fcp-...``
@@ -289,8 +295,8 @@ def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run
     if any(o.lstrip("+~").startswith(f"{key}=") for o in overrides):
         return
     node, _, leaf = key.rpartition(".")
-    pattern = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)[leaf]
-    named = _planner_pattern(str(pattern), cfg)
+    pattern = _unresolved(cfg, node, leaf)
+    named = _planner_pattern(pattern, cfg)
     if named != pattern:
         OmegaConf.update(cfg, key, named, merge=False)
 
@@ -369,7 +375,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
         if o.is_sweep_override():
             choices.append([f"{key}={v}" for v in o.sweep_string_iterator()])
         else:
-            choices.append([o.input_line])
+            choices.append([str(o.input_line)])
     return [list(c) for c in itertools.product(*choices)]
 
 
@@ -472,7 +478,7 @@ def _sweep_subdir_naming_the_planner(jobs: list[list[str]], overrides: list[str]
     named = set()
     for job in jobs:
         cfg = compose([*job, "hydra.mode=MULTIRUN"], with_hydra=True)
-        pattern = str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"])
+        pattern = _unresolved(cfg, "hydra.sweep", "subdir")
         named.add((pattern, _planner_pattern(pattern, cfg)))
     if len(named) != 1:
         return []
@@ -505,7 +511,7 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)  # fmt: skip
             return 1
         except Exception as exc:  # noqa: BLE001 - a bug: one line, not a traceback
-            if is_machine_fault(exc):  # a full disk outside our own writers: a write fault
+            if isinstance(exc, OSError) and is_machine_fault(exc):  # a full disk, elsewhere
                 print(f"error: {WriteFault.of(exc).line()}", file=sys.stderr)
                 return EXIT_WRITE_FAULT
             if os.environ.get("AUVSIM_TRACEBACK"):

@@ -147,6 +147,7 @@ class RecorderProcess:
 
     def _send_loop(self) -> None:
         pipe = self._proc.stdin
+        assert pipe is not None  # spawned with stdin=PIPE
         while True:
             blob = self._queue.get()
             if blob is _STOP_SENDER:
@@ -167,6 +168,8 @@ class RecorderProcess:
         """Forward the child's stderr, except Rerun's file-sink errors: the first becomes
         :attr:`write_fault` (reported once, as one line, at :meth:`close`)."""
         pipe = self._proc.stderr
+        if pipe is None:
+            return
         try:
             for raw in pipe:
                 line = raw.decode(errors="replace")
@@ -202,8 +205,8 @@ class RecorderProcess:
         self._sender.join(timeout_s)
         out = b""
         try:
-            if not self._sender.is_alive():  # input closed: the status, then the exit
-                out = self._proc.stdout.read()
+            if not self._sender.is_alive() and self._proc.stdout is not None:  # input closed:
+                out = self._proc.stdout.read()  # the status, then the exit
             self._proc.wait(timeout_s)
         except (OSError, subprocess.TimeoutExpired):
             pass
@@ -217,7 +220,8 @@ class RecorderProcess:
                 )
             for pipe in (self._proc.stdout, self._proc.stdin):  # stderr: its reader's
                 try:
-                    pipe.close()
+                    if pipe is not None:
+                        pipe.close()
                 except OSError:
                     pass
         if self.error is not None and not out:
