@@ -178,8 +178,7 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
         )
         setattr(exc, "reported", True)  # noqa: B010 - main() then prints nothing more
         raise
-    if cfg.get("figures", False):
-        _draw_figures(run_dir)
+    figures_status = _draw_figures(run_dir) if cfg.get("figures", False) else 0
     crashed = str(m.get("failure") or "").startswith(("internal error", OUT_OF_MEMORY))
     if crashed:
         print(f"error: the mission stopped: {m['failure']} (recorded in metrics.json)",
@@ -194,7 +193,7 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
                 print(f"  {name}")
         if (run_dir / "recording.rrd").exists():
             print(f"view the recording: rerun {run_dir / 'recording.rrd'}")
-    return 1 if crashed else 0
+    return 1 if crashed else figures_status
 
 
 def _report_write_fault(fault, run_dir: Path, mission=None) -> int:
@@ -210,15 +209,25 @@ def _report_write_fault(fault, run_dir: Path, mission=None) -> int:
     return EXIT_WRITE_FAULT
 
 
-def _draw_figures(run_dir: Path) -> None:
-    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures); a
-    figure that fails says so in one line and the run's other files stand."""
+def _draw_figures(run_dir: Path) -> int:
+    """``figures=true``: map.png and timeline.png of the run just flown (auvsim.figures).
+
+    A figure that cannot be written (disk full, read-only) is a write fault like any other:
+    one line naming the file and the cause, exit status ``EXIT_WRITE_FAULT``, the run's other
+    files kept. Any other failure of a figure says so in one line and costs the run nothing.
+    """
     from auvsim.figures import draw_run_figures
 
     try:
         draw_run_figures(run_dir)
+    except OSError as exc:  # a WriteFault, or a machine's fault the figure met
+        fault = WriteFault.of(exc)
+        print(f"error: {fault.line()}; the run's other files are kept in {run_dir}",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_WRITE_FAULT
     except Exception as exc:  # a figure never costs the run its result
         print(f"figures: {one_line(exc)}", file=sys.stderr)
+    return 0
 
 
 def _write_interrupted_before_start(mission, run_dir: Path) -> None:

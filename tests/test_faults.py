@@ -479,3 +479,23 @@ def test_a_mission_out_of_memory_is_a_failed_run_with_the_reason():
     assert death_reason(-9).startswith("worker killed by signal 9 (SIGKILL)")
     assert death_reason(-11) == "worker killed by signal 11 (SIGSEGV)"
     assert death_reason(3) == "worker exited with status 3 in the middle of the run"
+
+
+def test_figures_true_on_a_full_disk_is_a_write_fault(tmp_path, monkeypatch, capsys):
+    """``figures=true``: a figure that cannot be written is one line naming the file and the
+    cause, and the run's exit status is the write fault's."""
+    import errno
+
+    import auvsim.figures
+    from auvsim import run
+    from auvsim.mission.write_faults import EXIT_WRITE_FAULT
+
+    target = tmp_path / "map.png"
+
+    def full(run_dir):
+        raise OSError(errno.ENOSPC, "No space left on device", str(target))
+
+    monkeypatch.setattr(auvsim.figures, "draw_run_figures", full)
+    assert run._draw_figures(tmp_path) == EXIT_WRITE_FAULT
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and str(target) in err and "no space left" in err.lower()
