@@ -75,13 +75,14 @@ def sink_write_fault(line: str):
 
 
 def open_recorder(path: Path | None, *, recording_name: str = "auvsim", spawn_viewer: bool = False):
-    """The mission's Rerun recorder: a :class:`RecorderProcess` when the machine has a second
-    core (the mission then never waits for Rerun), else an in-process ``MissionRecorder``."""
-    if (os.cpu_count() or 1) >= 2:
-        return RecorderProcess(path, recording_name=recording_name, spawn_viewer=spawn_viewer)
-    from auvsim.recording.recorder import MissionRecorder
+    """The mission's Rerun recorder: a :class:`RecorderProcess`, on every machine.
 
-    return MissionRecorder(path, recording_name=recording_name, spawn_viewer=spawn_viewer)
+    With a second core the mission then never waits for Rerun. On one core the child costs
+    its start-up (Rerun's import, about 0.5 s of CPU), but it is the only place Rerun's
+    file-sink errors can be read (its stderr): an in-process recorder would lose a full disk
+    without a word. ``MissionRecorder`` stays usable in process for one's own scripts.
+    """
+    return RecorderProcess(path, recording_name=recording_name, spawn_viewer=spawn_viewer)
 
 
 class RecorderProcess:
