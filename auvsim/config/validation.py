@@ -74,6 +74,21 @@ _OWN_RULES: dict[str, str] = {
     "scenario.start[*]": "(-inf, inf)",
     "scenario.goal[*]": "(-inf, inf)",
     "scenario.speed_mps": f"(0, {MAX_SPEED_MPS}]",
+    # issue 27: the long-range mission through altimetry
+    "scenario.long_range.origin_lonlat[*]": "[-180, 180]",
+    "scenario.long_range.start_lonlat[*]": "[-180, 180]",
+    "scenario.long_range.goal_lonlat[*]": "[-180, 180]",
+    "scenario.long_range.grid_spacing_m": "[500, 50000]",
+    "scenario.long_range.margin_m": "[0, 500000]",
+    "scenario.long_range.latency_days": "int [0, 30]",
+    "scenario.long_range.history_days": "int [1, 60]",
+    "scenario.long_range.max_days": "(0, 60]",
+    "scenario.long_range.step_s": "[1, 600]",
+    "scenario.long_range.lookahead_m": "[10, 20000]",
+    "scenario.long_range.goal_radius_m": "(0, 20000]",
+    "scenario.long_range.interval_s": "[60, 86400]",
+    "scenario.long_range.n_maps": "int [1, 2000]",
+    "scenario.long_range.lattice_spacing_m": "[100, 50000]",
     "scenario.current.velocity[*]": "(-inf, inf)",
     "scenario.current.vortices[*].x": "(-inf, inf)",
     "scenario.current.vortices[*].y": "(-inf, inf)",
@@ -87,6 +102,8 @@ _OWN_RULES: dict[str, str] = {
     "scenario.current.random.drift_speed_mps": "[0, inf)",
     "scenario.current.random.speed_cap_mps": "(0, inf)",
     "scenario.current.random.margin_m": "[0, inf)",
+    "scenario.current.random.route_fractions[*]": "(0, 1)",
+    "scenario.current.random.route_offset_m": "[0, inf)",
     "scenario.current.q_centre": "[0, inf)",
     "scenario.current.q_gamma": "[0, inf)",
     "scenario.current.q_delta": "[0, inf)",
@@ -110,6 +127,10 @@ _OWN_RULES: dict[str, str] = {
     "scenario.obstacles.random.spawn_box[*]": "(-inf, inf)",
     "scenario.obstacles.random.min_distance_to_start_m": "[0, inf)",
     "scenario.obstacles.q": "[0, inf)",
+    "scenario.obstacles.explicit[*].turn_rate_rad_s": "[-1, 1]",
+    "scenario.obstacles.turn_rate_range_rad_s[*]": "[0, 1]",
+    "scenario.obstacles.mean_straight_s": "(0, inf)",
+    "scenario.obstacles.mean_turn_s": "(0, inf)",
     "scenario.obstacles.truth_dt_s": "(0, inf)",
     "scenario.static_zones[*].x": "(-inf, inf)",
     "scenario.static_zones[*].y": "(-inf, inf)",
@@ -255,6 +276,13 @@ def check_relations(cfg: DictConfig) -> None:
             raise _error(
                 f"scenario.current.random.margin_m ({margin:g}) leaves no room in the "
                 f"{w:g} m x {h:g} m region: it must be < {min(w, h) / 2:g}"
+            )
+        n_route = len(cur.random.route_fractions)
+        if n_route > int(cur.random.count):
+            raise _error(
+                f"scenario.current.random.route_fractions has {n_route} entries but "
+                f"scenario.current.random.count is {cur.random.count}: at most count vortices "
+                "can be placed on the route"
             )
     box = list(sc.obstacles.random.spawn_box)
     if box:

@@ -16,6 +16,7 @@ from omegaconf import DictConfig
 from auvsim.mission import safeguards as safeguards
 from auvsim.mission.loop import Mission
 from auvsim.mission.outputs import summary_table, write_metrics, write_trajectory_csv
+from auvsim.mission.plan_record import write_plan_files
 from auvsim.onboard.builder import Onboard
 from auvsim.world.truth import TruthWorld
 
@@ -76,6 +77,7 @@ def run_mission(
         if run_dir is not None:
             write_trajectory_csv(mission.trajectory_all, run_dir / "trajectory.csv")
             write_metrics(mission.metrics, run_dir / "metrics.json")
+            write_plan_files(mission, run_dir)
     if isinstance(stop, KeyboardInterrupt):
         raise stop
     return mission

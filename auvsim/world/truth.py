@@ -12,7 +12,9 @@ Motion models (paper Sec. 2.2-2.3):
 * vortex centres: constant velocity plus process noise, Eq. 11 with F_CV and Q of Eq. 7
   (white-noise acceleration of intensity ``q_centre``); strength Γ and radius δ random-walk with
   intensities ``q_gamma``/``q_delta`` (per sqrt(s));
-* obstacles: Eq. 6-7 with intensity ``obstacles.q``.
+* obstacles: Eq. 6-7 with intensity ``obstacles.q`` (``obstacles.motion: cv``, the paper's),
+  or coordinated turns / a straight-turn Markov switch with the same noise
+  (``ct``, ``switching``: :mod:`auvsim.world.obstacle_motion`, issue 24).
 
 Trajectories are sampled every ``truth_dt_s`` over a fixed horizon (``TRUTH_HORIZON_S``, the
 default mission limit of 3000 s plus 100 s) when the world is generated, whatever the caller's
@@ -28,6 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvsim.world.current_parts import build_parts, onboard_prior, resolve_parts
+from auvsim.world.obstacle_motion import (
+    MOTIONS,
+    constant_turn_rates,
+    simulate_turning,
+    switching_turn_rates,
+)
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
@@ -49,6 +57,8 @@ TRUTH_HORIZON_S = 3100.0
 # so adding one never changes the draws of the others.
 STREAM_NAMES = (
     "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
+    "vortex_route",
+    "manoeuvres",
 )  # fmt: skip
 
 
@@ -199,6 +209,7 @@ class TruthWorld:
         parts = build_parts(scenario, chart)
         if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
+            _place_on_route(vortex0, cur, start, goal, streams.generator("vortex_route"), chart)
             if len(vortex0) and "tide" in parts and bool(cur.random.get("drift_with_tide", False)):
                 # The stream carries the eddies; over a mission (minutes) the tide is nearly
                 # steady, so the CV model of Eq. 11 with this drift stays a good model.
@@ -239,7 +250,7 @@ class TruthWorld:
         else:
             x0, radii = _initial_obstacles(obs.random, chart, start, w, h, layout)
         if len(x0):
-            obstacle_track = simulate_cv(x0, float(obs.q), dt_o, n_o, noise)
+            obstacle_track = _simulate_obstacles(obs, x0, dt_o, n_o, noise, streams)
         else:
             obstacle_track = np.zeros((n_o + 1, 0, 4))
         if dt_o != dt_v:  # keep one time base: resample obstacles onto the vortex clock
@@ -264,6 +275,32 @@ class TruthWorld:
             background=background,
             prior=onboard_prior(scenario, parts),
         )
+
+
+def _simulate_obstacles(
+    obs, x0: np.ndarray, dt_s: float, n_steps: int, noise: np.random.Generator, streams
+) -> np.ndarray:
+    """(n_steps + 1, K, 4) obstacle states under ``obs.motion`` (cv | ct | switching).
+
+    The ``manoeuvres`` stream gives one child generator per obstacle; a CV world never
+    touches it (so the paper's worlds draw exactly what they drew before issue 24).
+    """
+    if obs.motion == "cv":
+        return simulate_cv(x0, float(obs.q), dt_s, n_steps, noise)
+    rngs = streams.generator("manoeuvres").spawn(len(x0))
+    rate_range = (float(obs.turn_rate_range_rad_s[0]), float(obs.turn_rate_range_rad_s[1]))
+    if obs.motion == "ct":
+        rates = constant_turn_rates(rngs, n_steps, rate_range)
+        for k, o in enumerate(obs.explicit or []):  # an explicit rate overrides the draw
+            if o.get("turn_rate_rad_s") is not None:
+                rates[:, k] = float(o.turn_rate_rad_s)
+    elif obs.motion == "switching":
+        rates = switching_turn_rates(
+            rngs, n_steps, dt_s, float(obs.mean_straight_s), float(obs.mean_turn_s), rate_range
+        )
+    else:
+        raise ValueError(f"unknown obstacle motion {obs.motion!r}; known: {', '.join(MOTIONS)}")
+    return simulate_turning(x0, rates, float(obs.q), dt_s, noise)
 
 
 def _simplest(f: CurrentField) -> CurrentField:
@@ -318,6 +355,32 @@ def _initial_vortices(
     gamma = sign * rng.uniform(g.gamma_range[0], g.gamma_range[1], size=n)
     delta = rng.uniform(g.delta_range[0], g.delta_range[1], size=n)
     return np.column_stack((xy, vel, gamma, delta))
+
+
+def _place_on_route(
+    vortex0: np.ndarray, cur, start: np.ndarray, goal: np.ndarray, rng, chart: Chart
+) -> None:
+    """Centre the first ``len(random.route_fractions)`` drawn vortices (V, 6) on the straight
+    start-goal line (in place), at those fractions of its length, shifted sideways by a uniform
+    draw in ±``route_offset_m`` (redrawn while the centre falls on land; the line itself after
+    100 tries). A vortex near the start is one the H-ADCP tracks before departure; one further
+    along is met by the re-sensing en route. The offsets come from their own stream
+    (``vortex_route``), so every other draw of the layout is what it was without them.
+    """
+    if cur.vortices or not len(cur.random.get("route_fractions", ())):
+        return
+    along = goal - start
+    normal = np.array([-along[1], along[0]]) / max(float(np.hypot(*along)), 1e-9)
+    spread = float(cur.random.get("route_offset_m", 0.0))
+    for i, f in enumerate(cur.random.route_fractions):
+        on_line = start + float(f) * along
+        centre = on_line
+        for _ in range(100):
+            candidate = on_line + rng.uniform(-spread, spread) * normal
+            if bool(chart.is_free(candidate)):
+                centre = candidate
+                break
+        vortex0[i, :2] = centre
 
 
 def _cap_speed(

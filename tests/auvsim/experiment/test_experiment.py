@@ -34,6 +34,7 @@ KNOWN = [
     "luxi",
     "paper",
     "replanning",
+    "replanning_grid",
     "safety",
     "sensitivity",
     "sensitivity_obstacles",
@@ -129,7 +130,7 @@ def test_known_experiments_and_paired_seeds():
     assert ex.known_experiments() == KNOWN
     spec = small("replanning", runs=2, executions=3)
     tasks = ex.plan_runs(spec, extra_overrides=["mission.x=1"])
-    assert len(tasks) == 2 * 3 * 3
+    assert len(tasks) == 2 * 3 * 4
     assert len({t.run_id for t in tasks}) == len(tasks)
     for w in range(2):
         for j in range(3):
@@ -137,7 +138,7 @@ def test_known_experiments_and_paired_seeds():
             # Paired design: every arm flies the same world and environment seeds.
             assert {t.seed for t in group} == {w}
             assert {t.env_seed for t in group} == {1000 * w + j}
-            assert [t.arm for t in group] == ["none", "once", "twice"]
+            assert [t.arm for t in group] == ["none", "once", "twice", "trigger"]
     t = next(t for t in tasks if t.run_id == "w0001-e02-twice")
     assert t.overrides == (
         "scenario=replanning",
@@ -158,8 +159,11 @@ def test_known_experiments_and_paired_seeds():
 
 @pytest.mark.parametrize(
     "name",
-    ["table2", "safety", "replanning", "luxi", "table2_hadcp300", "table2_scp_departure"],
-)
+    [
+        "table2", "safety", "replanning", "luxi", "table2_hadcp300", "table2_scp_departure",
+        "replanning_grid",
+    ],
+)  # fmt: skip
 def test_experiment_overrides_compose_under_the_app_schema(name):
     """The arms' override keys (opaque strings to the harness) exist in auvsim's config."""
     from auvsim.config import schema as config
@@ -225,7 +229,14 @@ def test_each_experiment_summary_has_its_rows_and_columns(name, tmp_path):
         + (2 + len(s["means"]))
         + (2 + len(s["comparisons"]) if s["comparisons"] else 0)
         + (2 + len(s["safety"]["table"]) if s["safety"] else 0)
+        + (2 + len(s["energy"]) if s["energy"] else 0)
     )
+    # Energy beside every execution-time comparison (issue 23, item 5).
+    timed = [c for c in spec.comparisons if c.metric == "execution_time_s"]
+    assert [(e["treatment"], e["reference"]) for e in s["energy"]] == [
+        (c.treatment, c.reference) for c in timed
+    ]
+    assert timed and "## Energy beside time" in md
     for r in s["means"]:
         paper = spec.paper_means.get(r["arm"], {}).get(r["metric"])
         assert r["paper"] == paper
@@ -243,6 +254,9 @@ def test_each_experiment_summary_has_its_rows_and_columns(name, tmp_path):
     else:
         assert s["safety"] is None
     for f in spec.figures:
+        if f.kind == "paths":  # path maps re-fly missions: none with SYN (test_path_maps.py)
+            assert not (tmp_path / f.file).exists()
+            continue
         png = (tmp_path / f.file).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
     if name == "table2":
@@ -358,7 +372,7 @@ def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     )
     rows = {r["run_id"]: r for r in read_csv(tmp_path / "results.csv")}
     assert rows["w0000-e00-fcp"]["status"] == "error"
-    assert rows["w0000-e00-fcp"]["error"].startswith("BrokenProcessPool")
+    assert rows["w0000-e00-fcp"]["error"] == "worker exited with status 3 in the middle of the run"
     assert rows["w0001-e00-fcp"]["status"] == "ok"
 
 
