@@ -26,12 +26,27 @@ from auvsim.experiment.runfns import resolve_run_fn, run_fn_for_resume
 from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_experiments
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
+from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, is_machine_fault
 
 PROG = "auvsim.experiment"
 
 
 def _fail(msg: str) -> int:
     return bad_input(PROG, msg)
+
+
+def _write_fault(fault: WriteFault, out_dir: Path | None) -> int:
+    """One line for a sweep stopped by a write fault: the file, the cause, what is kept and
+    how to finish; exit status :data:`EXIT_WRITE_FAULT`."""
+    kept = ""
+    if out_dir is not None:
+        n = len(list((out_dir / "results").glob("*.json")))
+        kept = (
+            f"; the {n} run(s) stored in {out_dir / 'results'} are kept: free space and "
+            f"finish with: python -m auvsim.experiment resume={out_dir}"
+        )
+    print(f"auvsim.experiment: error: {fault.line()}{kept}", file=sys.stderr)
+    return EXIT_WRITE_FAULT
 
 
 def check_grid_config(spec: ExperimentSpec) -> None:
@@ -72,8 +87,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``ray_address``, ``out_dir``, ``resume``, ``run_fn`` (a registry name or
     ``module:function``), ``extra`` (overrides for every run), ``save_runs``,
     ``retry_errors``, ``progress``, ``figures``. Exit status: 0 done, 2 bad arguments (or an
-    ``out_dir`` another sweep holds), 130 interrupted. A run that raises is data, not an error
-    of the sweep.
+    ``out_dir`` another sweep holds), 74 a write fault (disk full, quota, read-only, the
+    directory removed: one line, the stored runs kept), 130 interrupted. A run that raises,
+    or whose worker dies, is data, not an error of the sweep.
     """
     from hydra import compose, initialize_config_dir
     from hydra.errors import HydraException
@@ -101,11 +117,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         workers = _positive_int("workers", cfg.workers)
         runs = None if cfg.runs is None else _positive_int("runs", cfg.runs)
         executions = None if cfg.executions is None else _positive_int("executions", cfg.executions)
-        experiment = OmegaConf.to_container(cfg.experiment, resolve=True)
+        composed = OmegaConf.to_container(cfg.experiment, resolve=True)
+        if not isinstance(composed, dict):
+            raise ValueError(f"experiment must be a mapping, got {type(composed).__name__}")
+        experiment = {str(k): v for k, v in composed.items()}
         if not cfg.resume and "suite" in experiment:
             from auvsim.experiment import paper
 
-            return paper.main(cfg, experiment, workers=workers, runs=runs, grid=grid)
+            try:
+                return paper.main(cfg, experiment, workers=workers, runs=runs, grid=grid)
+            except WriteFault as fault:
+                return _write_fault(fault, None)
         if cfg.resume:
             out_dir = Path(cfg.resume)
             saved_path = out_dir / "sweep.json"
@@ -134,6 +156,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         prepare_out_dir(out_dir)
     except (ValueError, TypeError, KeyError, json.JSONDecodeError, UnicodeDecodeError) as e:
         return _fail(" ".join(str(e).split()) if isinstance(e, ValueError) else one_line(e))
+    return _sweep(cfg, spec, out_dir, run_fn, workers, extra)
+
+
+def _sweep(cfg, spec: ExperimentSpec, out_dir: Path, run_fn, workers: int, extra) -> int:
+    """Run the checked sweep and print its summary -> the exit status (see :func:`main`)."""
     try:
         res = run_sweep(
             spec,
@@ -155,11 +182,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 130
+    except OSError as e:  # a WriteFault, or a machine's fault outside our own writers
+        if not is_machine_fault(e):
+            raise
+        return _write_fault(WriteFault.of(e), out_dir)
     except ValueError as e:
         return _fail(" ".join(str(e).split()))
     print((out_dir / "summary.md").read_text(encoding="utf-8"))
     print(f"results: {out_dir / 'results.csv'}  summary: {out_dir / 'summary.md'}")
     n_err = sum(r.get("status") != "ok" for r in res.records.values())
     if n_err:
-        print(f"{n_err} run(s) raised; see the error column of results.csv", file=sys.stderr)
+        print(f"{n_err} run(s) raised or lost their worker; see the error column of results.csv",
+              file=sys.stderr)  # fmt: skip
     return 0

@@ -20,6 +20,9 @@ A figure "reproduces" when the paper's value lies inside our 95 % interval.
 
 from __future__ import annotations
 
+import os
+import platform
+import subprocess
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -39,7 +42,7 @@ from auvsim.experiment.store import (
     write_json_atomic,
     write_text_atomic,
 )
-from auvsim.experiment.summary import MISSION_RUN_FN, per_world
+from auvsim.experiment.summary import MISSION_RUN_FN, per_world, render_energy
 from auvsim.experiment.sweep import run_sweep
 from auvsim.experiment.table import flatten_record
 
@@ -50,6 +53,51 @@ TABLE2_COMBINATION = (
     ("FCP saving vs SCP, execution (%)", 6.6),
     ("FCP expected / OCIP expected", 571.7 / 532.0),
 )
+
+
+def cpu_probe_s() -> float:
+    """Wall seconds of a fixed pure-Python loop: how fast one core is right now (about 0.5 s on
+    the project's 2-core machine when it is quiet; more when other work shares it)."""
+    t0 = time.perf_counter()
+    sum(i * i for i in range(10**7))
+    return time.perf_counter() - t0
+
+
+def provenance() -> dict[str, Any]:
+    """Which code produced a report, and where: the git commit (and whether the tree had
+    changes besides ``docs/results/``), the machine, its cores and a CPU probe."""
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> str | None:
+        try:
+            out = subprocess.run(
+                ["git", *args], cwd=root, capture_output=True, text=True, timeout=10
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    status = git("status", "--porcelain", "--untracked-files=no")
+    changed = (
+        None if status is None else [ln for ln in status.splitlines() if "docs/results/" not in ln]
+    )
+    cpu_model = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu_model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "uncommitted_changes": None if changed is None else bool(changed),
+        "machine": platform.node(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "cpu_model": cpu_model or platform.processor() or None,
+        "cpu_count": os.cpu_count(),
+    }
 
 
 def suite_specs(
@@ -98,6 +146,8 @@ def run_paper(
     prepare_out_dir(out_dir)
     specs = suite_specs(experiment, runs, executions, with_variants)
     parts: list[dict[str, Any]] = []
+    origin = provenance()
+    probe_before = cpu_probe_s()
     with SweepLock(out_dir):
         t_all = time.perf_counter()
         for spec in specs:
@@ -127,30 +177,16 @@ def run_paper(
                 }
             )
         wall = time.perf_counter() - t_all
+    origin["cpu_probe_s"] = [round(probe_before, 3), round(cpu_probe_s(), 3)]
     report = {
         "title": str(experiment.get("title", "paper")),
+        "provenance": origin,
+        "extra_overrides": list(extra_overrides),
         "run_fn": run_fn_name(run_fn),
         "backend": backend,
         "workers": workers,
         "wall_s": wall,
-        "experiments": [
-            {
-                "experiment": p["experiment"],
-                "worlds": p["spec"].runs,
-                "executions": p["spec"].executions,
-                "runs": len(p["rows"]),
-                "ran": p["ran"],
-                "wall_s": p["wall_s"],
-                # The figures drawn (a path map needs missions: none for another run_fn).
-                "figures": [
-                    f"{p['experiment']}/{f.file}"
-                    for f in p["spec"].figures
-                    if (out_dir / p["experiment"] / f.file).is_file()
-                ],
-                "paper_figures": paper_figures(p["spec"], p["summary"]),
-            }
-            for p in parts
-        ],
+        "experiments": [part_report(p, out_dir) for p in parts],
         "table2_readings": [
             table2_reading(p["spec"], p["rows"], p["summary"])
             for p in parts
@@ -160,6 +196,31 @@ def run_paper(
     write_json_atomic(out_dir / "paper.json", report)
     write_text_atomic(out_dir / "paper.md", render_paper(report))
     return report
+
+
+def part_report(part: Mapping[str, Any], out_dir: Path | None = None) -> dict[str, Any]:
+    """One part's entry of ``paper.json``: sizes, wall time, figures, the paper's figures beside
+    ours, energy beside time and the part's summary (what ``scripts/readme_tables.py`` reads).
+    With ``out_dir``, only the figures drawn there (a path map needs missions: none for
+    another run function)."""
+    spec, summary = part["spec"], part["summary"]
+    figures = [f"{part['experiment']}/{f.file}" for f in spec.figures]
+    if out_dir is not None:
+        figures = [f for f in figures if (Path(out_dir) / f).is_file()]
+    return {
+        "experiment": part["experiment"],
+        "worlds": spec.runs,
+        "executions": spec.executions,
+        "runs": len(part["rows"]),
+        "ran": part["ran"],
+        "wall_s": part["wall_s"],
+        "figures": figures,
+        "paper_figures": paper_figures(spec, summary),
+        "energy": summary.get("energy") or [],
+        "summary": {
+            k: summary.get(k) for k in ("runs", "means", "comparisons", "safety", "energy", "cells")
+        },
+    }
 
 
 def paper_figures(spec: ExperimentSpec, summary: Mapping[str, Any]) -> list[dict[str, Any]]:
@@ -297,6 +358,7 @@ def render_paper(report: Mapping[str, Any]) -> str:
         + f"; backend {report['backend']}, workers={report['workers']}; wall time of this "
         f"session {report['wall_s']:.1f} s ({report['wall_s'] / 60:.1f} min)."
     )
+    out += _provenance_lines(report.get("provenance"), report.get("extra_overrides"))
     out += [
         "",
         "Intervals: 95 % Student-t over worlds (Wilson for rates); 'inside' = the "
@@ -327,6 +389,7 @@ def render_paper(report: Mapping[str, Any]) -> str:
                 f"| {f['what']} | {_f(f['paper'])} | {_f(f['ours'])} | "
                 f"[{_f(f['lo'])}, {_f(f['hi'])}] | {f['n']} | {_yes(f['inside'])} |"
             )
+        out += render_energy(e.get("energy") or [], heading="###")
         if e["figures"]:
             out += [""] + [f"![{p}]({p})" for p in e["figures"]]
     readings = report.get("table2_readings") or []
@@ -356,6 +419,24 @@ def render_paper(report: Mapping[str, Any]) -> str:
             + ".",
         ]
     return "\n".join(out) + "\n"
+
+
+def _provenance_lines(origin: Mapping[str, Any] | None, extra) -> list[str]:
+    if not origin:
+        return []
+    dirty = " (with uncommitted changes)" if origin.get("uncommitted_changes") else ""
+    probe = origin.get("cpu_probe_s") or []
+    lines = [
+        "",
+        f"Commit `{origin.get('commit')}`{dirty}; machine `{origin.get('machine')}` "
+        f"({origin.get('cpu_model')}, {origin.get('cpu_count')} cores, {origin.get('platform')}, "
+        f"Python {origin.get('python')}); CPU probe before/after "
+        + " / ".join(f"{x:.2f} s" for x in probe)
+        + " (0.5 s on the quiet 2-core machine: larger means other work shared it).",
+    ]
+    if extra:
+        lines.append(f"Overrides on every run: `{' '.join(extra)}`.")
+    return lines
 
 
 def main(cfg, experiment: Mapping[str, Any], *, workers: int, runs, grid) -> int:

@@ -71,7 +71,7 @@ def test_saved_run_directories_are_drawn_without_flying(tmp_path, monkeypatch):
     def no_flight(*a, **k):
         raise AssertionError("flew a run that was saved")
 
-    monkeypatch.setattr("auvsim.mission.loop.run_from_overrides", no_flight)
+    monkeypatch.setattr("auvsim.mission.runner.run_from_overrides", no_flight)
     got = run_dirs_for_world(spec, tmp_path, 1, ["ocip", "fcp"])
     assert [(arm, d.name, t.seed) for arm, d, t in got] == [
         ("ocip", "w0001-e00-ocip", 1),

@@ -49,7 +49,7 @@ def test_tracks_are_predicted_to_the_plan_time():
 
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory):
-    from auvsim.mission.loop import run_from_overrides
+    from auvsim.mission.runner import run_from_overrides
 
     run_dir = tmp_path_factory.mktemp("dyn")
     over = ["scenario=dynamic_obstacles", "planner=fcp", "seed=0", "mission.record=false"]
