@@ -186,11 +186,13 @@ def block_luxi(report) -> list[str]:
 
 
 def block_verdicts(report) -> list[str]:
-    """What reproduces and what does not: every figure the paper gives, ours beside it, and
-    whether the paper's value lies inside our 95 % interval."""
+    """What reproduces and what does not: every figure the paper gives (its CPU seconds only as
+    ratios), ours beside it, and whether the paper's value lies inside our 95 % interval."""
     yes, no, open_ = [], [], []
     for e in report["experiments"]:
         for f in e["paper_figures"]:
+            if "cpu" in f["what"] and not f["what"].endswith("ratio"):
+                continue  # MATLAB on an i7-8700 against Python here: only ratios compare
             text = (
                 f"{e['experiment']}: {f['what']}: ours {_ci(f, 2, ('ours', 'lo', 'hi'))} "
                 f"against the paper's {_f(f['paper'], 2)}"
