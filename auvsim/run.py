@@ -35,8 +35,9 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any, cast
 
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config.prepare import (
     OUTPUT_FILES,
@@ -176,7 +177,8 @@ def _fly(cfg, world, mission, run_dir: Path) -> int:
             f"trajectory flown so far{recording} are in {run_dir}",
             file=sys.stderr,
         )
-        exc.reported = True
+        # A flag on the exception for main's handler; KeyboardInterrupt declares no such field.
+        exc.reported = True  # type: ignore[attr-defined]
         raise
     if cfg.get("figures", False):
         _draw_figures(run_dir)
@@ -282,14 +284,17 @@ def _planner_pattern(pattern: str, cfg) -> str:
     return pattern.replace("${planner.name}", planner_label(cfg))
 
 
-def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run.dir") -> None:
+def name_the_planner_in_run_dir(
+    cfg: DictConfig, overrides: list[str], key: str = "hydra.run.dir"
+) -> None:
     """A run flown by ``planner._target_=my_planner.StraightLinePlanner`` goes into
     ``runs/<scenario>/my_planner.StraightLinePlanner-seed<seed>-<time>``, not ``fcp-...``
     (``planner.name`` then only picks the forecast); a directory the user gave is kept."""
     if any(o.lstrip("+~").startswith(f"{key}=") for o in overrides):
         return
     node, _, leaf = key.rpartition(".")
-    pattern = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)[leaf]
+    node_cfg = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)
+    pattern = cast(dict[str, Any], node_cfg)[leaf]  # hydra.run: a mapping
     named = _planner_pattern(str(pattern), cfg)
     if named != pattern:
         OmegaConf.update(cfg, key, named, merge=False)
@@ -369,6 +374,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
         if o.is_sweep_override():
             choices.append([f"{key}={v}" for v in o.sweep_string_iterator()])
         else:
+            assert o.input_line is not None, "the parser keeps each override's input line"
             choices.append([o.input_line])
     return [list(c) for c in itertools.product(*choices)]
 
@@ -472,7 +478,8 @@ def _sweep_subdir_naming_the_planner(jobs: list[list[str]], overrides: list[str]
     named = set()
     for job in jobs:
         cfg = compose([*job, "hydra.mode=MULTIRUN"], with_hydra=True)
-        pattern = str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"])
+        sweep = cast(dict[str, Any], OmegaConf.to_container(cfg.hydra.sweep, resolve=False))
+        pattern = str(sweep["subdir"])
         named.add((pattern, _planner_pattern(pattern, cfg)))
     if len(named) != 1:
         return []

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import re
 from collections import OrderedDict
+from typing import cast
 
 from omegaconf import DictConfig, open_dict, read_write
 
@@ -54,7 +55,7 @@ def _plain_seeds(overrides: list[str]):
         plain_int = isinstance(v, int) and not isinstance(v, bool)
         if not (plain_int or (v is None and o.key_or_group == "env_seed")):
             return None
-        seeds[o.key_or_group] = v
+        seeds[o.key_or_group] = cast(int | None, v)  # checked just above: an int or None
     return (seeds, rest, parsed) if seeds else None
 
 

@@ -115,6 +115,8 @@ class AUVOceanEnv(gym.Env):
             recording ``auvsim.run`` writes); None: no recording.
     """
 
+    action_space: gym.spaces.Box  # set in __init__ (env_spaces.gym_action_space)
+
     metadata = {"render_modes": []}
 
     def __init__(
@@ -169,13 +171,13 @@ class AUVOceanEnv(gym.Env):
             _fail(
                 f"speed_range_mps must be (v_min, v_max), 0 < v_min < v_max; got {speed_range_mps}"
             )
-        for name, value in (
+        for name, length_m in (
             ("grid_spacing_m", grid_spacing_m),
             ("plan_lookahead_m", plan_lookahead_m),
             ("waypoint_range_m", waypoint_range_m),
         ):
-            if not (math.isfinite(value) and value > 0):
-                _fail(f"{name} must be a finite number > 0; got {value!r}")
+            if not (math.isfinite(length_m) and length_m > 0):
+                _fail(f"{name} must be a finite number > 0; got {length_m!r}")
         if render_mode is not None:
             _fail(
                 f"render_mode must be None (record with python -m auvsim.run); got {render_mode!r}"

@@ -15,6 +15,7 @@ ends the job's workers (and a local Ray instance started by the sweep shuts down
 from __future__ import annotations
 
 import functools
+import logging
 import multiprocessing
 import os
 import signal
@@ -382,12 +383,12 @@ def connect_ray(address: str | None, workers: int) -> None:
         raise ValueError("backend=ray needs Ray: pip install 'auvsim[ray]'") from None
     kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
     if not address:
-        ray.init(num_cpus=workers, logging_level="warning", **kw)
+        ray.init(num_cpus=workers, logging_level=logging.WARNING, **kw)
         return
     check_ray_address(address)
     probe_ray_cluster(address)
     try:
-        ray.init(address=address, logging_level="warning", **kw)
+        ray.init(address=address, logging_level=logging.WARNING, **kw)
     except Exception as e:  # noqa: BLE001 - Ray raises several types for one cause
         raise ValueError(f"ray_address={address!r}: {one_line(e)}") from None
 

@@ -19,6 +19,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, cast
 
 from auvsim.errors import bad_input
 from auvsim.experiment.backends import BACKENDS, connect_ray
@@ -117,7 +118,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         workers = _positive_int("workers", cfg.workers)
         runs = None if cfg.runs is None else _positive_int("runs", cfg.runs)
         executions = None if cfg.executions is None else _positive_int("executions", cfg.executions)
-        experiment = OmegaConf.to_container(cfg.experiment, resolve=True)
+        # The experiment group's YAML: a mapping with str keys.
+        experiment = cast(dict[str, Any], OmegaConf.to_container(cfg.experiment, resolve=True))
         if not cfg.resume and "suite" in experiment:
             from auvsim.experiment import paper
 

@@ -98,10 +98,10 @@ def draw_figures(
                     d, 100 * rate, marker=markers[i % len(markers)], ms=4,
                     label=f"{arm} (n={cur['n']})",
                 )  # fmt: skip
-                paper = spec.paper_safety.get(arm, {})
-                if paper:
+                paper_rates = spec.paper_safety.get(arm, {})
+                if paper_rates:
                     ax.plot(
-                        list(paper), list(paper.values()), linestyle="none",
+                        list(paper_rates), list(paper_rates.values()), linestyle="none",
                         marker=markers[i % len(markers)], ms=10, mfc="none", mec="red",
                         label=f"{arm}, paper (read off Fig. 10)",
                     )  # fmt: skip

@@ -13,7 +13,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 EXPERIMENT_DIR = CONF_DIR / "experiment"
@@ -418,7 +418,7 @@ def load_experiment(name: str) -> ExperimentSpec:
             f"experiment {name!r} is a suite of experiments; run it with "
             f"python -m auvsim.experiment experiment={name}"
         )
-    return ExperimentSpec.from_mapping(d)
+    return ExperimentSpec.from_mapping(cast(dict[str, Any], d))  # a YAML file's keys: str
 
 
 # --------------------------------------------------------------------------------------------

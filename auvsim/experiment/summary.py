@@ -58,7 +58,7 @@ def per_world(
     a world with none is NaN, which drops it from that arm's mean and from its pairs.
     """
     reached_only = spec.reached_only if reached_only is None else reached_only
-    acc = {a: [[] for _ in range(spec.runs)] for a in spec.arm_names}
+    acc: dict[str, list[list[float]]] = {a: [[] for _ in range(spec.runs)] for a in spec.arm_names}
     for r in rows:
         if r.get("status") != "ok" or r["arm"] not in acc or not 0 <= r["world"] < spec.runs:
             continue

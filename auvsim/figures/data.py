@@ -14,8 +14,12 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
+
+if TYPE_CHECKING:  # omegaconf loads only with a run (load_run)
+    from omegaconf import DictConfig
 
 __all__ = ["REQUIRED_FILES", "RunData", "RunFilesError", "load_run", "nearest_clearance"]
 
@@ -42,7 +46,7 @@ class RunData:
     """
 
     run_dir: Path
-    cfg: object
+    cfg: DictConfig
     metrics: dict
     traj: dict[str, np.ndarray]
     plans: list[dict]
@@ -154,7 +158,7 @@ def load_run(run_dir: str | Path) -> RunData:
     Raises:
         RunFilesError: a file is missing or unreadable (one line naming it).
     """
-    from omegaconf import OmegaConf
+    from omegaconf import DictConfig, OmegaConf
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
@@ -168,7 +172,7 @@ def load_run(run_dir: str | Path) -> RunData:
     name = ""
     try:
         name = "config.yaml"
-        cfg = OmegaConf.load(run_dir / name)
+        cfg = cast(DictConfig, OmegaConf.load(run_dir / name))  # auvsim.run writes a mapping
         name = "metrics.json"
         metrics = json.loads((run_dir / name).read_text())
         name = "plans.json"

@@ -8,16 +8,22 @@ name (``[a for a in ax.get_children() if (a.get_gid() or "").startswith("plan-")
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from auvsim.recording import style as rec
+
+if TYPE_CHECKING:  # matplotlib loads with the first figure
+    from matplotlib.typing import RcKeyType
 
 __all__ = ["FONT_SIZE", "GIDS", "MAP_RC", "count_text", "current_cmap", "plan_colour", "rgb"]
 
 
 def rgb(c: tuple[int, int, int]) -> tuple[float, float, float]:
     """0-255 RGB -> matplotlib's 0-1."""
-    return tuple(v / 255.0 for v in c)  # type: ignore[return-value]
+    r, g, b = c
+    return r / 255.0, g / 255.0, b / 255.0
 
 
 WATER = rgb((236, 244, 250))
@@ -30,7 +36,7 @@ VEHICLE = rgb(rec.VEHICLE_RGB)
 CURRENT_CMAP = "Blues"
 SOG_CMAP = "plasma"
 FONT_SIZE = 9  # points; the figures are drawn at print width, so they are read at this size
-MAP_RC = {
+MAP_RC: dict[RcKeyType, Any] = {
     "font.size": FONT_SIZE,
     "axes.titlesize": FONT_SIZE + 1,
     "axes.labelsize": FONT_SIZE,

@@ -176,7 +176,8 @@ def metrics_record(
     if ending not in ENDINGS:
         raise ValueError(f"ending must be one of {ENDINGS}, got {ending!r}")
     reached = arrival_t_s is not None and failure is None
-    sim_time = float(arrival_t_s) if reached else float(end_t_s)
+    # (reached implies arrival_t_s is not None; the second test tells mypy so)
+    sim_time = float(arrival_t_s) if reached and arrival_t_s is not None else float(end_t_s)
     path_len = 0.0
     if trajectory is not None and len(trajectory.t_s) > 1:
         path_len = float(np.hypot(np.diff(trajectory.x), np.diff(trajectory.y)).sum())

@@ -16,6 +16,7 @@ import contextlib
 import errno
 import os
 from pathlib import Path
+from typing import TypeGuard
 
 __all__ = ["EXIT_WRITE_FAULT", "MACHINE_ERRNOS", "WriteFault", "is_machine_fault", "writing"]
 
@@ -67,13 +68,15 @@ class WriteFault(OSError):
         if isinstance(exc, WriteFault):
             return exc
         where = exc.filename if path is None and exc.filename is not None else path
-        cause = MACHINE_ERRNOS.get(exc.errno) or _CAUSES.get(exc.errno)
+        cause = None
+        if exc.errno is not None:  # an OSError raised by hand may carry no errno
+            cause = MACHINE_ERRNOS.get(exc.errno) or _CAUSES.get(exc.errno)
         if cause is None:
             cause = (exc.strerror or type(exc).__name__).lower()
         return cls(exc.errno, cause, str(where if where is not None else "a file"))
 
 
-def is_machine_fault(exc: BaseException) -> bool:
+def is_machine_fault(exc: BaseException) -> TypeGuard[OSError]:
     """True for a :class:`WriteFault` or an ``OSError`` whose errno only the machine causes
     (:data:`MACHINE_ERRNOS`): a run that fails so is not a result and is not stored."""
     return isinstance(exc, WriteFault) or (isinstance(exc, OSError) and exc.errno in MACHINE_ERRNOS)

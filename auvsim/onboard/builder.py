@@ -304,12 +304,15 @@ def _trackers(cfg, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
         p_detect=float(son.p_detect),
         clutter_density=max(sonar.settings.clutter_density, _TINY),
     )
+    obstacle_tracker: Tracker
     if cfg.tracker.obstacle_model == "imm":  # issue 24; filterpy is imported only here
         from planner.tracking.imm import IMMObstacleTracker, IMMSettings
 
         obs = sc.obstacles  # the IMM's chain and turn-rate prior match the truth's
+        low, high = (float(v) for v in obs.turn_rate_range_rad_s)
         imm = IMMSettings.for_turn_rates(
-            *(float(v) for v in obs.turn_rate_range_rad_s),
+            low,
+            high,
             float(obs.mean_straight_s),
             float(obs.mean_turn_s),
         )

@@ -26,6 +26,8 @@ t0)``; the static snapshot freezes it at ``t0``.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from auvsim.onboard.resense import CoverageMap
@@ -35,6 +37,9 @@ from auvsim.world.truth import RandomStreams, TruthWorld
 from planner.currents.fields import CurrentField, SumCurrent, ZeroCurrent
 from planner.forecast.providers import predict_tracks
 from planner.tracking.background import MeanFlowFilter, MeanFlowSettings
+
+if TYPE_CHECKING:  # the beam estimator loads with the first fit (scipy.optimize)
+    from planner.tracking.beam_estimator import BeamFit
 
 __all__ = ["CurrentSensing"]
 
@@ -69,7 +74,7 @@ class CurrentSensing:
             world.chart.bounds, float(cfg.mission.replan.get("coverage_cell_m", 20.0))
         )
         self.footprint_half_width_m = _footprint_half_width(sc)
-        self.last_fit = None  # the beam model's last fit (diagnostics)
+        self.last_fit: BeamFit | None = None  # the beam model's last fit (diagnostics)
 
     # ------------------------------------------------------------------ scans
     def vortex_scan(
@@ -138,6 +143,7 @@ class CurrentSensing:
         )
         self.last_fit = fit
         if self.estimate_mean_flow and fit.background is not None:
+            assert fit.background_cov is not None, "a fitted background comes with its covariance"
             self.mean_flow.update(t_s, fit.background, fit.background_cov)
         self._last_covs = fit.vortex_covs
         return fit.vortices

@@ -22,14 +22,20 @@ __all__ = ["CurrentSensor", "ObstacleSensor", "Tracker"]
 
 
 class _RangeSettings(Protocol):
-    range_m: float
+    # Read-only members: a sensor's frozen settings dataclass fits (a plain attribute here
+    # would ask for a writable one of exactly this type).
+    @property
+    def range_m(self) -> float: ...
 
 
 @runtime_checkable
 class ObstacleSensor(Protocol):
     """A detecting sonar: obstacle positions within range and field of view."""
 
-    settings: _RangeSettings  # ``range_m`` [m] decides which tracks re-sensing can correct
+    @property
+    def settings(self) -> _RangeSettings:
+        """``range_m`` [m] decides which tracks re-sensing can correct."""
+        ...
 
     def due(self, t_s: float) -> bool:
         """Whether a scan is due at ``t_s`` [s] (the sensor's period, Sec. 4.1)."""
@@ -48,7 +54,8 @@ class ObstacleSensor(Protocol):
 class CurrentSensor(Protocol):
     """An H-ADCP read as vortex parameters ``[x, y, Γ, δ]`` (paper Sec. 3.2, 5.1)."""
 
-    settings: _RangeSettings
+    @property
+    def settings(self) -> _RangeSettings: ...
 
     def due(self, t_s: float) -> bool: ...
 

@@ -28,7 +28,7 @@ class WorldRows:
     """
 
     def __init__(self) -> None:
-        self._by_key: dict[str, tuple[type, list]] = {}
+        self._by_key: dict[str, tuple[Any, list]] = {}  # rerun archetype class, rows
         self.count = 0  # rows waiting, over every entity
 
     def add(self, key: str, t: float, archetype: Any, **components) -> None:

@@ -147,6 +147,7 @@ class RecorderProcess:
 
     def _send_loop(self) -> None:
         pipe = self._proc.stdin
+        assert pipe is not None, "the child is spawned with stdin=PIPE"
         while True:
             blob = self._queue.get()
             if blob is _STOP_SENDER:
@@ -167,6 +168,7 @@ class RecorderProcess:
         """Forward the child's stderr, except Rerun's file-sink errors: the first becomes
         :attr:`write_fault` (reported once, as one line, at :meth:`close`)."""
         pipe = self._proc.stderr
+        assert pipe is not None, "read only when the child is spawned with stderr=PIPE"
         try:
             for raw in pipe:
                 line = raw.decode(errors="replace")
@@ -203,6 +205,7 @@ class RecorderProcess:
         out = b""
         try:
             if not self._sender.is_alive():  # input closed: the status, then the exit
+                assert self._proc.stdout is not None, "the child is spawned with stdout=PIPE"
                 out = self._proc.stdout.read()
             self._proc.wait(timeout_s)
         except (OSError, subprocess.TimeoutExpired):
@@ -216,6 +219,7 @@ class RecorderProcess:
                     f"{self.path or 'the recording'} may be incomplete"
                 )
             for pipe in (self._proc.stdout, self._proc.stdin):  # stderr: its reader's
+                assert pipe is not None, "the child is spawned with stdin=PIPE, stdout=PIPE"
                 try:
                     pipe.close()
                 except OSError:

@@ -126,6 +126,7 @@ class MissionRecorder:
 
     def _at(self, t_s: float) -> None:
         """Move the stream's time cursor to ``t_s``: the next ``log`` calls are at that time."""
+        assert self._rec is not None, "_at is called only while the stream is open"
         self._rec.set_time(TIMELINE, duration=self._span(t_s))
 
     def _queue(self, key: str, t_s: float, archetype, **components) -> None:
@@ -438,7 +439,9 @@ class MissionRecorder:
         n = t.shape[0]
         p = np.asarray(xy, float).reshape(-1, 2)
         yaw = np.asarray(psi, float).reshape(-1)
-        cols = [np.asarray(c, float).reshape(-1) for c in (speed_mps, cross_track_m, energy_j)]
+        speed, cross, energy = cols = [
+            np.asarray(c, float).reshape(-1) for c in (speed_mps, cross_track_m, energy_j)
+        ]
         if p.shape[0] != n or yaw.shape[0] != n or any(c.shape[0] != n for c in cols):
             raise ValueError(
                 f"log_vehicle: every column needs {n} rows (len(t_s)); got xy {p.shape}, psi "
@@ -449,7 +452,7 @@ class MissionRecorder:
         if not np.all(np.isfinite(t)):
             raise ValueError("log_vehicle: t_s must be finite")
         heading = self._pose_len_m * np.array([np.cos(yaw[-1]), np.sin(yaw[-1])])
-        self._vehicle_rows.add(t, p, *cols, heading)
+        self._vehicle_rows.add(t, p, speed, cross, energy, heading)
         if self._vehicle_rows.count >= self._flush_rows:
             self._send_waiting_rows()
 

@@ -135,6 +135,7 @@ def point_sampler(current: CurrentField):
     def gridded(x: float, y: float, t: float) -> tuple[float, float]:
         ix, fx = cell(xs, x)
         iy, fy = cell(ys, y)
+        slices: tuple[tuple[int, float], ...]
         if nt == 1:
             slices = ((0, 1.0),)
         else:

@@ -24,12 +24,14 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
+    GriddedCurrent,
     LinearCurrent,
     ScalarGrid,
     SumCurrent,
@@ -54,6 +56,10 @@ __all__ = [
 CURRENT_PARTS = ("vortices", "background", "tide", "gridded")
 TIDE_SHAPES = ("uniform", "coast")
 REPO_DIR = Path(__file__).resolve().parents[2]
+
+
+#: An (x, y) or (u, v) pair, as planner.currents.fields takes them.
+Pair = tuple[float, float]
 
 
 def resolve_parts(cur) -> list[str]:
@@ -91,11 +97,11 @@ def _resolve_file(name: str) -> Path:
 
 
 @functools.lru_cache(maxsize=8)
-def _load_cached(path: str, mtime: float, origin, start_time):
+def _load_cached(path: str, mtime: float, origin, start_time) -> GriddedCurrent:
     return load_netcdf_current(path, origin, start_time)
 
 
-def gridded_field(sc) -> CurrentField:
+def gridded_field(sc) -> GriddedCurrent:
     """The scenario's gridded part (read once per file version)."""
     g = sc.current.gridded
     path = _resolve_file(str(g.file))
@@ -108,10 +114,12 @@ def gridded_field(sc) -> CurrentField:
 
 def background_field(sc) -> LinearCurrent:
     b = sc.current.background
+    # velocity and origin are (2,), the gradient (2, 2) in the scenario schema
+    # (auvsim/config/scenario.py); tuple() of a sequence cannot tell mypy its length.
     return LinearCurrent(
-        tuple(_background_velocity(sc.current)),
-        tuple(tuple(float(v) for v in row) for row in b.gradient),
-        tuple(float(v) for v in b.origin),
+        cast(Pair, tuple(_background_velocity(sc.current))),
+        cast(tuple[Pair, Pair], tuple(tuple(float(v) for v in row) for row in b.gradient)),
+        cast(Pair, tuple(float(v) for v in b.origin)),
     )
 
 
@@ -183,7 +191,9 @@ def _validate_sensing(cfg, check, error) -> None:
 
     had = cfg.scenario.get("sensors", {}).get("hadcp", None)
     if had is not None:
-        kw = OmegaConf.to_container(had) if OmegaConf.is_config(had) else dict(had)
+        kw = cast(
+            dict[str, Any], OmegaConf.to_container(had) if OmegaConf.is_config(had) else dict(had)
+        )  # scenario.sensors.hadcp: a mapping of HADCPSettings' fields
         kw.pop("presense_bearings", None)
         try:
             HADCPSettings(**kw)

@@ -307,7 +307,8 @@ def _simplest(f: CurrentField) -> CurrentField:
     """A steady, gradient-free background as :class:`UniformCurrent` (the compiled paths of
     the hull and the evaluator know it; a :class:`LinearCurrent` goes the generic way)."""
     if isinstance(f, LinearCurrent) and not np.any(f.gradient_per_s) and not np.any(f.rate_mps2):
-        return UniformCurrent(tuple(float(v) for v in f.velocity_mps))
+        u, v = (float(c) for c in f.velocity_mps)  # velocity_mps: (2,)
+        return UniformCurrent((u, v))
     return f
 
 

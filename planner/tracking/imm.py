@@ -41,6 +41,7 @@ an IMM is asked for (``tracker.obstacle_model=imm``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from filterpy.kalman import IMMEstimator, JulierSigmaPoints, KalmanFilter, UnscentedKalmanFilter
@@ -217,7 +218,10 @@ class TimedIMM(IMMEstimator):
 
 def new_imm(q: float, s: IMMSettings, x: np.ndarray, P: np.ndarray, mu: np.ndarray) -> TimedIMM:
     """An IMM whose two modes start from states x (2, 5), covariances P (2, 5, 5)."""
-    filters = [ConstantVelocityKF(q, s.turn_rate_std_rad_s), CoordinatedTurnUKF(q, s.turn_rate_q)]
+    filters: list[ConstantVelocityKF | CoordinatedTurnUKF] = [
+        ConstantVelocityKF(q, s.turn_rate_std_rad_s),
+        CoordinatedTurnUKF(q, s.turn_rate_q),
+    ]
     for f, xj, Pj in zip(filters, x, P, strict=True):
         f.x, f.P = np.array(xj, float), np.array(Pj, float)
     return TimedIMM(filters, np.asarray(mu, float), s)
@@ -333,9 +337,10 @@ class IMMObstacleTracker(PMHTTracker):
         for m, tr in enumerate(self._tracks):
             if tr.filter is None:  # a tentative track: its CV prediction, one mode
                 means[m], covs[m], probs[m] = tr.x[:2], tr.P[:2, :2], (1.0, 0.0)
-            else:
-                means[m] = [f.x[:2] for f in tr.filter.filters]
-                covs[m] = [f.P[:2, :2] for f in tr.filter.filters]
-                probs[m] = tr.filter.mu
+            else:  # a confirmed track's filter is the IMM this class gave it (_imm_from_cv)
+                imm = cast(TimedIMM, tr.filter)
+                means[m] = [f.x[:2] for f in imm.filters]
+                covs[m] = [f.P[:2, :2] for f in imm.filters]
+                probs[m] = imm.mu
         s = self.settings
         return mixture_weights(z_new, means, covs, probs, self.R, s.p_detect, s.clutter_density)
