@@ -19,7 +19,6 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, cast
 
 from auvsim.errors import bad_input
 from auvsim.experiment.backends import BACKENDS, connect_ray
@@ -118,8 +117,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         workers = _positive_int("workers", cfg.workers)
         runs = None if cfg.runs is None else _positive_int("runs", cfg.runs)
         executions = None if cfg.executions is None else _positive_int("executions", cfg.executions)
-        # The experiment group's YAML: a mapping with str keys.
-        experiment = cast(dict[str, Any], OmegaConf.to_container(cfg.experiment, resolve=True))
+        composed = OmegaConf.to_container(cfg.experiment, resolve=True)
+        if not isinstance(composed, dict):
+            raise ValueError(f"experiment must be a mapping, got {type(composed).__name__}")
+        experiment = {str(k): v for k, v in composed.items()}
         if not cfg.resume and "suite" in experiment:
             from auvsim.experiment import paper
 

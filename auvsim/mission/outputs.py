@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auvsim.mission.metrics import metrics_record
+from auvsim.mission.metrics import finite_or_none, metrics_record
 from auvsim.mission.write_faults import writing
 from auvsim.vehicle.trajectory import Trajectory
 
@@ -34,6 +34,7 @@ __all__ = [
     "atomic_write",
     "current_at_instant",
     "ending_of",
+    "finite_or_none",
     "mission_metrics",
     "summary_table",
     "write_metrics",

@@ -57,8 +57,7 @@ TRUTH_HORIZON_S = 3100.0
 # so adding one never changes the draws of the others.
 STREAM_NAMES = (
     "layout", "world_noise", "sonar", "hadcp", "navigation", "planner", "misc", "hadcp_bins",
-    "vortex_route",
-    "manoeuvres",
+    "vortex_route", "manoeuvres",
 )  # fmt: skip
 
 
