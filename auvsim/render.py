@@ -27,7 +27,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -78,7 +78,7 @@ def row_at(t_rows: np.ndarray, t_s: float) -> int:
 
 def load_replay(run_dir: Path) -> Replay:
     """Read a run directory (RenderError naming what is missing or unreadable)."""
-    from omegaconf import OmegaConf
+    from omegaconf import DictConfig, OmegaConf
 
     from auvsim.config.prepare import build_world
     from auvsim.config.schema import ConfigError
@@ -90,7 +90,7 @@ def load_replay(run_dir: Path) -> Replay:
         if not (run_dir / name).is_file():
             raise RenderError(f"{run_dir / name} is missing: RUN_DIR must be a run directory")
     try:
-        cfg = OmegaConf.load(run_dir / "config.yaml")
+        cfg = cast(DictConfig, OmegaConf.load(run_dir / "config.yaml"))  # a run writes a mapping
         world = build_world(cfg)
     except (ConfigError, OSError, ValueError, KeyError, AttributeError) as exc:
         why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

@@ -36,7 +36,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config.prepare import (
     OUTPUT_FILES,
@@ -77,7 +77,7 @@ def _current_parts(current) -> list[str]:
     return resolve_parts(current)
 
 
-def build_mission(cfg, world, progress: bool):
+def build_mission(cfg: DictConfig, world, progress: bool):
     """The :class:`auvsim.mission.loop.Mission` (no recorder, nothing written); ConfigError if the
     configuration cannot build one."""
     from auvsim.mission.loop import Mission
@@ -116,7 +116,7 @@ def check_run_dir(run_dir: Path, overwrite: bool, key: str = "hydra.run.dir") ->
         )
 
 
-def summary_lines(cfg, world) -> list[str]:
+def summary_lines(cfg: DictConfig, world) -> list[str]:
     sc = cfg.scenario
     (x0, y0), (x1, y1) = world.chart.bounds
     lines = [
@@ -147,7 +147,7 @@ def summary_lines(cfg, world) -> list[str]:
 
 
 # --------------------------------------------------------------------------- one run
-def _fly(cfg, world, mission, run_dir: Path) -> int:
+def _fly(cfg: DictConfig, world, mission, run_dir: Path) -> int:
     """Write the config, fly, report. Exit status 0 (a result, failed or not) or 1 (crash)."""
     from auvsim.mission.outputs import summary_table
     from auvsim.mission.runner import run_mission
@@ -282,13 +282,15 @@ def _planner_pattern(pattern: str, cfg) -> str:
     return pattern.replace("${planner.name}", planner_label(cfg))
 
 
-def _unresolved(cfg, node: str, leaf: str) -> str:
+def _unresolved(cfg: DictConfig, node: str, leaf: str) -> str:
     """The text of ``node.leaf`` before interpolation (``runs/${scenario.name}/...``)."""
     raw = OmegaConf.to_container(OmegaConf.select(cfg, node), resolve=False)
     return str(raw[leaf]) if isinstance(raw, dict) else ""
 
 
-def name_the_planner_in_run_dir(cfg, overrides: list[str], key: str = "hydra.run.dir") -> None:
+def name_the_planner_in_run_dir(
+    cfg: DictConfig, overrides: list[str], key: str = "hydra.run.dir"
+) -> None:
     """A run flown by ``planner._target_=my_planner.StraightLinePlanner`` goes into
     ``runs/<scenario>/my_planner.StraightLinePlanner-seed<seed>-<time>``, not ``fcp-...``
     (``planner.name`` then only picks the forecast); a directory the user gave is kept."""
@@ -313,7 +315,7 @@ FIRST_RUN_NOTICE = (
 SLOW_WORLD_MOVERS = 100
 
 
-def _many_movers(cfg) -> int:
+def _many_movers(cfg: DictConfig) -> int:
     cur, obs = cfg.scenario.current, cfg.scenario.obstacles
     n_vort = 0
     if cur.kind == "vortices":
@@ -379,7 +381,7 @@ def sweep_combinations(overrides: list[str]) -> list[list[str]]:
     return [list(c) for c in itertools.product(*choices)]
 
 
-def _hydra_task(cfg) -> None:
+def _hydra_task(cfg: DictConfig) -> None:
     """One job of Hydra's launcher (``-m``): the same run as without Hydra flags."""
     from hydra.core.hydra_config import HydraConfig
 

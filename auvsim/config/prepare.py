@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config.composer import compose_seeded
 from auvsim.errors import ConfigError, first_line
@@ -32,7 +32,7 @@ OUTPUT_FILES = (
 )  # fmt: skip
 
 
-def build_world(cfg):
+def build_world(cfg: DictConfig):
     """The chart and the seeded truth world of a validated config; ConfigError on bad input."""
     from auvsim.world.truth import TruthWorld, build_chart
 
@@ -70,7 +70,7 @@ def prepare(overrides: list[str]):
     return cfg, build_world(cfg), Path(cfg.hydra.run.dir)
 
 
-def check_planner_target(cfg) -> None:
+def check_planner_target(cfg: DictConfig) -> None:
     """A user's ``planner._target_`` must import before anything is written (ConfigError)."""
     target = OmegaConf.select(cfg, "planner._target_", default=None)
     if target:
@@ -82,7 +82,7 @@ def check_planner_target(cfg) -> None:
             raise ConfigError(str(exc)) from None
 
 
-def plain_config(cfg) -> dict:
+def plain_config(cfg: DictConfig) -> dict:
     """The resolved config without Hydra's own section (what ``config.yaml`` holds)."""
     keys = [k for k in cfg if k != "hydra"]
     return {
@@ -91,7 +91,7 @@ def plain_config(cfg) -> dict:
     }
 
 
-def write_config(cfg, run_dir: Path) -> None:
+def write_config(cfg: DictConfig, run_dir: Path) -> None:
     """Write ``config.yaml`` (with ``overwrite=true``, first remove the old run's files)."""
     run_dir.mkdir(parents=True, exist_ok=True)
     if cfg.get("overwrite", False):

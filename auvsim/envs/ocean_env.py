@@ -68,7 +68,7 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config.schema import ConfigError
 from auvsim.envs import spaces as env_spaces
@@ -271,7 +271,7 @@ class AUVOceanEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         return self.mission
 
-    def _world(self, cfg, seed: int):
+    def _world(self, cfg: DictConfig, seed: int):
         world = self._world_cache.get(seed)
         if world is None:
             from auvsim.world.truth import TruthWorld
@@ -373,7 +373,7 @@ class AUVOceanEnv(gym.Env):
         return info
 
     # ------------------------------------------------------------------ recording
-    def _open_recorder(self, cfg, seed: int):
+    def _open_recorder(self, cfg: DictConfig, seed: int):
         """``record=DIR``: each episode writes ``DIR/episode-seed<seed>.rrd``, the recording
         ``python -m auvsim.run`` writes for the same mission."""
         if self.record is None:

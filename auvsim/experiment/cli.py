@@ -19,6 +19,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from auvsim.errors import bad_input
 from auvsim.experiment.backends import BACKENDS, connect_ray
@@ -27,6 +28,9 @@ from auvsim.experiment.spec import CONF_DIR, ExperimentSpec, GridAxis, known_exp
 from auvsim.experiment.store import default_out_dir, one_line, prepare_out_dir
 from auvsim.experiment.sweep import run_sweep
 from auvsim.mission.write_faults import EXIT_WRITE_FAULT, WriteFault, is_machine_fault
+
+if TYPE_CHECKING:  # omegaconf: for the annotations only
+    from omegaconf import DictConfig
 
 PROG = "auvsim.experiment"
 
@@ -159,7 +163,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     return _sweep(cfg, spec, out_dir, run_fn, workers, extra)
 
 
-def _sweep(cfg, spec: ExperimentSpec, out_dir: Path, run_fn, workers: int, extra) -> int:
+def _sweep(
+    cfg: DictConfig, spec: ExperimentSpec, out_dir: Path, run_fn, workers: int, extra
+) -> int:
     """Run the checked sweep and print its summary -> the exit status (see :func:`main`)."""
     try:
         res = run_sweep(

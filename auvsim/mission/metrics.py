@@ -24,9 +24,12 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # omegaconf: for the annotations only
+    from omegaconf import DictConfig
 
 __all__ = [
     "ENDINGS",
@@ -76,7 +79,7 @@ def finite_or_none(x: float | None) -> float | None:
     return float(x) if x is not None and math.isfinite(x) else None
 
 
-def planner_label(cfg, planner: Any = None) -> str:
+def planner_label(cfg: DictConfig, planner: Any = None) -> str:
     """The name of the planner that flew: ``cfg.planner.name`` (``fcp``, ``scp``, ``ocip``)
     for the built-in DE planner, else the user's class as ``module.QualName``.
 

@@ -36,7 +36,7 @@ from importlib.metadata import entry_points
 from typing import TypeVar
 
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config import planner_settings as planner_config
 from auvsim.onboard.current_sensing import CurrentSensing
@@ -162,7 +162,7 @@ def settings_from(cls: type[_S], section, **extra) -> _S:
     return cls(**{k: section[k] for k in section if k in names}, **extra)
 
 
-def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
+def planner_settings(cfg: DictConfig, time_mode: str | None = None) -> PlannerSettings:
     """The planner's settings of the composed config:
     :func:`auvsim.config.planner_settings.planner_settings`
     on ``cfg.planner`` at the scenario's speed (optimizer, testbed budgets, DE, evaluator).
@@ -174,7 +174,7 @@ def planner_settings(cfg, time_mode: str | None = None) -> PlannerSettings:
     )
 
 
-def forecast_settings(cfg) -> ForecastSettings:
+def forecast_settings(cfg: DictConfig) -> ForecastSettings:
     """Forecast-map settings (T_s, N, η of Eq. 8, margins) from ``cfg.planner``."""
     return settings_from(
         ForecastSettings, cfg.planner, obstacle_radius_m=typical_obstacle_radius(cfg.scenario)
@@ -226,7 +226,7 @@ class Onboard:
     currents: CurrentSensing | None = None
 
 
-def forecast_kind(cfg) -> str:
+def forecast_kind(cfg: DictConfig) -> str:
     """``kalman | static | oracle``: ``planner.forecast``, or the mode's own when ``auto``."""
     kind = str(cfg.planner.forecast)
     return FORECAST_OF[canonical_planner(cfg.planner.name)] if kind == "auto" else kind
@@ -271,7 +271,9 @@ def load_planner_target(target: str):
     return obj
 
 
-def make_planner(cfg, rng: np.random.Generator, time_mode: str | None = None) -> PathPlanner:
+def make_planner(
+    cfg: DictConfig, rng: np.random.Generator, time_mode: str | None = None
+) -> PathPlanner:
     """The path planner of ``cfg.planner``: a user's ``_target_`` or :class:`DEPlanner`."""
     target = OmegaConf.select(cfg, "planner._target_", default=None)
     if target:
@@ -286,7 +288,7 @@ def make_planner(cfg, rng: np.random.Generator, time_mode: str | None = None) ->
     )
 
 
-def _sensors(cfg, streams: RandomStreams) -> tuple[Sonar, HADCP]:
+def _sensors(cfg: DictConfig, streams: RandomStreams) -> tuple[Sonar, HADCP]:
     """The sensors from their config sections (the keys are the settings' own names)."""
     sensors = cfg.scenario.sensors  # hadcp.presense_bearings is the mission's, not the sensor's
     sonar = Sonar(settings_from(SonarSettings, sensors.sonar), streams.generator("sonar"))
@@ -294,7 +296,7 @@ def _sensors(cfg, streams: RandomStreams) -> tuple[Sonar, HADCP]:
     return sonar, hadcp
 
 
-def _trackers(cfg, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
+def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     """PMHT trackers whose models match the truth (Eq. 7 intensities) and the sensors."""
     sc = cfg.scenario
     son, had = sc.sensors.sonar, sc.sensors.hadcp
@@ -333,7 +335,7 @@ def _trackers(cfg, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     return obstacle_tracker, vortex_tracker
 
 
-def build_onboard(cfg, world: TruthWorld) -> Onboard:
+def build_onboard(cfg: DictConfig, world: TruthWorld) -> Onboard:
     """All onboard components of a mission from the composed config and its truth world."""
     streams = RandomStreams(int(cfg.seed), cfg.env_seed)
     sonar, hadcp = _sensors(cfg, streams)

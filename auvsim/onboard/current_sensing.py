@@ -39,6 +39,8 @@ from planner.forecast.providers import predict_tracks
 from planner.tracking.background import MeanFlowFilter, MeanFlowSettings
 
 if TYPE_CHECKING:  # the beam estimator loads with the first fit (scipy.optimize)
+    from omegaconf import DictConfig
+
     from planner.tracking.beam_estimator import BeamFit
 
 __all__ = ["CurrentSensing"]
@@ -59,7 +61,9 @@ class _FrozenField:
 class CurrentSensing:
     """The H-ADCP side of the onboard system (see the module docstring)."""
 
-    def __init__(self, cfg, world: TruthWorld, hadcp: HADCP, streams: RandomStreams) -> None:
+    def __init__(
+        self, cfg: DictConfig, world: TruthWorld, hadcp: HADCP, streams: RandomStreams
+    ) -> None:
         sc = cfg.scenario
         self.world = world
         self.hadcp = hadcp

@@ -68,6 +68,8 @@ def coastline(chart) -> list[np.ndarray]:
     xs = x0 + (np.arange(nx) + 0.5) * res
     ys = y0 + (np.arange(ny) + 0.5) * res
     lines = contourpy.contour_generator(xs, ys, water).lines(0.5)
+    # contourpy types lines() as the union of every line type; the default (Separate) is a
+    # list of (n, 2) arrays.
     return [np.asarray(ln, float) for ln in lines if len(ln) > 1]  # type: ignore[arg-type]
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -40,6 +40,9 @@ from planner.currents.fields import (
     ZeroCurrent,
 )
 from planner.currents.gridded import GriddedDataError, check_coverage, load_netcdf_current
+
+if TYPE_CHECKING:  # omegaconf: for the annotations only
+    from omegaconf import DictConfig
 
 __all__ = [
     "CURRENT_PARTS",
@@ -183,7 +186,7 @@ def onboard_prior(sc, parts: dict[str, CurrentField]) -> CurrentField:
     return known[0] if len(known) == 1 else SumCurrent(tuple(known))
 
 
-def _validate_sensing(cfg, check, error) -> None:
+def _validate_sensing(cfg: DictConfig, check, error) -> None:
     """The H-ADCP model keys and the re-sensing keys (issue 11) as one-line errors."""
     from omegaconf import OmegaConf
 
@@ -218,7 +221,7 @@ def _validate_sensing(cfg, check, error) -> None:
         )
 
 
-def validate_current_parts(cfg, error=ValueError) -> None:
+def validate_current_parts(cfg: DictConfig, error=ValueError) -> None:
     """Semantic checks of ``scenario.current``'s parts; raises ``error`` with one line."""
 
     def check(cond: bool, message: str) -> None:

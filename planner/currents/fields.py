@@ -271,6 +271,8 @@ class ScalarGrid:
     def scale(self, xy: np.ndarray) -> np.ndarray:
         """``s`` at points ``xy`` (..., 2) -> (...)."""
         xy = np.asarray(xy, dtype=float)
+        # _box, _axes, _values: set by __post_init__ through object.__setattr__ (frozen), not
+        # dataclass fields (so equality and repr stay on the data): mypy cannot see them.
         y0, y1, x0, x1 = self._box  # type: ignore[attr-defined]
         pts = np.stack(
             (np.clip(xy[..., 1], y0, y1).ravel(), np.clip(xy[..., 0], x0, x1).ravel()), -1
@@ -472,6 +474,7 @@ class GriddedCurrent:
     def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
         xy = np.asarray(xy, dtype=float)
         shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        # (_axes, _values: set in __post_init__, see ScalarGrid.scale)
         t_ax, y_ax, x_ax = self._axes  # type: ignore[attr-defined]
         vals = self._values  # type: ignore[attr-defined]
         it, wt = self._cell(t_ax, np.broadcast_to(np.asarray(t_s, float), shape).ravel())
