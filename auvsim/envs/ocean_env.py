@@ -68,7 +68,7 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from auvsim.config.schema import ConfigError
 from auvsim.envs import spaces as env_spaces
@@ -114,6 +114,8 @@ class AUVOceanEnv(gym.Env):
         record: a directory: each episode writes ``episode-seed<seed>.rrd`` there (the Rerun
             recording ``auvsim.run`` writes); None: no recording.
     """
+
+    action_space: gym.spaces.Box  # set in __init__ (env_spaces.gym_action_space)
 
     metadata = {"render_modes": []}
 
@@ -169,13 +171,13 @@ class AUVOceanEnv(gym.Env):
             _fail(
                 f"speed_range_mps must be (v_min, v_max), 0 < v_min < v_max; got {speed_range_mps}"
             )
-        for name, value in (
+        for name, length_m in (
             ("grid_spacing_m", grid_spacing_m),
             ("plan_lookahead_m", plan_lookahead_m),
             ("waypoint_range_m", waypoint_range_m),
         ):
-            if not (math.isfinite(value) and value > 0):
-                _fail(f"{name} must be a finite number > 0; got {value!r}")
+            if not (math.isfinite(length_m) and length_m > 0):
+                _fail(f"{name} must be a finite number > 0; got {length_m!r}")
         if render_mode is not None:
             _fail(
                 f"render_mode must be None (record with python -m auvsim.run); got {render_mode!r}"
@@ -269,7 +271,7 @@ class AUVOceanEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         return self.mission
 
-    def _world(self, cfg, seed: int):
+    def _world(self, cfg: DictConfig, seed: int):
         world = self._world_cache.get(seed)
         if world is None:
             from auvsim.world.truth import TruthWorld
@@ -371,7 +373,7 @@ class AUVOceanEnv(gym.Env):
         return info
 
     # ------------------------------------------------------------------ recording
-    def _open_recorder(self, cfg, seed: int):
+    def _open_recorder(self, cfg: DictConfig, seed: int):
         """``record=DIR``: each episode writes ``DIR/episode-seed<seed>.rrd``, the recording
         ``python -m auvsim.run`` writes for the same mission."""
         if self.record is None:

@@ -24,12 +24,14 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
+    GriddedCurrent,
     LinearCurrent,
     ScalarGrid,
     SumCurrent,
@@ -38,6 +40,9 @@ from planner.currents.fields import (
     ZeroCurrent,
 )
 from planner.currents.gridded import GriddedDataError, check_coverage, load_netcdf_current
+
+if TYPE_CHECKING:  # omegaconf: for the annotations only
+    from omegaconf import DictConfig
 
 __all__ = [
     "CURRENT_PARTS",
@@ -54,6 +59,10 @@ __all__ = [
 CURRENT_PARTS = ("vortices", "background", "tide", "gridded")
 TIDE_SHAPES = ("uniform", "coast")
 REPO_DIR = Path(__file__).resolve().parents[2]
+
+
+#: An (x, y) or (u, v) pair, as planner.currents.fields takes them.
+Pair = tuple[float, float]
 
 
 def resolve_parts(cur) -> list[str]:
@@ -91,11 +100,11 @@ def _resolve_file(name: str) -> Path:
 
 
 @functools.lru_cache(maxsize=8)
-def _load_cached(path: str, mtime: float, origin, start_time):
+def _load_cached(path: str, mtime: float, origin, start_time) -> GriddedCurrent:
     return load_netcdf_current(path, origin, start_time)
 
 
-def gridded_field(sc) -> CurrentField:
+def gridded_field(sc) -> GriddedCurrent:
     """The scenario's gridded part (read once per file version)."""
     g = sc.current.gridded
     path = _resolve_file(str(g.file))
@@ -108,10 +117,12 @@ def gridded_field(sc) -> CurrentField:
 
 def background_field(sc) -> LinearCurrent:
     b = sc.current.background
+    # velocity and origin are (2,), the gradient (2, 2) in the scenario schema
+    # (auvsim/config/scenario.py); tuple() of a sequence cannot tell mypy its length.
     return LinearCurrent(
-        tuple(_background_velocity(sc.current)),
-        tuple(tuple(float(v) for v in row) for row in b.gradient),
-        tuple(float(v) for v in b.origin),
+        cast(Pair, tuple(_background_velocity(sc.current))),
+        cast(tuple[Pair, Pair], tuple(tuple(float(v) for v in row) for row in b.gradient)),
+        cast(Pair, tuple(float(v) for v in b.origin)),
     )
 
 
@@ -175,7 +186,7 @@ def onboard_prior(sc, parts: dict[str, CurrentField]) -> CurrentField:
     return known[0] if len(known) == 1 else SumCurrent(tuple(known))
 
 
-def _validate_sensing(cfg, check, error) -> None:
+def _validate_sensing(cfg: DictConfig, check, error) -> None:
     """The H-ADCP model keys and the re-sensing keys (issue 11) as one-line errors."""
     from omegaconf import OmegaConf
 
@@ -183,7 +194,9 @@ def _validate_sensing(cfg, check, error) -> None:
 
     had = cfg.scenario.get("sensors", {}).get("hadcp", None)
     if had is not None:
-        kw = OmegaConf.to_container(had) if OmegaConf.is_config(had) else dict(had)
+        kw = cast(
+            dict[str, Any], OmegaConf.to_container(had) if OmegaConf.is_config(had) else dict(had)
+        )  # scenario.sensors.hadcp: a mapping of HADCPSettings' fields
         kw.pop("presense_bearings", None)
         try:
             HADCPSettings(**kw)
@@ -208,7 +221,7 @@ def _validate_sensing(cfg, check, error) -> None:
         )
 
 
-def validate_current_parts(cfg, error=ValueError) -> None:
+def validate_current_parts(cfg: DictConfig, error=ValueError) -> None:
     """Semantic checks of ``scenario.current``'s parts; raises ``error`` with one line."""
 
     def check(cond: bool, message: str) -> None:
