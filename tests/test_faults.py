@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "helpers"))
-from fault_runs import killed_once_run, memory_hungry_run  # noqa: E402
+from fault_runs import faulty_run  # noqa: E402
 from sweep_helpers import SYN_FN, cli, cli_env, read_csv, strip_timing  # noqa: E402
 from synthetic_mission import synthetic_run  # noqa: E402
 
@@ -317,10 +317,9 @@ def _check_killed_and_hungry(res, n_runs: int, killed_reason: str) -> None:
     assert fcp["errors"] == 2 and fcp["ok"] == n_runs - 2
 
 
-def _faulty_run(overrides, run_dir=None, *, marker_dir):
-    if "seed=2" in overrides:
-        return memory_hungry_run(overrides, run_dir, hungry_seed=2)
-    return killed_once_run(overrides, run_dir, marker_dir=marker_dir, kill_seed=1)
+# The run function lives in tests/helpers (on every worker's sys.path): a function of this
+# test module could not be imported by a spawned worker, whose pool would then break forever.
+_faulty_run = faulty_run
 
 
 def test_killed_and_out_of_memory_pool_workers_are_recorded_with_the_reason(tmp_path):
@@ -499,3 +498,23 @@ def test_figures_true_on_a_full_disk_is_a_write_fault(tmp_path, monkeypatch, cap
     assert run._draw_figures(tmp_path) == EXIT_WRITE_FAULT
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and str(target) in err and "no space left" in err.lower()
+
+
+def _unimportable_in_a_worker(overrides, run_dir=None):
+    """Defined in this test module, which a spawned worker cannot import."""
+    return synthetic_run(overrides, run_dir)
+
+
+def test_a_run_function_no_worker_can_load_is_recorded_not_retried_for_ever(tmp_path):
+    """Workers that die before any run starts (here: the run function cannot be unpickled in
+    a fresh worker) break pool after pool; after three the runs are recorded as failed with
+    the reason instead of being queued again for ever."""
+    from auvsim.experiment.backends import NO_START_REASON
+
+    res = ex.run_sweep(
+        _one_arm(2), tmp_path / "sweep", run_fn=_unimportable_in_a_worker, backend="process",
+        workers=2, progress=False, figures=False,
+    )  # fmt: skip
+    rows = read_csv(res.out_dir / "results.csv")
+    assert len(rows) == 2 and all(r["status"] == "error" for r in rows)
+    assert all(r["error"].startswith(NO_START_REASON) for r in rows)

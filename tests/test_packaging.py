@@ -183,8 +183,8 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_an_empty_directory(tmp_p
     def cache_files():
         return {
             p: p.stat().st_mtime_ns
-            for d in (site / "auvsim" / "__pycache__", site / "planner" / "__pycache__")
-            for p in d.glob("*.nb[ic]")
+            for d in (site / "auvsim", site / "planner")  # every room's __pycache__
+            for p in d.rglob("__pycache__/*.nb[ic]")
         }
 
     before = cache_files()

@@ -28,7 +28,24 @@ from omegaconf import MISSING, DictConfig
 # those of the modules that load scipy/numba (evaluate, forecast, planners, testbed) in
 # planner.settings. The names the planner accepts (planner names and aliases, optimisers,
 # time modes, radius methods) come from there too.
-from auvsim.config.scenario import CurrentConfig, ObstaclesConfig, ScenarioConfig
+from auvsim.config.scenario import (  # the scenario group, also reachable from here
+    BackgroundSpec,
+    CurrentConfig,
+    GriddedSpec,
+    HADCPConfig,
+    LongRangeSpec,
+    ObstacleGenerator,
+    ObstaclesConfig,
+    ObstacleSpec,
+    ScenarioConfig,
+    SensorsConfig,
+    SonarConfig,
+    StaticZone,
+    TidalConstituentSpec,
+    TideSpec,
+    VortexGenerator,
+    VortexSpec,
+)
 from auvsim.errors import ConfigError, first_line
 from planner.search.de import BOUNDS_RULES, STRATEGIES, DESettings
 from planner.search.jade import JADESettings
@@ -49,12 +66,25 @@ from planner.settings import (
 
 __all__ = [
     "AppConfig",
+    "BackgroundSpec",
     "ConfigError",
     "CurrentConfig",
+    "GriddedSpec",
+    "HADCPConfig",
+    "LongRangeSpec",
     "MissionConfig",
+    "ObstacleGenerator",
+    "ObstacleSpec",
     "ObstaclesConfig",
     "PlannerConfig",
     "ScenarioConfig",
+    "SensorsConfig",
+    "SonarConfig",
+    "StaticZone",
+    "TidalConstituentSpec",
+    "TideSpec",
+    "VortexGenerator",
+    "VortexSpec",
     "compose",
     "known_scenarios",
     "validate",

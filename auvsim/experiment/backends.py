@@ -199,6 +199,15 @@ def _restore_env(saved: Mapping[str, str | None]) -> None:
             os.environ[k] = v
 
 
+#: Pools in a row that may break before any run starts; then the runs in flight are recorded
+#: as failed (NO_START_REASON) instead of being queued again for ever.
+MAX_FRUITLESS_POOLS = 3
+NO_START_REASON = (
+    "worker died before the run started, in 3 pools in a row (can the run function be "
+    "imported in a fresh worker?)"
+)
+
+
 def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
     """Process pool with at most ``workers`` runs submitted at a time.
 
@@ -214,6 +223,7 @@ def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
     started_pids: dict[str, int] = {}  # run id -> the pid of the worker that started it
     queue = deque(todo)
     saved = _single_thread_env()
+    fruitless = 0  # pools in a row that broke before any of their runs started
     try:
         while queue:
             pool = _pool(min(workers, len(queue)), ctx, started)
@@ -239,6 +249,16 @@ def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
             pool.shutdown(wait=True)
             if broken:
                 started_pids.update(_drain(started))
+                if any(t.run_id in started_pids for t in inflight.values()):
+                    fruitless = 0
+                else:
+                    fruitless += 1
+                if fruitless >= MAX_FRUITLESS_POOLS:
+                    # Workers die before any run starts (e.g. the run function cannot be
+                    # loaded in a fresh worker): recording the runs ends what would loop.
+                    for t in inflight.values():
+                        record(error_record(t, NO_START_REASON))
+                    continue
                 _attribute_deaths(inflight, started_pids, exitcodes, queue, record)
     finally:
         _restore_env(saved)

@@ -59,3 +59,10 @@ def memory_hungry_run(
         return {"allocated": float(block[0])}
     finally:
         resource.setrlimit(resource.RLIMIT_AS, old)
+
+
+def faulty_run(overrides, run_dir=None, *, marker_dir):
+    """World 2 runs out of memory; world 1 kills its worker once; the others are synthetic."""
+    if "seed=2" in overrides:
+        return memory_hungry_run(overrides, run_dir, hungry_seed=2)
+    return killed_once_run(overrides, run_dir, marker_dir=marker_dir, kill_seed=1)

@@ -50,6 +50,10 @@ RENAMED = {
     "testbed_population": (JADESettings, "population"),
     "testbed_iterations": (JADESettings, "iterations"),
     "polish_iterations": (PolishSettings, "iterations"),
+    # the paper optimiser's named additions (issue 23): DE's fields under a paper_ prefix
+    "paper_donor_gene": (DESettings, "donor_gene"),
+    "paper_bounds": (DESettings, "bounds"),
+    "paper_exclude_parent": (DESettings, "exclude_parent"),
 }
 
 

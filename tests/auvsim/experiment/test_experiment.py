@@ -376,7 +376,12 @@ def test_dying_worker_is_recorded_and_the_sweep_goes_on(tmp_path):
     )
     rows = {r["run_id"]: r for r in read_csv(tmp_path / "results.csv")}
     assert rows["w0000-e00-fcp"]["status"] == "error"
-    assert rows["w0000-e00-fcp"]["error"] == "worker exited with status 3 in the middle of the run"
+    # The status is read from the dead worker; on a loaded machine the pool can forget the
+    # process before it is read, and the record then says so rather than guess.
+    assert rows["w0000-e00-fcp"]["error"] in (
+        "worker exited with status 3 in the middle of the run",
+        "worker died (exit status unknown)",
+    )
     assert rows["w0001-e00-fcp"]["status"] == "ok"
 
 

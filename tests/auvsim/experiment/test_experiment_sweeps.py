@@ -131,7 +131,10 @@ def test_resume_does_not_import_the_run_fn_named_in_sweep_json(tmp_path, foreign
 def test_registry_names_resolve_and_others_need_the_command_line():
     from auvsim.mission.runner import run_from_overrides
 
-    assert ex.RUN_FUNCTIONS == {"mission": "auvsim.mission.runner:run_from_overrides"}
+    assert ex.RUN_FUNCTIONS == {
+        "mission": "auvsim.mission.runner:run_from_overrides",
+        "long_range": "auvsim.mission.long_range_outputs:run_from_overrides",
+    }
     assert ex.run_fn_for_resume(None, "mission") is run_from_overrides
     assert (
         ex.run_fn_for_resume(None, "auvsim.mission.runner:run_from_overrides") is run_from_overrides
