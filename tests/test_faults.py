@@ -345,7 +345,14 @@ def test_killed_and_out_of_memory_pool_workers_are_recorded_with_the_reason(tmp_
 
 @pytest.mark.slow
 def test_killed_and_out_of_memory_ray_workers_are_recorded_with_the_reason(tmp_path):
-    pytest.importorskip("ray")
+    ray = pytest.importorskip("ray")
+    import fault_runs
+    import synthetic_mission
+
+    # Ray's workers do not get the driver's sys.path (tests/helpers): the helper modules
+    # travel with the task, pickled by value.
+    for module in (fault_runs, synthetic_mission):
+        ray.cloudpickle.register_pickle_by_value(module)
     run_fn = functools.partial(_faulty_run, marker_dir=str(tmp_path / "markers"))
     res = ex.run_sweep(
         _one_arm(4), tmp_path / "sweep", run_fn=run_fn, backend="ray", workers=2,

@@ -231,12 +231,20 @@ def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
             broken = False
             try:
                 while (queue or inflight) and not broken:
-                    while queue and len(inflight) < workers:
+                    while queue and len(inflight) < workers and not broken:
                         t = queue.popleft()
-                        inflight[pool.submit(_pool_task, run_fn, t, run_dir(t))] = t
+                        try:
+                            inflight[pool.submit(_pool_task, run_fn, t, run_dir(t))] = t
+                        except BrokenProcessPool:
+                            # A worker died while the rest were being handed out: this run
+                            # never reached a worker; it waits for the next pool.
+                            queue.appendleft(t)
+                            broken = True
                     finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
                     started_pids.update(_drain(started))  # read often: a full pipe would block
-                    broken = any(isinstance(f.exception(), BrokenProcessPool) for f in finished)
+                    broken = broken or any(
+                        isinstance(f.exception(), BrokenProcessPool) for f in finished
+                    )
                     if broken:
                         finished, _ = wait(inflight)  # the others fail (or finished) at once
                     _collect(finished, inflight, record)

@@ -423,6 +423,12 @@ class MovingVortexField:
         return total
 
 
+def _flat_as(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``a`` broadcast to ``shape`` and flattened (no broadcast when it already has it)."""
+    a = np.asarray(a)
+    return a.ravel() if a.shape == shape else np.broadcast_to(a, shape).ravel()
+
+
 @dataclass(frozen=True)
 class GriddedCurrent:
     """A data-driven current on a regular (t, y, x) grid, interpolated linearly.
@@ -466,8 +472,10 @@ class GriddedCurrent:
     @staticmethod
     def _cell(axis: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lower node index (clipped to the last cell) and fraction in [0, 1] of ``q``."""
-        q = np.clip(q, axis[0], axis[-1])
-        i = np.clip(np.searchsorted(axis, q, side="right") - 1, 0, axis.size - 2)
+        # minimum/maximum rather than np.clip: the same values, a fraction of the overhead on
+        # the few points per call of the hull's Taylor expansion (7 points every 0.1 s).
+        q = np.minimum(np.maximum(q, axis[0]), axis[-1])
+        i = np.minimum(np.maximum(np.searchsorted(axis, q, side="right") - 1, 0), axis.size - 2)
         w = (q - axis[i]) / (axis[i + 1] - axis[i])
         return i, w
 
@@ -477,20 +485,29 @@ class GriddedCurrent:
         # (_axes, _values: set in __post_init__, see ScalarGrid.scale)
         t_ax, y_ax, x_ax = self._axes  # type: ignore[attr-defined]
         vals = self._values  # type: ignore[attr-defined]
-        it, wt = self._cell(t_ax, np.broadcast_to(np.asarray(t_s, float), shape).ravel())
-        iy, wy = self._cell(y_ax, np.broadcast_to(xy[..., 1], shape).ravel())
-        ix, wx = self._cell(x_ax, np.broadcast_to(xy[..., 0], shape).ravel())
+        it, wt = self._cell(t_ax, _flat_as(np.asarray(t_s, float), shape))
+        iy, wy = self._cell(y_ax, _flat_as(xy[..., 1], shape))
+        ix, wx = self._cell(x_ax, _flat_as(xy[..., 0], shape))
         ny, nx = vals.shape[1], vals.shape[2]
-        flat = vals.reshape(-1, 2)
         base = (it * ny + iy) * nx + ix  # linear index of the lower corner
+        # The 8 corners in one gather (n, 8, 2), corner k = (dt, dy, dx) in binary order.
+        corners = vals.reshape(-1, 2)[base[:, None] + self._corner_offsets(ny, nx)]
         out = np.zeros((it.size, 2))
-        for dt, ft in ((0, 1.0 - wt), (1, wt)):
-            for dy, fy in ((0, 1.0 - wy), (1, wy)):
+        k = 0
+        for ft in (1.0 - wt, wt):
+            for fy in (1.0 - wy, wy):
                 fty = ft * fy
-                for dx, fx in ((0, 1.0 - wx), (1, wx)):
-                    corner = np.take(flat, base + (dt * ny + dy) * nx + dx, axis=0)
-                    out += (fty * fx)[:, None] * corner
+                for fx in (1.0 - wx, wx):
+                    out += (fty * fx)[:, None] * corners[:, k]
+                    k += 1
         return out.reshape(shape + (2,))
+
+    @staticmethod
+    def _corner_offsets(ny: int, nx: int) -> np.ndarray:
+        """Linear-index offsets (8,) of a cell's corners from its lower corner."""
+        return np.array(
+            [(dt * ny + dy) * nx + dx for dt in (0, 1) for dy in (0, 1) for dx in (0, 1)]
+        )
 
     @classmethod
     def sample(

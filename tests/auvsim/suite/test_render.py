@@ -60,10 +60,6 @@ def test_the_plan_in_force_is_the_latest_logged_one(run_dir):
     assert replay.plan_at(-1.0) is None
 
 
-# The encoder's child process is started by a fork; when an earlier test in the same xdist
-# worker imported JAX (the level-set reference), JAX's at-fork hook warns that forking a
-# multithreaded process may deadlock. The child execs ffmpeg at once, so it cannot.
-@pytest.mark.filterwarnings("ignore:os.fork\\(\\) was called:RuntimeWarning")
 def test_the_video_has_the_frames_size_and_overlay_asked_for(run_dir):
     out = run_dir / "small.mp4"
     stats = render.render_mission(

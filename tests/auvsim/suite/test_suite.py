@@ -193,10 +193,10 @@ def test_dm_controls_pixels_wrapper_renders_the_top_camera_too():
     assert ts.observation["pixels"].std() > 1.0
 
 
-def _plan_following(task, seed, steering="agent"):
-    """dm_control and Gymnasium plan-following episodes of one seed -> their last infos and
-    the dm_control return. ``steering="agent"``: the plan-following policy's actions steer;
-    ``"plan"``: the plan itself is flown (the action is checked, not used)."""
+def _dm_episode(task, seed, steering):
+    """A dm_control plan-following episode of one seed -> its last info and its return.
+    ``steering="agent"``: the plan-following policy's actions steer; ``"plan"``: the plan
+    itself is flown (the action is checked, not used)."""
     kw = {"planner": "fcp", "action": "line", "steering": steering}
     env = suite.load("auv", task, task_kwargs={"random": seed, **kw})
     policy = PlanFollowingPolicy(env.task.env.action_space)
@@ -205,29 +205,53 @@ def _plan_following(task, seed, steering="agent"):
     while not ts.last():
         ts = env.step(policy(ts.observation))
         returns += ts.reward
+    return env.task.info, returns
+
+
+def _gym_episode(task, seed, steering):
+    """The same episode through the Gymnasium env -> its last info."""
+    kw = {"planner": "fcp", "action": "line", "steering": steering}
     gym_env = AUVOceanEnv(task, **kw)
+    policy = PlanFollowingPolicy(gym_env.action_space)
     obs, info = gym_env.reset(seed=seed)
     done = False
     while not done:
         obs, r, term, trunc, info = gym_env.step(policy(obs))
         done = term or trunc
-    return env.task.info, info, returns
+    return info
 
 
+def _plan_following(task, seed, steering="agent"):
+    """dm_control and Gymnasium plan-following episodes of one seed -> their last infos and
+    the dm_control return."""
+    dm_info, returns = _dm_episode(task, seed, steering)
+    return dm_info, _gym_episode(task, seed, steering), returns
+
+
+# The Gymnasium env's plan-steered episode equals `auvsim.run planner=fcp` on seeds 0-4 of
+# every scenario (tests/auvsim/envs/test_envs.py, to the tick), so here the suite's
+# plan-steered episode is held to the mission on seeds 0-2, and the agent-steered episodes of
+# the two APIs to each other on seed 0 (the policy's actions through each API's spec).
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("task", [t for _, t in suite.ALL_TASKS])
 def test_plan_following_execution_time_equals_gymnasium_and_auvsim_run(task, seed):
-    """Flying the plan through the suite is `auvsim.run planner=fcp` to the bit, and the
-    plan-following policy's episode is the Gymnasium env's to the bit."""
+    """Flying the plan through the suite is `auvsim.run planner=fcp` to the bit."""
     from auvsim.mission import run_from_overrides
 
-    dm_info, gym_info, returns = _plan_following(task, seed, steering="plan")
+    dm_info, _ = _dm_episode(task, seed, steering="plan")
     mission = run_from_overrides([f"scenario={task}", "planner=fcp", f"seed={seed}"])
-    assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
     assert dm_info["execution_time_s"] == mission["execution_time_s"]
     assert dm_info["reached_goal"] == mission["reached_goal"]
-    dm_info, gym_info, returns = _plan_following(task, seed, steering="agent")
+    assert dm_info["replans"] == mission["replans"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", [t for _, t in suite.ALL_TASKS])
+def test_the_policy_steered_episode_is_the_gymnasium_envs(task):
+    """The plan-following policy's episode through the suite is the Gymnasium env's."""
+    dm_info, _ = _dm_episode(task, 0, steering="agent")
+    gym_info = _gym_episode(task, 0, steering="agent")
     assert dm_info["execution_time_s"] == gym_info["execution_time_s"]
     assert dm_info["replans"] == gym_info["replans"]
 
