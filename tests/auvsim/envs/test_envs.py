@@ -1,9 +1,14 @@
 """The Gymnasium environment (issue 16): API, seeding, reward, observations, baselines."""
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "helpers"))
+from acceptance import worlds  # noqa: E402
 
 gym = pytest.importorskip("gymnasium")
 
@@ -319,11 +324,12 @@ def _tick_scenarios() -> list[str]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("seed", worlds(full=5, default=2))
 @pytest.mark.parametrize("scenario", _tick_scenarios())
 def test_the_plan_steered_env_is_the_mission_to_the_tick(scenario, seed):
     """One tick for both: the env's plan-following run gives ``auvsim.run planner=fcp``'s
-    metrics.json exactly (timing keys aside), emergencies included."""
+    metrics.json exactly (timing keys aside), emergencies included (seeds 0-4 with
+    ``AUVSIM_ACCEPTANCE=full``, see tests/helpers/acceptance.py)."""
     from auvsim.mission.runner import run_from_overrides
 
     mission = run_from_overrides([f"scenario={scenario}", f"seed={seed}", "planner=fcp"])

@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "helpers"))
+from acceptance import worlds  # noqa: E402
 
 from auvsim.experiment.optimality import _split_args
 
@@ -49,18 +54,18 @@ def test_uniform_current_gap_against_zermelo():
 
 
 @pytest.mark.slow
-def test_median_gap_on_four_open_water_worlds(capsys):
-    """Issue 5: the median of T_FCP / T* over seeded open_water worlds is <= 1.03 (4 worlds
-    here, 75 s of level sets each; the README's 10-world figure is the same command with
-    ``seeds=10``)."""
+def test_median_gap_on_seeded_open_water_worlds(capsys):
+    """Issue 5: the median of T_FCP / T* over 10 seeded open_water worlds is <= 1.03 (4 worlds
+    unless ``AUVSIM_ACCEPTANCE=full``: 30 s of level sets each)."""
     from auvsim.experiment.optimality import main
 
-    assert main(["scenario=open_water", "seed=0", "seeds=4", "grid_n=151"]) == 0
+    n = len(worlds(full=10, default=4))
+    assert main(["scenario=open_water", "seed=0", f"seeds={n}", "grid_n=151"]) == 0
     lines = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
-    worlds = [x for x in lines if "ratio" in x]
+    per_world = [x for x in lines if "ratio" in x]
     summary = lines[-1]
-    assert len(worlds) == 4
-    ratios = np.array([w["ratio"] for w in worlds])
+    assert len(per_world) == n
+    ratios = np.array([w["ratio"] for w in per_world])
     # T* is a lower bound of every feasible path's time, up to the grid error (< 0.5 % here).
     assert ratios.min() > 0.995
     assert summary["median_ratio"] == pytest.approx(np.median(ratios))

@@ -1,7 +1,13 @@
 """The dm_control suite (issue 26): dm_env contract, seeding, specs, plan following, physics."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "helpers"))
+from acceptance import worlds  # noqa: E402
 
 pytest.importorskip("dm_control")
 gym = pytest.importorskip("gymnasium")
@@ -230,13 +236,14 @@ def _plan_following(task, seed, steering="agent"):
 
 # The Gymnasium env's plan-steered episode equals `auvsim.run planner=fcp` on seeds 0-4 of
 # every scenario (tests/auvsim/envs/test_envs.py, to the tick), so here the suite's
-# plan-steered episode is held to the mission on seeds 0-2, and the agent-steered episodes of
+# plan-steered episode is held to the mission (seeds 0-2 in the full acceptance), and the agent-steered episodes of
 # the two APIs to each other on seed 0 (the policy's actions through each API's spec).
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", worlds(full=3, default=1))
 @pytest.mark.parametrize("task", [t for _, t in suite.ALL_TASKS])
 def test_plan_following_execution_time_equals_gymnasium_and_auvsim_run(task, seed):
-    """Flying the plan through the suite is `auvsim.run planner=fcp` to the bit."""
+    """Flying the plan through the suite is `auvsim.run planner=fcp` to the bit (seeds 0-2
+    with ``AUVSIM_ACCEPTANCE=full``)."""
     from auvsim.mission import run_from_overrides
 
     dm_info, _ = _dm_episode(task, seed, steering="plan")
