@@ -6,7 +6,8 @@
 Each block sits between ``<!-- paper.json:NAME -->`` and ``<!-- /paper.json:NAME -->`` in
 README.md and is rebuilt whole from ``docs/results/paper/paper.json`` (:data:`BLOCKS`): the
 provenance line (commit, sizes, wall time, machine), Table 2, Fig. 10, Fig. 12 and Fig. 15,
-each with shaft energy beside time, and the list of what reproduces and what does not.
+each with shaft energy beside time, Table 2's combination under the readings of Sec. 5.1,
+and the list of what reproduces and what does not.
 Nothing between the markers is written by hand; ``tests/auvsim/experiment/
 test_readme_tables.py`` fails when the README and the JSON disagree.
 """
@@ -185,6 +186,44 @@ def block_luxi(report) -> list[str]:
     return _arm_table(part, ["sep", "fep"], rows) + [""] + _savings(part, [("fep", "sep")])
 
 
+#: Table 2's combination (Sec. 5.1) and the readings of the text run as variants of table2.
+READINGS = [
+    ("table2", "as specified (the default)"),
+    ("table2_hadcp300", "H-ADCP 300 m for all, no full-region sensing"),
+    ("table2_scp_departure", "SCP's snapshot from the departure point only"),
+    ("table2_fixed_layout", "one vortex layout, only the noise varying"),
+]
+
+
+def _ratio(part, num: tuple[str, str], den: tuple[str, str]) -> str:
+    a, b = _mean(part, *num).get("mean"), _mean(part, *den).get("mean")
+    return "—" if a is None or not b else f"{a / b:.3f}"
+
+
+def block_variants(report) -> list[str]:
+    """Table 2's combination under each reading of Sec. 5.1 in the report (ratios of means)."""
+    out = [
+        "| reading | OCIP executed / expected | SCP executed / expected | FCP saving vs SCP % "
+        "| FCP expected / OCIP expected |",
+        "|---|---:|---:|---:|---:|",
+        "| the paper's Table 2 | 1.205 | 1.132 | 6.6 | 1.075 |",
+    ]
+    names = {e["experiment"] for e in report["experiments"]}
+    for name, what in READINGS:
+        if name not in names:
+            out.append(f"| `{name}`: {what} | not in this reproduction (`--variants`) | | | |")
+            continue
+        part = _part(report, name)
+        ex, et = "execution_time_s", "expected_time_s"
+        c = _comp(part, "fcp", "scp", ex)
+        out.append(
+            f"| `{name}`: {what} | {_ratio(part, (ex, 'ocip'), (et, 'ocip'))} | "
+            f"{_ratio(part, (ex, 'scp'), (et, 'scp'))} | {_ci(c, key=SAVING)} | "
+            f"{_ratio(part, (et, 'fcp'), (et, 'ocip'))} |"
+        )
+    return out
+
+
 def block_verdicts(report) -> list[str]:
     """What reproduces and what does not: every figure the paper gives (its CPU seconds only as
     ratios), ours beside it, and whether the paper's value lies inside our 95 % interval."""
@@ -213,6 +252,7 @@ BLOCKS: dict[str, Callable[[Mapping[str, Any]], list[str]]] = {
     "safety": block_safety,
     "replanning": block_replanning,
     "luxi": block_luxi,
+    "variants": block_variants,
     "verdicts": block_verdicts,
 }
 

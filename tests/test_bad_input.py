@@ -22,6 +22,9 @@ ROOT = Path(__file__).resolve().parents[1]
 CASE_TIMEOUT_S = 240
 OW = "scenario=open_water"
 
+# One worker flies every case: the module fixture runs the 80 CLI processes once.
+pytestmark = pytest.mark.xdist_group("bad_input")
+
 # (id, overrides, a phrase the one stderr line must contain). "{geo}" is the GeoJSON folder.
 REJECTED: list[tuple[str, list[str], str]] = [
     # item 1: a control step >= the 1 s loop tick used to loop forever

@@ -1,9 +1,11 @@
 """Validation of every numeric key (issue 14): coverage of the schema, intervals, relations,
 the memory estimate (hand computations), and the paper's scenarios still pass."""
 
+import copy
 import math
 
 import pytest
+from omegaconf import OmegaConf
 
 from auvsim.config import schema as schema
 from auvsim.config import validation as validation
@@ -56,8 +58,13 @@ def test_the_shipped_scenarios_and_planners_pass(name):
 
 
 def test_every_rule_rejects_a_value_just_outside_it():
-    """For each scalar key with a finite bound, a value just past the bound is refused."""
+    """For each scalar key with a finite bound, a value just past the bound is refused.
+
+    The config is composed once and each bad value set into a copy, which the validation
+    then reads (Hydra's compose is 0.17 s a call; the command line's own path, overrides
+    through Hydra, is tested case by case in tests/test_bad_input.py)."""
     schema_keys = set(schema.numeric_keys())
+    base = compose(["scenario=open_water"])
     tried = 0
     for key, spec in validation.NUMERIC_RULES.items():
         if "[*]" in key or key in ("env_seed",) or key not in schema_keys:
@@ -70,8 +77,10 @@ def test_every_rule_rejects_a_value_just_outside_it():
             bad = b + step * (1 if whole else (1e-9 if inclusive else 0.0))
             if not whole and inclusive:
                 bad = b + step * max(abs(b) * 1e-6, 1e-6)
+            cfg = copy.deepcopy(base)
+            OmegaConf.update(cfg, key, int(bad) if whole else bad)
             with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
-                compose(["scenario=open_water", f"{key}={bad!r}"])
+                schema.validate(cfg)
             tried += 1
     assert tried >= 30
 

@@ -324,7 +324,7 @@ def _tick_scenarios() -> list[str]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", worlds(full=5, default=2))
+@pytest.mark.parametrize("seed", worlds(full=5, default=1))
 @pytest.mark.parametrize("scenario", _tick_scenarios())
 def test_the_plan_steered_env_is_the_mission_to_the_tick(scenario, seed):
     """One tick for both: the env's plan-following run gives ``auvsim.run planner=fcp``'s

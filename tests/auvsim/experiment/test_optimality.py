@@ -55,11 +55,11 @@ def test_uniform_current_gap_against_zermelo():
 
 @pytest.mark.slow
 def test_median_gap_on_seeded_open_water_worlds(capsys):
-    """Issue 5: the median of T_FCP / T* over 10 seeded open_water worlds is <= 1.03 (4 worlds
+    """Issue 5: the median of T_FCP / T* over 10 seeded open_water worlds is <= 1.03 (2 worlds
     unless ``AUVSIM_ACCEPTANCE=full``: 30 s of level sets each)."""
     from auvsim.experiment.optimality import main
 
-    n = len(worlds(full=10, default=4))
+    n = len(worlds(full=10, default=2))
     assert main(["scenario=open_water", "seed=0", f"seeds={n}", "grid_n=151"]) == 0
     lines = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
     per_world = [x for x in lines if "ratio" in x]

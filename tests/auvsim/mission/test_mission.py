@@ -22,48 +22,53 @@ def _strip_timing(m: dict) -> dict:
     return out
 
 
+# FCP on every paper scenario, and the other planners on open water: the CLI's files and
+# metrics keys do not depend on the planner, and tests/test_registry.py flies every scenario
+# with every planner (in process).
+CLI_RUNS = [(s, "fcp") for s in SCENARIOS] + [("open_water", "ocip"), ("open_water", "scp")]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_every_scenario_and_planner_runs_headless_from_the_cli(scenario, tmp_path):
-    for planner in ("ocip", "scp", "fcp"):
-        out = tmp_path / planner
-        proc = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "auvsim.run",
-                f"scenario={scenario}",
-                f"planner={planner}",
-                "seed=0",
-                "quiet=true",
-                f"hydra.run.dir={out}",
-            ],
-            capture_output=True,
-            text=True,
-            timeout=600,
-        )
-        assert proc.returncode == 0, proc.stderr[-2000:]
-        m = json.loads((out / "metrics.json").read_text())
-        assert set(METRIC_KEYS) <= set(m)
-        assert (out / "config.yaml").exists() and (out / "trajectory.csv").exists()
-        assert (out / "recording.rrd").stat().st_size > 10_000
-        if planner == "fcp":
-            assert m["reached_goal"], m["failure"]
-        if m["reached_goal"]:
-            for k in (
-                "expected_time_s",
-                "execution_time_s",
-                "sim_time_s",
-                "energy_j",
-                "path_length_m",
-                "planning_cpu_s",
-                "wall_s",
-                "min_land_clearance_m",
-            ):
-                if m[k] is not None or k != "min_land_clearance_m":
-                    assert math.isfinite(m[k]), k
-            assert m["execution_time_s"] == pytest.approx(m["sim_time_s"] + m["penalty_time_s"])
-            assert m["energy_j"] > 0 and m["sim_steps"] > 0
+@pytest.mark.parametrize(("scenario", "planner"), CLI_RUNS)
+def test_every_scenario_and_planner_runs_headless_from_the_cli(scenario, planner, tmp_path):
+    out = tmp_path / planner
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "auvsim.run",
+            f"scenario={scenario}",
+            f"planner={planner}",
+            "seed=0",
+            "quiet=true",
+            f"hydra.run.dir={out}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    m = json.loads((out / "metrics.json").read_text())
+    assert set(METRIC_KEYS) <= set(m)
+    assert (out / "config.yaml").exists() and (out / "trajectory.csv").exists()
+    assert (out / "recording.rrd").stat().st_size > 10_000
+    if planner == "fcp":
+        assert m["reached_goal"], m["failure"]
+    if m["reached_goal"]:
+        for k in (
+            "expected_time_s",
+            "execution_time_s",
+            "sim_time_s",
+            "energy_j",
+            "path_length_m",
+            "planning_cpu_s",
+            "wall_s",
+            "min_land_clearance_m",
+        ):
+            if m[k] is not None or k != "min_land_clearance_m":
+                assert math.isfinite(m[k]), k
+        assert m["execution_time_s"] == pytest.approx(m["sim_time_s"] + m["penalty_time_s"])
+        assert m["energy_j"] > 0 and m["sim_steps"] > 0
 
 
 def test_fcp_open_water_executes_what_it_expects_and_ocip_expects_the_straight_line():

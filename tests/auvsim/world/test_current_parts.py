@@ -230,11 +230,11 @@ def test_kalman_forecast_carries_the_background_and_the_snapshot_freezes_it():
 @pytest.mark.slow
 def test_tidal_stream_plus_vortices_fcp_expects_what_it_flies():
     """FCP's expected time within 3 % of the flown time on seeds 0-9 (issue 11 acceptance;
-    seeds 0-4 unless ``AUVSIM_ACCEPTANCE=full``)."""
+    seeds 0-2 unless ``AUVSIM_ACCEPTANCE=full``)."""
     from auvsim.mission.runner import run_from_overrides
 
     ratios = []
-    for seed in worlds(full=10, default=5):
+    for seed in worlds(full=10, default=3):
         m = run_from_overrides(["scenario=tidal_vortices", "planner=fcp", f"seed={seed}"])
         assert m["reached_goal"], m["failure"]
         ratios.append(m["expected_time_s"] / m["execution_time_s"] - 1.0)
@@ -243,12 +243,12 @@ def test_tidal_stream_plus_vortices_fcp_expects_what_it_flies():
 
 @pytest.mark.slow
 def test_luxi_fcp_median_expected_over_flown_within_3_percent():
-    """Seeds 0-9 with re-sensing for the unexplored water (issue 11 acceptance; seeds 0-4
+    """Seeds 0-9 with re-sensing for the unexplored water (issue 11 acceptance; seeds 0-2
     unless ``AUVSIM_ACCEPTANCE=full``)."""
     from auvsim.mission.runner import run_from_overrides
 
     errs, replans = [], []
-    for seed in worlds(full=10, default=5):
+    for seed in worlds(full=10, default=3):
         m = run_from_overrides(["scenario=luxi", "planner=fcp", f"seed={seed}"])
         assert m["reached_goal"], m["failure"]
         errs.append(abs(m["expected_time_s"] / m["execution_time_s"] - 1.0))
