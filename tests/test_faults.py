@@ -525,3 +525,46 @@ def test_a_run_function_no_worker_can_load_is_recorded_not_retried_for_ever(tmp_
     rows = read_csv(res.out_dir / "results.csv")
     assert len(rows) == 2 and all(r["status"] == "error" for r in rows)
     assert all(r["error"].startswith(NO_START_REASON) for r in rows)
+
+
+def test_a_pool_that_breaks_while_runs_are_handed_out_loses_no_run(tmp_path, monkeypatch):
+    """A worker dies between two submissions: ``submit`` itself raises ``BrokenProcessPool``.
+    That run never reached a worker; it waits for the next pool, and the sweep completes with
+    every run recorded once (a race the killed-worker test met only now and then)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from auvsim.experiment import backends
+
+    made = []
+
+    class BreaksOnSecondSubmit:
+        """The first pool refuses its second run as a broken pool does."""
+
+        def __init__(self, pool):
+            self._pool, self._submits = pool, 0
+            self._processes = pool._processes
+
+        def submit(self, *args, **kwargs):
+            self._submits += 1
+            if len(made) == 1 and self._submits == 2:
+                raise BrokenProcessPool("a child process terminated abruptly")
+            return self._pool.submit(*args, **kwargs)
+
+        def shutdown(self, *args, **kwargs):
+            return self._pool.shutdown(*args, **kwargs)
+
+    real_pool = backends._pool
+
+    def pool(n, ctx, started):
+        made.append(n)
+        return BreaksOnSecondSubmit(real_pool(n, ctx, started))
+
+    monkeypatch.setattr(backends, "_pool", pool)
+    res = ex.run_sweep(
+        _one_arm(4), tmp_path / "sweep", run_fn=synthetic_run, backend="process", workers=2,
+        progress=False, figures=False,
+    )  # fmt: skip
+    rows = read_csv(res.out_dir / "results.csv")
+    assert len(made) >= 2  # the broken pool was replaced
+    assert sorted(r["run_id"] for r in rows) == [f"w{i:04d}-e00-fcp" for i in range(4)]
+    assert all(r["status"] == "ok" for r in rows)
