@@ -468,6 +468,11 @@ class GriddedCurrent:
         object.__setattr__(self, "t_s", np.atleast_1d(np.asarray(self.t_s, float)))
         object.__setattr__(self, "_axes", (t, y, x))
         object.__setattr__(self, "_values", np.ascontiguousarray(values))  # (nt, ny, nx, 2)
+        # Linear-index offsets (8,) of a cell's corners from its lower corner, corner k =
+        # (dt, dy, dx) in binary order.
+        ny, nx = y.size, x.size
+        offsets = [(dt * ny + dy) * nx + dx for dt in (0, 1) for dy in (0, 1) for dx in (0, 1)]
+        object.__setattr__(self, "_corner_offsets", np.array(offsets))
 
     @staticmethod
     def _cell(axis: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -482,7 +487,7 @@ class GriddedCurrent:
     def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
         xy = np.asarray(xy, dtype=float)
         shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
-        # (_axes, _values: set in __post_init__, see ScalarGrid.scale)
+        # (_axes, _values, _corner_offsets: set in __post_init__, see ScalarGrid.scale)
         t_ax, y_ax, x_ax = self._axes  # type: ignore[attr-defined]
         vals = self._values  # type: ignore[attr-defined]
         it, wt = self._cell(t_ax, _flat_as(np.asarray(t_s, float), shape))
@@ -491,7 +496,8 @@ class GriddedCurrent:
         ny, nx = vals.shape[1], vals.shape[2]
         base = (it * ny + iy) * nx + ix  # linear index of the lower corner
         # The 8 corners in one gather (n, 8, 2), corner k = (dt, dy, dx) in binary order.
-        corners = vals.reshape(-1, 2)[base[:, None] + self._corner_offsets(ny, nx)]
+        offsets = self._corner_offsets  # type: ignore[attr-defined]
+        corners = vals.reshape(-1, 2)[base[:, None] + offsets]
         out = np.zeros((it.size, 2))
         k = 0
         for ft in (1.0 - wt, wt):
@@ -501,13 +507,6 @@ class GriddedCurrent:
                     out += (fty * fx)[:, None] * corners[:, k]
                     k += 1
         return out.reshape(shape + (2,))
-
-    @staticmethod
-    def _corner_offsets(ny: int, nx: int) -> np.ndarray:
-        """Linear-index offsets (8,) of a cell's corners from its lower corner."""
-        return np.array(
-            [(dt * ny + dy) * nx + dx for dt in (0, 1) for dy in (0, 1) for dx in (0, 1)]
-        )
 
     @classmethod
     def sample(
