@@ -13,7 +13,10 @@ CV, or the IMM's mixture) and compared with the truth at that time:
   times are 600 s apart (longer than the chain's mean cycle of 250 s), so the samples of one
   boat are nearly independent.
 
-    python benchmarks/bench_imm_prediction.py [n_seeds]
+    python benchmarks/bench_imm_prediction.py [n_seeds] [first_seed]
+
+Worlds 0-19 are the reported ones; worlds 100-119 (``20 100``) are the calibration worlds on
+which ``planner.tracking.imm.DEFAULT_TURN_RATE_Q`` was chosen.
 """
 
 from __future__ import annotations
@@ -51,7 +54,9 @@ def _trackers(cfg, clutter_density: float):
         clutter_density=clutter_density,
     )
     lo, hi = (float(v) for v in obs.turn_rate_range_rad_s)
-    imm = IMMSettings.for_turn_rates(lo, hi, float(obs.mean_straight_s), float(obs.mean_turn_s))
+    imm = IMMSettings.for_turn_rates(
+        lo, hi, float(obs.mean_straight_s), float(obs.mean_turn_s), float(cfg.tracker.imm_turn_rate_q)
+    )
     return {"cv": ObstacleTracker(s), "imm": IMMObstacleTracker(s, imm)}
 
 
@@ -120,10 +125,11 @@ def summarise(samples: dict[str, list[tuple[float, float, float]]]) -> dict:
 
 def main() -> None:
     n_seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    first_seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
     probe0 = cpu_probe_s()
     t0 = time.perf_counter()
     samples: dict[str, list] = {"cv": [], "imm": []}
-    for seed in range(n_seeds):
+    for seed in range(first_seed, first_seed + n_seeds):
         for name, rows in run_seed(seed).items():
             samples[name].extend(rows)
     wall = time.perf_counter() - t0
@@ -131,7 +137,7 @@ def main() -> None:
         json.dumps(
             {
                 "scenario": "manoeuvring_obstacles",
-                "seeds": n_seeds,
+                "seeds": [first_seed, first_seed + n_seeds - 1],
                 "predictions": summarise(samples),
                 "wall_s": round(wall, 1),
                 "cpu_probe_s": [round(probe0, 3), round(cpu_probe_s(), 3)],

@@ -180,6 +180,10 @@ class TrackerConfig:
     its Markov chain and turn-rate prior taken from scenario.obstacles)."""
 
     obstacle_model: str = "cv"
+    # imm: random-walk intensity of the coordinated-turn mode's turn rate [rad/s^1.5], the
+    # IMM's model-mismatch noise (planner.tracking.imm.DEFAULT_TURN_RATE_Q, calibrated for
+    # consistent 50-200 s predictions on manoeuvring_obstacles; README).
+    imm_turn_rate_q: float = 2e-3
 
 
 OBSTACLE_MODELS = ("cv", "imm")

@@ -132,6 +132,7 @@ _OWN_RULES: dict[str, str] = {
     "scenario.obstacles.mean_straight_s": "(0, inf)",
     "scenario.obstacles.mean_turn_s": "(0, inf)",
     "scenario.obstacles.truth_dt_s": "(0, inf)",
+    "tracker.imm_turn_rate_q": "[0, inf)",
     "scenario.static_zones[*].x": "(-inf, inf)",
     "scenario.static_zones[*].y": "(-inf, inf)",
     "scenario.static_zones[*].radius": "(0, inf)",

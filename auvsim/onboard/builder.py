@@ -317,6 +317,7 @@ def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
             high,
             float(obs.mean_straight_s),
             float(obs.mean_turn_s),
+            float(cfg.tracker.imm_turn_rate_q),
         )
         obstacle_tracker = IMMObstacleTracker(obstacle_settings, imm)
     else:

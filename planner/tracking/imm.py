@@ -51,6 +51,7 @@ from planner.tracking.pmht import mixture_weights
 from planner.tracking.tracks import ModeMixture, PMHTTracker, TrackerSettings
 
 __all__ = [
+    "DEFAULT_TURN_RATE_Q",
     "CoordinatedTurnUKF",
     "IMMObstacleTracker",
     "IMMSettings",
@@ -64,6 +65,12 @@ __all__ = [
 
 #: Longest IMM prediction step of a forecast [s] (longer gaps are cut into equal steps).
 MAX_PREDICTION_STEP_S = 10.0
+#: Random-walk intensity of the CT mode's ω [rad/s^1.5] (see :class:`IMMSettings`). Chosen
+#: on the calibration worlds 100-119 of ``manoeuvring_obstacles``
+#: (``benchmarks/bench_imm_prediction.py 20 100``): 1e-3, 1.5e-3, 2e-3 and 3e-3 gave 200 s
+#: NEES 2.58, 2.13, 1.86 and 1.64. 2e-3 is the value that also puts the 100 s NEES (2.28)
+#: inside the band there.
+DEFAULT_TURN_RATE_Q = 2e-3
 #: State size of both modes: [x, y, vx, vy, ω].
 N_STATE = 5
 _H = np.eye(2, N_STATE)  # the sonar measures x, y
@@ -77,7 +84,14 @@ class IMMSettings:
         mean_straight_s: mean sojourn in the CV mode [s].
         mean_turn_s: mean sojourn in the CT mode [s].
         turn_rate_std_rad_s: σ_ω, the prior of a turn's rate [rad/s] (the CV mode's ω).
-        turn_rate_q: random-walk intensity of ω in the CT mode [rad/s^1.5].
+        turn_rate_q: random-walk intensity of ω in the CT mode [rad/s^1.5]. The truth's ω
+            is constant within a turn, so any value is model-mismatch noise; it is what
+            the IMM needs for honest covariances. One Gaussian per mode cannot hold the
+            jump of ω at a turn's onset (0 to ±[low, high]) or the spread of the merged
+            mixture. With too little of it, the CT mode's ω locks onto a stale rate and
+            both modes' velocities grow overconfident during long turns: at 1e-4, the
+            200 s prediction NEES was 3.5 on worlds 100-119. :data:`DEFAULT_TURN_RATE_Q`
+            is calibrated on those worlds and tested on worlds 0-19 (README).
         turn_q_scale: the CT mode's white acceleration noise as a multiple of the CV mode's
             (the tracker's ``q``).
     """
@@ -85,7 +99,7 @@ class IMMSettings:
     mean_straight_s: float = 150.0
     mean_turn_s: float = 100.0
     turn_rate_std_rad_s: float = 0.0127
-    turn_rate_q: float = 1e-4
+    turn_rate_q: float = DEFAULT_TURN_RATE_Q
     turn_q_scale: float = 1.0
 
     def __post_init__(self) -> None:
@@ -101,12 +115,17 @@ class IMMSettings:
 
     @classmethod
     def for_turn_rates(
-        cls, low: float, high: float, mean_straight_s: float, mean_turn_s: float
+        cls,
+        low: float,
+        high: float,
+        mean_straight_s: float,
+        mean_turn_s: float,
+        turn_rate_q: float = DEFAULT_TURN_RATE_Q,
     ) -> IMMSettings:
         """The chain of the truth's ``switching`` obstacles: σ_ω² = E[ω²] of a rate uniform in
         ``±[low, high]``, i.e. ``(low² + low high + high²) / 3``."""
         std = float(np.sqrt((low * low + low * high + high * high) / 3.0))
-        return cls(mean_straight_s, mean_turn_s, max(std, 1e-6))
+        return cls(mean_straight_s, mean_turn_s, max(std, 1e-6), turn_rate_q)
 
     @property
     def stationary(self) -> np.ndarray:

@@ -14,6 +14,7 @@ from planner.tracking.imm import (
     TimedIMM,
     ct_step,
     markov_transition,
+    mixture_from_modes,
     new_imm,
     predict_mixture,
 )
@@ -137,7 +138,11 @@ def _turning_scans(omega: float, n: int, dt: float = 2.0, seed: int = 0):
 
 @pytest.mark.parametrize("omega", [0.015, -0.015])
 def test_imm_tracker_finds_the_turn_and_its_rate(omega):
-    trk = IMMObstacleTracker(TrackerSettings(), IMMSettings(turn_rate_std_rad_s=0.0127))
+    # A small turn-rate noise, so that the CT mode's ω settles on the circle's rate; the
+    # calibrated default (2e-3) lets it wander by about 0.004 rad/s scan to scan, which the
+    # consistency test below holds honest.
+    settings = IMMSettings(turn_rate_std_rad_s=0.0127, turn_rate_q=1e-4)
+    trk = IMMObstacleTracker(TrackerSettings(), settings)
     for t, z in _turning_scans(omega, 150):
         trk.step(t, z)
     (tr,) = trk.tracks
@@ -202,3 +207,60 @@ def test_forecast_disk_covers_the_whole_mixture_not_its_likeliest_mode():
     np.testing.assert_allclose(
         maps.no_fly_radius[:, 0], 7.0 + no_fly_radius(P[:, :2, :2], s.eta), rtol=1e-9
     )
+
+
+def _switching_boats(rng, n_boats: int, t_end: int, q: float) -> np.ndarray:
+    """Truth for the consistency test, written apart from auvsim's: each boat at 0.2 m/s
+    alternates straight runs (mean 150 s) and turns (mean 100 s, |ω| uniform in 0.005-0.02
+    rad/s, random sign), 1 s steps, the Eq. 7 acceleration noise -> (t_end + 1, n, 2) [m]."""
+    p = np.zeros(n_boats, complex)
+    v = 0.2 * np.exp(1j * rng.uniform(0.0, 2.0 * np.pi, n_boats))
+    turning = rng.random(n_boats) < 0.4
+    rate = np.where(turning, rng.uniform(0.005, 0.02, n_boats), 0.0)
+    rate *= rng.choice([-1.0, 1.0], n_boats)
+    out = [np.stack([p.real, p.imag], -1)]
+    for _ in range(t_end):
+        switch = rng.random(n_boats) < np.where(turning, 1.0 / 100.0, 1.0 / 150.0)
+        new_rate = rng.uniform(0.005, 0.02, n_boats) * rng.choice([-1.0, 1.0], n_boats)
+        rate = np.where(switch, np.where(turning, 0.0, new_rate), rate)
+        turning ^= switch
+        rot = np.exp(1j * rate)
+        safe = np.where(rate == 0.0, 1.0, rate)
+        p = p + v * np.where(rate == 0.0, 1.0, (rot - 1.0) / (1j * safe))
+        v = v * rot + q * (rng.normal(size=n_boats) + 1j * rng.normal(size=n_boats))
+        out.append(np.stack([p.real, p.imag], -1))
+    return np.array(out)
+
+
+def test_imm_predictions_of_switching_boats_are_consistent_at_200_s():
+    """The IMM filtered on 10 s scans (σ 1 m) of boats that switch between straight runs and
+    turns, then predicted 200 s ahead without measurements: the mean NEES of the position
+    error lies inside the 95 % chi-square band of 96 samples. With the CT mode's turn-rate
+    noise at 1e-4 (the value before the calibration) it is 3.65, above the band (the
+    CT mode's ω locks onto stale rates and the velocities grow overconfident in long turns)."""
+    from scipy.stats import chi2
+
+    q, sigma, dt, horizon = 3e-4, 1.0, 10.0, 200.0
+    settings = IMMSettings.for_turn_rates(0.005, 0.02, 150.0, 100.0)
+    rng = np.random.default_rng(0)
+    truth = _switching_boats(rng, 32, 800, q)
+    nees = []
+    for b in range(truth.shape[1]):
+        z0 = truth[0, b] + rng.normal(0.0, sigma, 2)
+        x = np.array([*z0, 0.0, 0.0, 0.0])
+        P = np.diag([sigma**2, sigma**2, 0.04, 0.04, settings.turn_rate_std_rad_s**2])
+        imm = new_imm(q, settings, np.stack([x, x]), np.stack([P, P]), settings.stationary)
+        for f in imm.filters:
+            f.R = np.eye(2) * sigma**2
+        for k in range(1, 61):
+            imm.predict_over(dt)
+            imm.update(truth[int(k * dt), b] + rng.normal(0.0, sigma, 2))
+            if k % 20 == 0:  # at 200, 400 and 600 s
+                modes = mixture_from_modes(imm, q)
+                xs, Ps = predict_mixture(modes, horizon, 0.0, 0)
+                e = truth[int(k * dt + horizon), b] - xs[0, :2]
+                nees.append(float(e @ np.linalg.solve(Ps[0, :2, :2], e)))
+    n = len(nees)
+    low, high = chi2.ppf([0.025, 0.975], 2 * n) / n
+    assert n == 96
+    assert low <= np.mean(nees) <= high, (np.mean(nees), low, high)
