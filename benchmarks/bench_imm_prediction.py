@@ -13,10 +13,11 @@ CV, or the IMM's mixture) and compared with the truth at that time:
   times are 600 s apart (longer than the chain's mean cycle of 250 s), so the samples of one
   boat are nearly independent.
 
-    python benchmarks/bench_imm_prediction.py [n_seeds] [first_seed]
+    python benchmarks/bench_imm_prediction.py [n_seeds] [first_seed] [turn_rate_q]
 
 Worlds 0-19 are the reported ones; worlds 100-119 (``20 100``) are the calibration worlds on
-which ``planner.tracking.imm.DEFAULT_TURN_RATE_Q`` was chosen.
+which ``planner.tracking.imm.DEFAULT_TURN_RATE_Q`` was chosen (``20 100 1e-3`` etc.: the
+IMM with ``tracker.imm_turn_rate_q`` set to another value).
 """
 
 from __future__ import annotations
@@ -60,14 +61,19 @@ def _trackers(cfg, clutter_density: float):
     return {"cv": ObstacleTracker(s), "imm": IMMObstacleTracker(s, imm)}
 
 
-def run_seed(seed: int) -> dict[str, list[tuple[float, float, float]]]:
+def run_seed(
+    seed: int, turn_rate_q: float | None = None
+) -> dict[str, list[tuple[float, float, float]]]:
     """(horizon, squared error, NEES) samples of one world, per tracker."""
     from auvsim.config.schema import compose
     from auvsim.onboard.sensors import Sonar, SonarSettings
     from auvsim.world.truth import RandomStreams, TruthWorld
     from planner.forecast.providers import predict_tracks
 
-    cfg = compose(["scenario=manoeuvring_obstacles", f"seed={seed}"])
+    overrides = ["scenario=manoeuvring_obstacles", f"seed={seed}"]
+    if turn_rate_q is not None:
+        overrides.append(f"tracker.imm_turn_rate_q={turn_rate_q}")
+    cfg = compose(overrides)
     world = TruthWorld.generate(cfg.scenario, seed)
     son = cfg.scenario.sensors.sonar
     keys = ("range_m", "p_detect", "sigma_m", "clutter_rate")
@@ -118,6 +124,9 @@ def summarise(samples: dict[str, list[tuple[float, float, float]]]) -> dict:
                 "nees": round(nees, 2),
                 "nees_band": [round(float(lo), 2), round(float(hi), 2)],
                 "nees_inside_band": bool(lo <= nees <= hi),
+                "nees_median": round(float(np.median(sel[:, 2])), 2),
+                "nees_max": round(float(sel[:, 2].max()), 1),
+                "nees_over_20": int((sel[:, 2] > 20.0).sum()),
                 "samples": n,
             }
     return table
@@ -126,11 +135,12 @@ def summarise(samples: dict[str, list[tuple[float, float, float]]]) -> dict:
 def main() -> None:
     n_seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     first_seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
+    turn_rate_q = float(sys.argv[3]) if len(sys.argv) > 3 else None
     probe0 = cpu_probe_s()
     t0 = time.perf_counter()
     samples: dict[str, list] = {"cv": [], "imm": []}
     for seed in range(first_seed, first_seed + n_seeds):
-        for name, rows in run_seed(seed).items():
+        for name, rows in run_seed(seed, turn_rate_q).items():
             samples[name].extend(rows)
     wall = time.perf_counter() - t0
     print(
@@ -138,6 +148,7 @@ def main() -> None:
             {
                 "scenario": "manoeuvring_obstacles",
                 "seeds": [first_seed, first_seed + n_seeds - 1],
+                "imm_turn_rate_q": turn_rate_q,
                 "predictions": summarise(samples),
                 "wall_s": round(wall, 1),
                 "cpu_probe_s": [round(probe0, 3), round(cpu_probe_s(), 3)],

@@ -9,6 +9,7 @@ from scipy.stats import multivariate_normal
 
 from planner.forecast.providers import ForecastSettings, kalman_forecast, no_fly_radius
 from planner.tracking.imm import (
+    DEFAULT_TURN_RATE_Q,
     IMMObstacleTracker,
     IMMSettings,
     TimedIMM,
@@ -209,12 +210,16 @@ def test_forecast_disk_covers_the_whole_mixture_not_its_likeliest_mode():
     )
 
 
-def _switching_boats(rng, n_boats: int, t_end: int, q: float) -> np.ndarray:
+def _switching_boats(
+    rng, n_boats: int, t_end: int, q: float, heading: float | None = None
+) -> np.ndarray:
     """Truth for the consistency test, written apart from auvsim's: each boat at 0.2 m/s
     alternates straight runs (mean 150 s) and turns (mean 100 s, |ω| uniform in 0.005-0.02
-    rad/s, random sign), 1 s steps, the Eq. 7 acceleration noise -> (t_end + 1, n, 2) [m]."""
+    rad/s, random sign), 1 s steps, the Eq. 7 acceleration noise -> (t_end + 1, n, 2) [m].
+    ``heading`` [rad]: every boat's initial heading (default: uniform)."""
     p = np.zeros(n_boats, complex)
-    v = 0.2 * np.exp(1j * rng.uniform(0.0, 2.0 * np.pi, n_boats))
+    angle = rng.uniform(0.0, 2.0 * np.pi, n_boats) if heading is None else np.full(n_boats, heading)
+    v = 0.2 * np.exp(1j * angle)
     turning = rng.random(n_boats) < 0.4
     rate = np.where(turning, rng.uniform(0.005, 0.02, n_boats), 0.0)
     rate *= rng.choice([-1.0, 1.0], n_boats)
@@ -264,3 +269,27 @@ def test_imm_predictions_of_switching_boats_are_consistent_at_200_s():
     low, high = chi2.ppf([0.025, 0.975], 2 * n) / n
     assert n == 96
     assert low <= np.mean(nees) <= high, (np.mean(nees), low, high)
+
+
+def test_imm_prediction_from_a_known_straight_run_matches_a_monte_carlo_of_the_chain():
+    """Started from a known state (a boat running straight at 0.2 m/s, the mode unknown in the
+    chain's stationary proportions), the IMM's 200 s prediction with the truth's own model
+    (ω constant within a turn: no turn-rate noise) has the spread of 4000 sampled futures of
+    the switching truth: their mean NEES under it is 2.2, near the 2 of a consistent 2-dof
+    prediction (merging the modes at each step leaves it a little narrower than the truth's
+    mixture of histories). The prediction step is right; the calibrated turn-rate noise makes it cautious from a known state (its job is
+    the filter's overconfidence in long turns, see the test above)."""
+    q, horizon = 3e-4, 200
+    rng = np.random.default_rng(3)
+    futures = _switching_boats(rng, 4000, horizon, q, heading=0.0)[-1]
+    means = {}
+    for turn_rate_q in (0.0, DEFAULT_TURN_RATE_Q):
+        settings = IMMSettings.for_turn_rates(0.005, 0.02, 150.0, 100.0, turn_rate_q)
+        x = np.array([0.0, 0.0, 0.2, 0.0, 0.0])
+        P = np.diag([0.3, 0.3, 1e-4, 1e-4, settings.turn_rate_std_rad_s**2])
+        imm = new_imm(q, settings, np.stack([x, x]), np.stack([P, P]), settings.stationary)
+        xs, Ps = predict_mixture(mixture_from_modes(imm, q), float(horizon), 0.0, 0)
+        e = futures - xs[0, :2]
+        means[turn_rate_q] = np.einsum("ni,ij,nj->n", e, np.linalg.inv(Ps[0, :2, :2]), e).mean()
+    assert means[0.0] == pytest.approx(2.0, abs=0.3)
+    assert 1.2 < means[DEFAULT_TURN_RATE_Q] < means[0.0]
