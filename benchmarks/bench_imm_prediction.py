@@ -56,7 +56,11 @@ def _trackers(cfg, clutter_density: float):
     )
     lo, hi = (float(v) for v in obs.turn_rate_range_rad_s)
     imm = IMMSettings.for_turn_rates(
-        lo, hi, float(obs.mean_straight_s), float(obs.mean_turn_s), float(cfg.tracker.imm_turn_rate_q)
+        lo,
+        hi,
+        float(obs.mean_straight_s),
+        float(obs.mean_turn_s),
+        float(cfg.tracker.imm_turn_rate_q),
     )
     return {"cv": ObstacleTracker(s), "imm": IMMObstacleTracker(s, imm)}
 

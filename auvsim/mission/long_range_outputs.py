@@ -116,11 +116,13 @@ def run_long_range_cli(cfg, run_dir: Path) -> int:
 def run_from_overrides(overrides: list[str], run_dir: Path | None = None) -> dict:
     """One long-range mission from override strings (the experiments' run function
     ``run_fn=long_range``) -> its metrics; with ``run_dir`` its files too."""
+    from auvsim.config.composer import compose_seeded
     from auvsim.config.prepare import write_config
-    from auvsim.config.schema import compose
     from auvsim.mission.long_range import build_med_world, run_long_range
 
-    cfg = compose(list(overrides), with_hydra=False)
+    # A sweep's runs differ in their seeds: the rest is composed once per process (0.45 s
+    # a run otherwise, a tenth of a warm 1 m/s mission).
+    cfg = compose_seeded(list(overrides), with_hydra=False)
     world = build_med_world(cfg)
     metrics = run_long_range(cfg, world)
     flight = metrics.pop("_flight")

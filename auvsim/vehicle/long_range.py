@@ -89,7 +89,18 @@ class _Polyline:
         self.tangent = seg / np.maximum(self.seg_len, 1e-12)[:, None]
 
     def project(self, xy: np.ndarray, s_min: float) -> tuple[float, float]:
-        """(arc length, signed cross-track) of ``xy``'s nearest point at arc >= ``s_min``."""
+        """(arc length, signed cross-track) of ``xy``'s nearest point at arc >= ``s_min``.
+
+        A compiled loop over the segments (:func:`_nearest_segment`), the same arithmetic as
+        :meth:`project_numpy` to the bit; a long-range mission projects twice per step."""
+        x, y = float(xy[0]), float(xy[1])
+        k, w, dist = _nearest_segment()(self.p, self.tangent, self.seg_len, self.s0, x, y, s_min)
+        t = self.tangent[k]
+        side = t[0] * (y - self.p[k, 1]) - t[1] * (x - self.p[k, 0])
+        return float(self.s0[k] + w), float(math.copysign(dist, side))
+
+    def project_numpy(self, xy: np.ndarray, s_min: float) -> tuple[float, float]:
+        """:meth:`project` in whole-array numpy (the reference the compiled loop is held to)."""
         rel = xy - self.p[:-1]
         w = np.clip((rel * self.tangent).sum(1), 0.0, self.seg_len)
         foot = self.p[:-1] + self.tangent * w[:, None]
@@ -108,6 +119,36 @@ class _Polyline:
         s = max(s, 0.0)
         k = min(int(np.searchsorted(self.s0, s, side="right")) - 1, self.seg_len.size - 1)
         return self.p[k] + self.tangent[k] * (s - self.s0[k])
+
+
+def _nearest_segment_loop(p, tangent, seg_len, s0, x, y, s_min):
+    """(segment, foot's arc on it, distance) of the nearest foot at arc >= ``s_min``; the
+    last segment with an infinite distance when none qualifies (:meth:`_Polyline.project`)."""
+    best, k_best, w_best = math.inf, -1, 0.0
+    n = seg_len.shape[0]
+    for k in range(n):
+        r0, r1 = x - p[k, 0], y - p[k, 1]
+        w = r0 * tangent[k, 0] + r1 * tangent[k, 1]
+        w = min(max(w, 0.0), seg_len[k])
+        if s0[k] + w < s_min:
+            continue
+        d = math.hypot(x - (p[k, 0] + tangent[k, 0] * w), y - (p[k, 1] + tangent[k, 1] * w))
+        if d < best:
+            best, k_best, w_best = d, k, w
+    if k_best < 0:
+        k = n - 1
+        w = (x - p[k, 0]) * tangent[k, 0] + (y - p[k, 1]) * tangent[k, 1]
+        return k, min(max(w, 0.0), seg_len[k]), math.inf
+    return k_best, w_best, best
+
+
+@functools.cache
+def _nearest_segment():
+    """The compiled :func:`_nearest_segment_loop` (numba, cached on disk; compiled on the
+    first long-range flight, so the main job never pays for it)."""
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(_nearest_segment_loop)
 
 
 def point_sampler(current: CurrentField):

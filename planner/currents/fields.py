@@ -472,7 +472,7 @@ class GriddedCurrent:
         # (dt, dy, dx) in binary order.
         ny, nx = y.size, x.size
         offsets = [(dt * ny + dy) * nx + dx for dt in (0, 1) for dy in (0, 1) for dx in (0, 1)]
-        object.__setattr__(self, "_corner_offsets", np.array(offsets))
+        object.__setattr__(self, "_corner_offsets", np.array(offsets, dtype=np.int64))
 
     @staticmethod
     def _cell(axis: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -485,6 +485,25 @@ class GriddedCurrent:
         return i, w
 
     def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        """Trilinear velocity (..., 2) [m/s] at points xy (..., 2) [m] and times t_s [s]
+        (compiled: :mod:`planner.currents.gridded_kernel`, the same bits as
+        :meth:`velocity_numpy`)."""
+        from planner.currents.gridded_kernel import trilinear_velocity
+
+        xy = np.asarray(xy, dtype=float)
+        shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        out = trilinear_velocity(
+            self._axes,  # type: ignore[attr-defined]
+            self._values.reshape(-1, 2),  # type: ignore[attr-defined]
+            self._corner_offsets,  # type: ignore[attr-defined]
+            np.ascontiguousarray(_flat_as(np.asarray(t_s, float), shape)),
+            np.ascontiguousarray(_flat_as(xy[..., 0], shape)),
+            np.ascontiguousarray(_flat_as(xy[..., 1], shape)),
+        )
+        return out.reshape(shape + (2,))
+
+    def velocity_numpy(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
+        """:meth:`velocity` in whole-array numpy (the reference the compiled loop is held to)."""
         xy = np.asarray(xy, dtype=float)
         shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
         # (_axes, _values, _corner_offsets: set in __post_init__, see ScalarGrid.scale)

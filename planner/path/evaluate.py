@@ -152,13 +152,21 @@ def _current_by_map(forecast: ForecastMaps, q: np.ndarray, key: np.ndarray) -> n
     Each call gets a scalar map time, so the field works out its state (vortex positions)
     once per map instead of once per point; at most N calls.
     """
-    out = np.empty(q.shape)
-    for j in np.unique(key):
-        sel = key == j
+    flat_key = key.reshape(-1)
+    flat_q = q.reshape(-1, 2)
+    out = np.empty(flat_q.shape)
+    # The points of each map, in their original order (a stable sort: the same groups a
+    # boolean mask per map would give, without N passes over every point).
+    order = np.argsort(flat_key, kind="stable")
+    bounds = np.flatnonzero(np.diff(flat_key[order])) + 1
+    for sel in np.split(order, bounds):
+        if sel.size == 0:
+            continue
+        j = flat_key[sel[0]]
         out[sel] = forecast.current.velocity(
-            q[sel], forecast.start_time_s + float(j) * forecast.interval_s
+            flat_q[sel], forecast.start_time_s + float(j) * forecast.interval_s
         )
-    return out
+    return out.reshape(q.shape)
 
 
 def evaluate_paths(

@@ -68,3 +68,20 @@ def test_full_hull_and_long_range_mode_agree_on_a_leg_through_real_eddies():
     assert row["along_track_max_pct"] < 1.0 and row["cross_track_max_pct"] < 1.0
     assert row["time_long_range_s"] == pytest.approx(row["time_full_s"], rel=0.01)
     assert row["energy_long_range_j"] == pytest.approx(row["energy_full_j"], rel=0.02)
+
+
+def test_the_compiled_projection_is_the_numpy_one_to_the_bit():
+    """_Polyline.project (a numba loop) against project_numpy on random polylines with
+    zero-length segments and s_min anywhere, past the end included."""
+    from auvsim.vehicle.long_range import _Polyline
+
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        pts = np.cumsum(rng.normal(0.0, 500.0, size=(int(rng.integers(2, 200)), 2)), axis=0)
+        if trial % 4 == 0:
+            pts[len(pts) // 2] = pts[len(pts) // 2 - 1]
+        line = _Polyline(pts)
+        for _ in range(25):
+            xy = rng.normal(pts.mean(0), 3000.0, 2)
+            s_min = float(rng.uniform(-100.0, 1.1 * line.length))
+            assert line.project(xy, s_min) == line.project_numpy(xy, s_min)
