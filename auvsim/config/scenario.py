@@ -236,8 +236,10 @@ class LongRangeSpec:
     enabled: bool = False
     file: str = ""  # L4 altimetry netCDF with adt; absolute, or relative to the repository
     origin_lonlat: list[float] = field(default_factory=lambda: [4.0, 37.3])  # region's SW corner
-    start_lonlat: list[float] = field(default_factory=lambda: [4.25, 37.5])
-    goal_lonlat: list[float] = field(default_factory=lambda: [6.0, 38.5])
+    # Start/goal pairs [start lon, start lat, goal lon, goal lat] (deg); the mission flies
+    # routes[route] (``route``: an experiment's grid axis over the pairs).
+    routes: list[list[float]] = field(default_factory=lambda: [[4.25, 37.5, 6.0, 38.5]])
+    route: int = 0
     grid_spacing_m: float = 5000.0  # tangent-plane grid of the maps
     margin_m: float = 40000.0  # maps beyond the region (eddies near its edge are fitted whole)
     latency_days: int = 1  # NRT: the map of day d is known on day d + latency

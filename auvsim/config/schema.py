@@ -284,6 +284,23 @@ def _check(cond: bool, message: str) -> None:
         raise ConfigError(message)
 
 
+def _check_long_range_route(lr) -> None:
+    """Issue 27: the start/goal pairs of a long-range mission and the one it flies."""
+    routes = [list(r) for r in lr.routes]
+    for i, r in enumerate(routes):
+        _check(
+            len(r) == 4 and -90 <= r[1] <= 90 and -90 <= r[3] <= 90,
+            f"scenario.long_range.routes[{i}] must be [start lon, start lat, goal lon, goal lat] "
+            f"(deg, latitudes in [-90, 90]); got {r}",
+        )
+    _check(bool(routes), "scenario.long_range.routes is empty; give at least one start/goal pair")
+    accepted = f"0..{len(routes) - 1}"
+    _check(
+        int(lr.route) < len(routes),
+        f"scenario.long_range.route {int(lr.route)} is not a route; accepted: {accepted}",
+    )
+
+
 def _check_obstacle_motion(obs) -> None:
     """Issue 24: the obstacles' motion model and its turn-rate range."""
     motions = ("cv", "ct", "switching")  # auvsim.world.obstacle_motion.MOTIONS
@@ -343,6 +360,7 @@ def validate(cfg: DictConfig) -> None:
                 f"scenario.current.random.{name} must be [lo, hi] with lo <= hi; got {r}",
             )
     _check_obstacle_motion(sc.obstacles)
+    _check_long_range_route(sc.long_range)
     _check(
         cfg.tracker.obstacle_model in OBSTACLE_MODELS,
         f"tracker.obstacle_model {cfg.tracker.obstacle_model!r} unknown; accepted: "

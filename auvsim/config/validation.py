@@ -76,8 +76,8 @@ _OWN_RULES: dict[str, str] = {
     "scenario.speed_mps": f"(0, {MAX_SPEED_MPS}]",
     # issue 27: the long-range mission through altimetry
     "scenario.long_range.origin_lonlat[*]": "[-180, 180]",
-    "scenario.long_range.start_lonlat[*]": "[-180, 180]",
-    "scenario.long_range.goal_lonlat[*]": "[-180, 180]",
+    "scenario.long_range.routes[*][*]": "[-180, 180]",
+    "scenario.long_range.route": "int [0, 100]",
     "scenario.long_range.grid_spacing_m": "[500, 50000]",
     "scenario.long_range.margin_m": "[0, 500000]",
     "scenario.long_range.latency_days": "int [0, 30]",

@@ -51,6 +51,7 @@ __all__ = [
     "arm_knowledge",
     "build_med_world",
     "newest_known_day",
+    "route_lonlat",
     "run_long_range",
 ]
 
@@ -154,8 +155,20 @@ def build_med_world(cfg) -> MedWorld:
     origin = (float(lr.origin_lonlat[0]), float(lr.origin_lonlat[1]))
     every = _maps_cached(str(path), origin, (-m, -m), (w + m, h + m), float(lr.grid_spacing_m))
     maps = _maps_around(every, first, last, day)
-    ends = lonlat_to_tangent_plane(np.array([lr.start_lonlat, lr.goal_lonlat], float), origin)
+    ends = lonlat_to_tangent_plane(np.array(route_lonlat(lr), float), origin)
+    for name, xy in zip(("start", "goal"), ends, strict=True):
+        if not (0.0 <= xy[0] <= w and 0.0 <= xy[1] <= h):
+            raise ValueError(
+                f"the route's {name} is at ({xy[0] / 1e3:.1f}, {xy[1] / 1e3:.1f}) km on the "
+                f"plane, outside the region [0, {w / 1e3:g}] x [0, {h / 1e3:g}] km"
+            )
     return MedWorld(maps, first, day, ends[0], ends[1], (w, h))
+
+
+def route_lonlat(lr) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The start and goal (lon, lat) [deg] the mission flies: ``routes[route]``."""
+    r = [float(v) for v in lr.routes[int(lr.route)]]
+    return (r[0], r[1]), (r[2], r[3])
 
 
 #: Eddies fitted per map, by (file, day): a map's detection does not depend on the mission
@@ -355,6 +368,7 @@ def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
         "sim_steps": len(flight.t),
         "compile_s": None,
         "expected_time_last_s": float(last["t_s"] + last["expected_time_s"]),
+        "route": int(cfg.scenario.long_range.route),
         "departure_day": int(world.departure_day),
         "departure_date": date,
         "speed_mps": float(cfg.scenario.speed_mps),

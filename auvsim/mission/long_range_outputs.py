@@ -52,7 +52,7 @@ def draw_map(world, flight, metrics: dict, path: Path) -> None:
     took = metrics["sim_time_s"] / 86400.0
     ax.set_title(
         f"{metrics['planner']} departing {metrics['departure_date']} at "
-        f"{metrics['speed_mps']:g} m/s: {took:.2f} days"
+        f"{metrics['speed_mps']:g} m/s, route {metrics.get('route', 0)}: {took:.2f} days"
     )
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()

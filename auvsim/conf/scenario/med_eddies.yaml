@@ -16,7 +16,7 @@ region: [210000.0, 150000.0]
 chart: null
 chart_resolution_m: 500.0  # open water: the chart only bounds the region
 speed_mps: 1.0
-start: [20000.0, 20000.0]  # overwritten from long_range.start_lonlat (kept inside the region)
+start: [20000.0, 20000.0]  # overwritten by long_range.routes[route] (checked inside the region)
 goal: [170000.0, 130000.0]
 current:
   parts: []
@@ -27,8 +27,11 @@ long_range:
   enabled: true
   file: models/currents/med_2005/dt_med_allsat_phy_l4_2005T2.nc
   origin_lonlat: [4.0, 37.3]
-  start_lonlat: [4.25, 37.48]
-  goal_lonlat: [5.95, 38.47]
+  # Start/goal pairs [lon, lat, lon, lat] (deg), about 185 km each; route picks one.
+  routes:
+    - [4.25, 37.48, 5.95, 38.47]  # 0: south-west -> north-east
+    - [4.25, 38.45, 5.95, 37.55]  # 1: north-west -> south-east (crosses route 0 mid-box)
+  route: 0
   grid_spacing_m: 5000.0
   margin_m: 40000.0
   latency_days: 1

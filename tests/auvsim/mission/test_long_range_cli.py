@@ -30,6 +30,38 @@ def test_an_out_of_range_long_range_key_is_refused(tmp_path, capsys):
     assert "scenario.long_range.step_s" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("override", "expected"),
+    [
+        ("scenario.long_range.route=2", "route 2 is not a route; accepted: 0..1"),
+        ("scenario.long_range.routes=[[4.25,37.48,5.95]]", "routes[0] must be [start lon"),
+        ("scenario.long_range.routes=[]", "routes is empty"),
+        ("scenario.long_range.routes=[[4.25,37.48,9.5,38.47]]", "goal is at"),
+    ],
+)
+def test_a_route_that_is_not_there_is_refused(tmp_path, capsys, override, expected):
+    run_dir = tmp_path / "run"
+    rc = main(["scenario=med_eddies", override, f"hydra.run.dir={run_dir}"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(err) == 1 and expected in err[0], err
+    assert not run_dir.exists()
+
+
+def test_the_route_picks_the_start_and_goal():
+    from auvsim.config.schema import compose
+    from auvsim.mission.long_range import build_med_world
+
+    worlds = [
+        build_med_world(compose(["scenario=med_eddies", f"scenario.long_range.route={r}"]))
+        for r in (0, 1)
+    ]
+    # route 0 starts in the south-west, route 1 in the north-west, both end in the east
+    assert worlds[0].start_xy[1] < 40e3 < 110e3 < worlds[1].start_xy[1]
+    assert worlds[0].goal_xy[1] > 110e3 > 40e3 > worlds[1].goal_xy[1]
+    assert worlds[0].start_xy[0] == pytest.approx(worlds[1].start_xy[0], rel=0.02)  # 4.25 E
+
+
 @pytest.mark.slow
 def test_fcp_flies_to_the_goal_and_expects_its_time(tmp_path):
     run_dir = tmp_path / "run"
