@@ -36,6 +36,7 @@ import math
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -68,6 +69,8 @@ REPO_DIR = Path(__file__).resolve().parents[2]
 class LocalCorrection:
     """An H-ADCP correction: ``dv exp(-|p - c|²/L²) exp(-(t - t0)/τ)`` for t >= t0 [m/s]."""
 
+    #: A time per point gives each point what its own time gives (elementwise arithmetic).
+    TIME_ARRAYS_EXACT: ClassVar[bool] = True
     centre_xy: tuple[float, float]
     dv_mps: tuple[float, float]
     t0_s: float

@@ -200,7 +200,9 @@ def _ground_velocity(line, xy, t, s_min, current, speed_mps, lookahead_m):
     s, _ = line.project(xy, s_min)
     target = line.at(s + lookahead_m)
     d = target - xy
-    n = math.hypot(d[0], d[1])
+    # np.hypot (the C library's), not math.hypot (CPython's own, which rounds differently in
+    # the last bit): the compiled loop calls the C library's, and must give the same track.
+    n = float(np.hypot(d[0], d[1]))
     if n < 1e-9:
         d = line.tangent[-1]
     else:
@@ -235,16 +237,35 @@ def fly_path_long_range(
     lookahead_m: float = 500.0,
     goal_xy=None,
     goal_radius_m: float = 0.0,
+    compiled: bool = True,
 ) -> LongRangeTrack:
     """Fly ``path_xy`` (n, 2) [m] from ``start_xy`` (default its first point) with the crab
     model until ``until_s`` (default: 3 x the still-water time + 1 h), the path's end or the
-    goal circle (``goal_xy``, ``goal_radius_m``)."""
+    goal circle (``goal_xy``, ``goal_radius_m``).
+
+    Through a :class:`GriddedCurrent` the loop runs compiled
+    (:func:`auvsim.vehicle.long_range_kernel.fly_gridded`, the same track to the bit);
+    ``compiled=False`` or any other field runs it here, in Python."""
     line = _Polyline(path_xy)
-    current = point_sampler(current)
     xy = np.asarray(path_xy[0] if start_xy is None else start_xy, float).copy()
     if until_s is None:
         until_s = t0_s + 3.0 * line.length / speed_mps + 3600.0
     goal = None if goal_xy is None else np.asarray(goal_xy, float)
+    if compiled and isinstance(current, GriddedCurrent):
+        from auvsim.vehicle.long_range_kernel import fly_gridded
+
+        nt = np.atleast_1d(current.t_s).size
+        ny, nx = current.y_m.size, current.x_m.size
+        grid = (
+            current.x_m, current.y_m, np.ascontiguousarray(np.atleast_1d(current.t_s), float),
+            np.ascontiguousarray(np.asarray(current.u, float).reshape(nt, ny, nx)),
+            np.ascontiguousarray(np.asarray(current.v, float).reshape(nt, ny, nx)),
+        )  # fmt: skip
+        t, rows_xy, rows_w, s, c, reached, arrival = fly_gridded(
+            line, grid, xy, t0_s, until_s, step_s, speed_mps, lookahead_m, goal, goal_radius_m
+        )
+        return LongRangeTrack(t, rows_xy, rows_w, s, c, reached, arrival)
+    current = point_sampler(current)
     rows_t, rows_xy, rows_w, rows_s, rows_c = [], [], [], [], []
     t, s_prev, reached, arrival = float(t0_s), 0.0, False, math.nan
     while t < until_s - 1e-9:
@@ -267,7 +288,7 @@ def fly_path_long_range(
         rows_c.append(cross)
         if math.isfinite(arrival):
             break
-        if s_prev >= line.length - 1e-6 or math.hypot(*(xy - line.p[-1])) < 1.0:
+        if s_prev >= line.length - 1e-6 or float(np.hypot(*(xy - line.p[-1]))) < 1.0:
             reached = True
             break
     return LongRangeTrack(

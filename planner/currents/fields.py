@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -39,6 +39,7 @@ __all__ = [
     "ZeroCurrent",
     "lamb_oseen_velocity",
     "max_speed_on_grid",
+    "time_arrays_exact",
 ]
 
 #: Column order of a vortex state row (Eq. 25): centre (m), centre velocity (m/s),
@@ -102,9 +103,22 @@ def lamb_oseen_velocity(
     return np.stack((-k * dy, k * dx), axis=-1)
 
 
+def time_arrays_exact(field: Any) -> bool:
+    """Whether ``field.velocity(xy, t)`` with a time per point (an array ``t``) gives, point
+    by point and to the bit, what a call per distinct time gives (class attribute
+    ``TIME_ARRAYS_EXACT``; a sum when all its parts do). The evaluator then makes one call
+    for all its maps. Not so for the vortex fields: their per-point times go another way
+    (``np.interp`` per column) than one time's states."""
+    if isinstance(field, SumCurrent):
+        return all(time_arrays_exact(f) for f in field.fields)
+    return bool(getattr(field, "TIME_ARRAYS_EXACT", False))
+
+
 @dataclass(frozen=True)
 class ZeroCurrent:
     """Still water."""
+
+    TIME_ARRAYS_EXACT: ClassVar[bool] = True
 
     def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
         xy = np.asarray(xy, dtype=float)
@@ -116,6 +130,7 @@ class ZeroCurrent:
 class UniformCurrent:
     """A current equal everywhere and always: ``velocity_mps`` = (u, v) [m/s]."""
 
+    TIME_ARRAYS_EXACT: ClassVar[bool] = True
     velocity_mps: tuple[float, float] = (0.0, 0.0)
 
     def velocity(self, xy: np.ndarray, t_s: float | np.ndarray = 0.0) -> np.ndarray:
@@ -443,6 +458,7 @@ class GriddedCurrent:
     axis and both components share it).
     """
 
+    TIME_ARRAYS_EXACT: ClassVar[bool] = True  # the compiled loop takes one time per point
     x_m: np.ndarray
     y_m: np.ndarray
     t_s: np.ndarray
@@ -492,13 +508,19 @@ class GriddedCurrent:
 
         xy = np.asarray(xy, dtype=float)
         shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
+        points = np.ascontiguousarray(
+            xy.reshape(-1, 2) if xy.shape[:-1] == shape else np.broadcast_to(xy, shape + (2,))
+        ).reshape(-1, 2)
+        if np.ndim(t_s) == 0:
+            times = np.array([float(t_s)])  # one time for every point
+        else:
+            times = np.ascontiguousarray(_flat_as(np.asarray(t_s, float), shape))
         out = trilinear_velocity(
             self._axes,  # type: ignore[attr-defined]
             self._values.reshape(-1, 2),  # type: ignore[attr-defined]
             self._corner_offsets,  # type: ignore[attr-defined]
-            np.ascontiguousarray(_flat_as(np.asarray(t_s, float), shape)),
-            np.ascontiguousarray(_flat_as(xy[..., 0], shape)),
-            np.ascontiguousarray(_flat_as(xy[..., 1], shape)),
+            times,
+            points,
         )
         return out.reshape(shape + (2,))
 

@@ -51,17 +51,19 @@ def _cell(axis: np.ndarray, q: float) -> tuple[int, float]:
     return i, (q - axis[i]) / (axis[i + 1] - axis[i])
 
 
-def _trilinear_loop(t_axis, y_axis, x_axis, values, offsets, t, x, y, out) -> None:
-    """``out[k] = `` the trilinear value at ``(t[k], y[k], x[k])`` -> fills out (n, 2).
+def _trilinear_loop(t_axis, y_axis, x_axis, values, offsets, t, xy, out) -> None:
+    """``out[k] = `` the trilinear value at ``(t[k], xy[k, 1], xy[k, 0])`` -> fills out (n, 2).
 
     ``values``: (nt * ny * nx, 2), the (t, y, x) grid flattened; ``offsets`` (8,): linear
-    index of corner k = (dt, dy, dx) in binary order from the cell's lower corner.
+    index of corner k = (dt, dy, dx) in binary order from the cell's lower corner; ``t``:
+    (n,) or (1,), one time for every point.
     """
     ny, nx = y_axis.shape[0], x_axis.shape[0]
-    for k in range(t.shape[0]):
-        it, wt = _cell(t_axis, t[k])
-        iy, wy = _cell(y_axis, y[k])
-        ix, wx = _cell(x_axis, x[k])
+    one_time = t.shape[0] == 1
+    for k in range(xy.shape[0]):
+        it, wt = _cell(t_axis, t[0] if one_time else t[k])
+        iy, wy = _cell(y_axis, xy[k, 1])
+        ix, wx = _cell(x_axis, xy[k, 0])
         base = (it * ny + iy) * nx + ix
         u = 0.0
         v = 0.0
@@ -86,9 +88,10 @@ if HAVE_NUMBA:
     _trilinear_compiled = numba.njit(cache=True, nogil=True)(_trilinear_loop)
 
 
-def trilinear_velocity(axes, values, offsets, t, x, y) -> np.ndarray:
-    """The compiled loop on flat float64 query arrays t, x, y (n,) -> (n, 2) [m/s]."""
+def trilinear_velocity(axes, values, offsets, t, xy) -> np.ndarray:
+    """The compiled loop on C-contiguous float64 points xy (n, 2) and times t (n,) or (1,)
+    -> (n, 2) [m/s]."""
     t_axis, y_axis, x_axis = axes
-    out = np.empty((t.shape[0], 2))
-    _trilinear_compiled(t_axis, y_axis, x_axis, values, offsets, t, x, y, out)
+    out = np.empty((xy.shape[0], 2))
+    _trilinear_compiled(t_axis, y_axis, x_axis, values, offsets, t, xy, out)
     return out

@@ -57,6 +57,7 @@ from typing import Protocol
 
 import numpy as np
 
+from planner.currents.fields import time_arrays_exact
 from planner.forecast.maps import ForecastMaps
 from planner.path.evaluate_kernel import HAVE_NUMBA, evaluate_compiled, vortex_table
 from planner.settings import EvaluatorSettings
@@ -154,6 +155,9 @@ def _current_by_map(forecast: ForecastMaps, q: np.ndarray, key: np.ndarray) -> n
     """
     flat_key = key.reshape(-1)
     flat_q = q.reshape(-1, 2)
+    if time_arrays_exact(forecast.current):  # one call, each point at its map's time
+        times = forecast.start_time_s + flat_key.astype(float) * forecast.interval_s
+        return np.asarray(forecast.current.velocity(flat_q, times)).reshape(q.shape)
     out = np.empty(flat_q.shape)
     # The points of each map, in their original order (a stable sort: the same groups a
     # boolean mask per map would give, without N passes over every point).

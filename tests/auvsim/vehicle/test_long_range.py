@@ -85,3 +85,27 @@ def test_the_compiled_projection_is_the_numpy_one_to_the_bit():
             xy = rng.normal(pts.mean(0), 3000.0, 2)
             s_min = float(rng.uniform(-100.0, 1.1 * line.length))
             assert line.project(xy, s_min) == line.project_numpy(xy, s_min)
+
+
+def test_the_compiled_flight_is_the_python_loop_to_the_bit():
+    """fly_path_long_range through a GriddedCurrent (the numba loop) against compiled=False
+    (the Python loop): steady and time-varying grids, with and without the goal circle."""
+    rng = np.random.default_rng(11)
+    x, y = np.linspace(-5e3, 3e4, 30), np.linspace(-5e3, 2e4, 25)
+    for trial in range(8):
+        nt = 1 if trial % 3 == 0 else 4
+        field = GriddedCurrent(
+            x, y, np.arange(nt) * 20000.0,
+            0.4 * rng.normal(size=(nt, 25, 30)), 0.4 * rng.normal(size=(nt, 25, 30)),
+        )  # fmt: skip
+        path = np.cumsum(rng.uniform(-200.0, 1500.0, size=(30, 2)), axis=0)
+        kwargs = dict(
+            speed_mps=(1.0, 0.4)[trial % 2], t0_s=float(rng.uniform(0.0, 5000.0)), step_s=60.0,
+            lookahead_m=1000.0, goal_xy=path[-1] if trial % 4 < 2 else None, goal_radius_m=500.0,
+        )  # fmt: skip
+        fast = fly_path_long_range(path, field, **kwargs)
+        slow = fly_path_long_range(path, field, compiled=False, **kwargs)
+        for name in ("t_s", "xy", "water_velocity", "progress_m", "cross_track_m"):
+            assert np.array_equal(getattr(fast, name), getattr(slow, name)), (trial, name)
+        assert fast.reached_end == slow.reached_end
+        assert np.array_equal(fast.arrival_t_s, slow.arrival_t_s, equal_nan=True)
