@@ -27,7 +27,7 @@ shrinks every part), with ``paper_runs`` (missions flown) and ``paper_mission``.
 departures, default the experiment's), with ``med_eddies_runs`` and ``med_eddies_errors``
 and a CPU probe (``med_eddies_cpu_probe_s``: a fixed pure-Python loop before and after).
 
-    python benchmarks/bench_experiment.py --med-eddies --no-sweeps
+    python benchmarks/bench_experiment.py --med-eddies --no-sweeps [--med-eddies-out DIR]
 """
 
 from __future__ import annotations
@@ -183,6 +183,10 @@ def main() -> None:
     ap.add_argument("--profile", type=int, default=0, help="CPU per mission part on K worlds")
     ap.add_argument("--med-eddies", action="store_true", help="also time experiment=med_eddies")
     ap.add_argument("--med-eddies-runs", type=int, default=None, help="departures")
+    ap.add_argument(
+        "--med-eddies-out", type=Path, default=None,
+        help="keep experiment=med_eddies's sweep (results.csv, summary.md) in this directory",
+    )  # fmt: skip
     args = ap.parse_args()
     if args.profile:
         return print(json.dumps({"profile": _profile(args.profile)}))
@@ -212,7 +216,8 @@ def main() -> None:
         if args.paper:
             out.update(_paper(Path(tmp) / "paper", run_fn, extra, mission, args.paper_runs))
         if args.med_eddies:
-            out.update(_med_eddies(Path(tmp) / "med_eddies", args.med_eddies_runs))
+            where = args.med_eddies_out or Path(tmp) / "med_eddies"
+            out.update(_med_eddies(where, args.med_eddies_runs))
         for backend, workers in configs:
             key = f"{backend}_w{workers}"
             d = Path(tmp) / key
