@@ -9,7 +9,13 @@ time of each model. The full hull through a gridded field costs about 1.5 ms per
 step here (the Taylor expansion of the field, 7 evaluations per 0.1 s): a 10 km leg at
 1 m/s takes minutes; the crab model, a fraction of a second.
 
-Usage: ``python benchmarks/bench_long_range.py [--speeds 1.0 0.4]``.
+``--mission`` times whole missions instead (issue 27's "one 2-day mission <= 60 s warm"):
+``python -m auvsim.run scenario=med_eddies seed=24 planner=fcp``'s mission in this process,
+first (the 91 maps read and resampled, the eddies of each map detected, numba's kernels
+loaded), then warm: the same departure again and the next day's (seed 25: one more map to
+detect), each with its planning CPU.
+
+Usage: ``python benchmarks/bench_long_range.py [--speeds 1.0 0.4] [--mission]``.
 """
 
 from __future__ import annotations
@@ -38,8 +44,14 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", type=float, nargs="+", default=[1.0, 0.4])
+    ap.add_argument("--mission", action="store_true", help="time whole med_eddies missions")
     args = ap.parse_args()
     probe0 = _cpu_probe()
+    if args.mission:
+        out = _missions()
+        out["cpu_probe_s"] = [probe0, _cpu_probe()]
+        print(json.dumps(out, indent=1))
+        return
     maps = load_altimetry_maps(
         models_dir() / "currents" / "med_2005" / "dt_med_allsat_phy_l4_2005T2.nc",
         ORIGIN_LONLAT, (-20e3, -20e3), (240e3, 180e3), 5000.0, start_time="2005-04-10",
@@ -63,6 +75,19 @@ def main() -> None:
     )
     out["cpu_probe_s"] = [probe0, _cpu_probe()]
     print(json.dumps(out, indent=1))
+
+
+def _missions() -> dict:
+    from auvsim.mission.long_range_outputs import run_from_overrides
+
+    out = {}
+    for key, seed in (("first", 24), ("warm_same_departure", 24), ("warm_next_departure", 25)):
+        t0 = time.perf_counter()
+        m = run_from_overrides(["scenario=med_eddies", f"seed={seed}", "planner=fcp"])
+        out[f"mission_{key}_s"] = round(time.perf_counter() - t0, 2)
+        out[f"mission_{key}_planning_cpu_s"] = round(m["planning_cpu_s"], 2)
+        out[f"mission_{key}_sim_days"] = round(m["sim_time_s"] / 86400.0, 2)
+    return out
 
 
 if __name__ == "__main__":
