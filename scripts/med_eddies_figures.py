@@ -6,7 +6,8 @@ From the sweep's per-run records (``results/*.json``) this writes into ``--out``
   FCP vs OCIP, oracle vs SCP, FCP vs SCP in energy; mean over departures with the 95 %
   Student-t interval, :func:`auvsim.experiment.stats.paired_difference`), FCP's
   ``|expected/flown - 1|`` (median, share within 5 %), the range of the drift per crossing,
-  and how many missions reached the goal;
+  and how many missions of each arm reached the goal (the savings pair only the departures
+  where both arms arrived: a timed-out mission has no finishing time);
 * ``saving_vs_drift.png``: FCP's saving against SCP for each departure against its drift per
   crossing in eddy radii (``displacement_delta``, the axis of ``experiment=sensitivity``'s
   ``saving_vs_displacement.png``), one colour per speed, one marker per route;
@@ -59,57 +60,79 @@ def summarise(table: dict) -> dict:
     for (speed, route), worlds in sorted(table.items(), key=lambda kv: (-kv[0][0], kv[0][1])):
         full = {s: arms for s, arms in worlds.items() if all(a in arms for a in ARMS)}
         row: dict = {"speed_mps": speed, "route": route, "departures": len(full)}
-        row["reached_goal"] = sum(
-            bool(m["reached_goal"]) for arms in worlds.values() for m in arms.values()
-        )
         row["missions"] = sum(len(arms) for arms in worlds.values())
+        # Arrivals per arm: a mission that timed out or left the region has no finishing
+        # time, so the paired savings below are over the departures where both arms arrived
+        # (the count beside each), and the non-arrivals are reported as such.
+        row["reached_goal"] = {
+            arm: [sum(bool(full[s][arm]["reached_goal"]) for s in full), len(full)] for arm in ARMS
+        }
         for treat, ref, metric in COMPARISONS:
-            r = [full[s][ref][metric] for s in sorted(full)]
-            t = [full[s][treat][metric] for s in sorted(full)]
-            d = paired_difference(r, t)
-            row[f"{treat}_vs_{ref}_{metric}"] = [
-                round(d.saving_pct, 2),
-                round(d.saving_lo_pct, 2),
-                round(d.saving_hi_pct, 2),
-            ]
+            both = [s for s in sorted(full) if _arrived(full[s], treat, ref)]
+            key = f"{treat}_vs_{ref}_{metric}"
+            row[key + "_n"] = len(both)
+            if len(both) < 2:
+                row[key] = None
+                continue
+            d = paired_difference([full[s][ref][metric] for s in both],
+                                  [full[s][treat][metric] for s in both])  # fmt: skip
+            row[key] = [round(d.saving_pct, 2), round(d.saving_lo_pct, 2),
+                        round(d.saving_hi_pct, 2)]  # fmt: skip
+        arrived = [s for s in sorted(full) if _arrived(full[s], "fcp")]
         err = np.array(
             [full[s]["fcp"]["expected_time_s"] / full[s]["fcp"]["execution_time_s"] - 1.0
-             for s in sorted(full)]
+             for s in arrived]
         )  # fmt: skip
-        row["fcp_expected_error_median_pct"] = round(100 * float(np.median(np.abs(err))), 2)
+        row["fcp_expected_error_median_pct"] = (
+            round(100 * float(np.median(np.abs(err))), 2) if err.size else None
+        )
         row["fcp_expected_within_5pct"] = [int((np.abs(err) <= 0.05).sum()), int(err.size)]
         drift = np.array([full[s]["fcp"]["displacement_delta"] for s in sorted(full)], float)
         row["drift_per_crossing"] = [round(float(np.nanmin(drift)), 2),
                                      round(float(np.nanmax(drift)), 2)]  # fmt: skip
-        days = np.array([full[s]["fcp"]["execution_time_s"] for s in sorted(full)]) / 86400.0
+        days = np.array([full[s]["fcp"]["execution_time_s"] for s in arrived]) / 86400.0
         row["fcp_days"] = [round(float(days.min()), 2), round(float(days.max()), 2)]
         out[f"{speed:g} m/s, route {route}"] = row
     return out
 
 
+def _arrived(arms: dict, *names: str) -> bool:
+    return all(bool(arms[n]["reached_goal"]) for n in names)
+
+
 def write_table(rows: dict, path: Path) -> None:
-    def ci(v):
-        return f"{v[0]:+.1f} % [{v[1]:+.1f}, {v[2]:+.1f}]"
+    def ci(r, key):
+        v, n = r[key], r[key + "_n"]
+        if v is None:
+            return f"- (n = {n})"
+        text = f"{v[0]:+.1f} % [{v[1]:+.1f}, {v[2]:+.1f}]"
+        return text if n == r["departures"] else f"{text} (n = {n})"
 
     lines = [
-        "| speed, route | departures | FCP vs SCP | FCP vs OCIP | oracle vs SCP "
-        "| FCP vs SCP, energy | FCP \\|expected/flown - 1\\|: median, within 5 % "
-        "| drift per crossing (δ) | days (FCP) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| speed, route | departures | arrived: ocip / scp / fcp / oracle | FCP vs SCP "
+        "| FCP vs OCIP | oracle vs SCP | FCP vs SCP, energy "
+        "| FCP \\|expected/flown - 1\\|: median, within 5 % | drift per crossing (δ) "
+        "| days (FCP) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name, r in rows.items():
         w = r["fcp_expected_within_5pct"]
         drift, days = r["drift_per_crossing"], r["fcp_days"]
+        arrived = " / ".join(str(r["reached_goal"][a][0]) for a in ARMS)
+        median = r["fcp_expected_error_median_pct"]
         lines.append(
-            f"| {name} | {r['departures']} | {ci(r['fcp_vs_scp_execution_time_s'])} | "
-            f"{ci(r['fcp_vs_ocip_execution_time_s'])} | "
-            f"{ci(r['oracle_vs_scp_execution_time_s'])} | {ci(r['fcp_vs_scp_energy_j'])} | "
-            f"{r['fcp_expected_error_median_pct']:.1f} %, {w[0]}/{w[1]} | "
+            f"| {name} | {r['departures']} | {arrived} | "
+            f"{ci(r, 'fcp_vs_scp_execution_time_s')} | {ci(r, 'fcp_vs_ocip_execution_time_s')} | "
+            f"{ci(r, 'oracle_vs_scp_execution_time_s')} | {ci(r, 'fcp_vs_scp_energy_j')} | "
+            f"{median if median is None else f'{median:.1f}'} %, {w[0]}/{w[1]} | "
             f"{drift[0]:.2f}-{drift[1]:.2f} | {days[0]:.2f}-{days[1]:.2f} |"
         )
     lines.append("")
     lines.append("Savings: paired over departures (reference - treatment) / reference mean, "
-                 "95 % Student-t; positive = the treatment is faster.")  # fmt: skip
+                 "95 % Student-t; positive = the treatment is faster; over the departures "
+                 "where both arms reached the goal (n given when that is not all of them). "
+                 "A mission that does not arrive timed out (8 days) or was pushed off the "
+                 "region by a current stronger than the vehicle.")  # fmt: skip
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -125,7 +148,7 @@ def draw_saving_vs_drift(table: dict, path: Path) -> None:
     for (speed, route), worlds in sorted(table.items()):
         xs, ys = [], []
         for arms in worlds.values():
-            if "fcp" in arms and "scp" in arms:
+            if "fcp" in arms and "scp" in arms and _arrived(arms, "fcp", "scp"):
                 xs.append(arms["fcp"]["displacement_delta"])
                 scp = arms["scp"]["execution_time_s"]
                 ys.append(100.0 * (scp - arms["fcp"]["execution_time_s"]) / scp)
@@ -160,7 +183,8 @@ def draw_paths(table: dict, speed: float, path: Path) -> dict:
     from auvsim.config.schema import compose
     from auvsim.mission.long_range import build_med_world, run_long_range
 
-    worlds = {s: a for s, a in table[(speed, 0)].items() if all(x in a for x in ARMS)}
+    worlds = {s: a for s, a in table[(speed, 0)].items()
+              if all(x in a for x in ARMS) and _arrived(a, "fcp", "scp")}  # fmt: skip
     saving = {s: (a["scp"]["execution_time_s"] - a["fcp"]["execution_time_s"])
               / a["scp"]["execution_time_s"] for s, a in worlds.items()}  # fmt: skip
     median = float(np.median(list(saving.values())))
@@ -180,8 +204,13 @@ def draw_paths(table: dict, speed: float, path: Path) -> dict:
         m = run_long_range(cfg, world)
         flown[arm] = float(m["execution_time_s"])
         xy = np.asarray(m["_flight"].xy) / 1e3
-        ax.plot(xy[:, 0], xy[:, 1], color=colours[arm], lw=1.6,
-                label=f"{arm}: {m['execution_time_s'] / 86400:.2f} days")  # fmt: skip
+        days = m["execution_time_s"] / 86400
+        label = (
+            f"{arm}: {days:.2f} days"
+            if m["reached_goal"]
+            else (f"{arm}: not arrived after {days:.2f} days ({str(m['failure']).split(':')[0]})")
+        )
+        ax.plot(xy[:, 0], xy[:, 1], color=colours[arm], lw=1.6, label=label)
     maps, k = world.maps, world.local(world.departure_day)
     mesh = ax.pcolormesh(maps.x_m / 1e3, maps.y_m / 1e3, maps.adt[k], cmap="RdBu_r",
                          shading="auto", zorder=0)  # fmt: skip

@@ -273,6 +273,7 @@ def _plan(arm, world, xy, t_s, cfg, fcp, rng_planner, rng_hadcp, warm):
 
 def run_long_range(cfg, world: MedWorld | None = None) -> dict:
     """Fly one long-range mission of ``cfg.planner.name`` -> metrics (and ``_flight``)."""
+    from auvsim.mission.safeguards import first_outside, left_region
     from auvsim.vehicle.long_range import fly_path_long_range, steady_shaft_power_w
     from auvsim.world.truth import RandomStreams
 
@@ -294,23 +295,43 @@ def run_long_range(cfg, world: MedWorld | None = None) -> dict:
     failure, arrival, trigger, warm = None, math.nan, "departure", None
     while True:
         result = _plan(arm, world, xy, t, cfg, fcp, rng_planner, rng_hadcp, warm)
+        expected = float(result.expected_time_s) if result.feasible else None
         flight.plans.append({"t_s": t, "cpu_s": result.cpu_s, "trigger": trigger,
-                             "expected_time_s": result.expected_time_s})  # fmt: skip
-        if not result.feasible:
+                             "feasible": bool(result.feasible), "expected_time_s": expected})  # fmt: skip
+        if result.feasible:
+            path = result.path
+            flight.paths.append(path)
+            warm = (result.population, result.costs)
+        elif flight.paths and trigger != "path_end":
+            # As the short-range mission does: a re-plan that finds nothing feasible (a
+            # current stronger than the vehicle across every candidate) keeps the path
+            # already flown, which stays valid until its end.
+            path = flight.paths[-1]
+            flight.plans[-1]["trigger"] = f"{trigger}:kept"
+        else:
             failure = f"no feasible path from ({xy[0]:.0f}, {xy[1]:.0f}) at t = {t:.0f} s"
             break
-        flight.paths.append(result.path)
-        warm = (result.population, result.costs)
         until = min((math.floor(t / DAY_S + 1e-9) + 1) * DAY_S, t_max)
         track = fly_path_long_range(
-            result.path, world.truth, speed_mps=speed, t0_s=t, until_s=until, start_xy=xy,
+            path, world.truth, speed_mps=speed, t0_s=t, until_s=until, start_xy=xy,
             step_s=float(lr.step_s), lookahead_m=float(lr.lookahead_m),
             goal_xy=world.goal_xy, goal_radius_m=float(lr.goal_radius_m),
         )  # fmt: skip
-        if len(track.t_s):
-            flight.t.extend(track.t_s.tolist())
-            flight.xy.extend(track.xy)
-            xy, t = track.xy[-1].copy(), float(track.t_s[-1])
+        leg_t, leg_xy = np.asarray(track.t_s), np.asarray(track.xy).reshape(-1, 2)
+        # A current stronger than the vehicle can push it off the planner's chart (a path
+        # along the region's edge): the run ends there, as the short-range mission's does.
+        bounds = ((0.0, 0.0), world.region)
+        i, outside = first_outside(leg_xy[:, 0], leg_xy[:, 1], bounds), None
+        if i is not None:
+            outside = left_region(leg_xy[i:, 0], leg_xy[i:, 1], leg_t[i:], bounds)
+            leg_t, leg_xy = leg_t[: i + 1], leg_xy[: i + 1]
+        if len(leg_t):
+            flight.t.extend(leg_t.tolist())
+            flight.xy.extend(leg_xy)
+            xy, t = leg_xy[-1].copy(), float(leg_t[-1])
+        if outside is not None:
+            failure = outside
+            break
         if math.isfinite(track.arrival_t_s):
             arrival = track.arrival_t_s
             break
@@ -345,7 +366,7 @@ def _eddy_scales(fcp: FCPKnowledge | None, world: MedWorld, speed_mps: float) ->
 def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
     xy = np.asarray(flight.xy)
     length = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
-    last = flight.plans[-1]
+    last = [p for p in flight.plans if p["feasible"]][-1] if flight.plans[0]["feasible"] else None
     reached = math.isfinite(arrival)
     date = str(world.maps.dates[world.local(world.departure_day)])[:10]
     return {
@@ -354,7 +375,7 @@ def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
         "seed": int(cfg.seed),
         "reached_goal": reached,
         "failure": failure,
-        "expected_time_s": float(flight.plans[0]["expected_time_s"]),
+        "expected_time_s": float(flight.plans[0]["expected_time_s"] or math.nan),
         "execution_time_s": float(end_t),
         "sim_time_s": float(end_t),
         "penalty_time_s": 0.0,
@@ -370,7 +391,9 @@ def _metrics(cfg, world, arm, flight, arrival, end_t, failure, wall0) -> dict:
         "wall_s": time.perf_counter() - wall0,
         "sim_steps": len(flight.t),
         "compile_s": None,
-        "expected_time_last_s": float(last["t_s"] + last["expected_time_s"]),
+        "expected_time_last_s": (
+            float(last["t_s"] + last["expected_time_s"]) if last is not None else math.nan
+        ),
         "route": int(cfg.scenario.long_range.route),
         "departure_day": int(world.departure_day),
         "departure_date": date,

@@ -104,6 +104,13 @@ def signals_deferred():
         raise RunInterrupted(pending[0])
 
 
+def first_outside(x: np.ndarray, y: np.ndarray, bounds) -> int | None:
+    """Index of the first of the (n,) points (x, y) [m] outside ``bounds``, or None."""
+    (x0, y0), (x1, y1) = bounds
+    out = np.flatnonzero((x < x0) | (x > x1) | (y < y0) | (y > y1))
+    return int(out[0]) if out.size else None
+
+
 def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | None:
     """The ``left_region`` failure of the first row outside ``bounds``, or None.
 
@@ -111,11 +118,10 @@ def left_region(x: np.ndarray, y: np.ndarray, t_s: np.ndarray, bounds) -> str | 
         x, y, t_s: (n,) trajectory rows of one tick [m, m, s].
         bounds: ((xmin, ymin), (xmax, ymax)) of the region [m] (``Chart.bounds``).
     """
-    (x0, y0), (x1, y1) = bounds
-    out = np.flatnonzero((x < x0) | (x > x1) | (y < y0) | (y > y1))
-    if out.size == 0:
+    i = first_outside(x, y, bounds)
+    if i is None:
         return None
-    i = int(out[0])
+    (x0, y0), (x1, y1) = bounds
     return (
         f"{LEFT_REGION}: at t = {t_s[i]:.1f} s the hull is at ({x[i]:.1f}, {y[i]:.1f}) m, outside "
         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]"

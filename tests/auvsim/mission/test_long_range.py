@@ -97,3 +97,31 @@ def test_hadcp_correction_is_the_measured_error_at_the_hull_and_fades():
     later = c.velocity(np.array([1000.0, 2000.0]), 3600.0 + CORRECTION_TIME_S)
     np.testing.assert_allclose(later, np.array([0.1, -0.05]) / np.e)
     np.testing.assert_allclose(c.velocity(np.array([1000.0, 2000.0]), 0.0), 0.0)  # not before
+
+
+def _uniform_world(u_mps: float, v_mps: float) -> MedWorld:
+    """Every daily map the same uniform stream [m/s]."""
+    world = _world()
+    maps = world.maps
+    u, v = np.full_like(maps.u, u_mps), np.full_like(maps.v, v_mps)
+    flat = AltimetryMaps(
+        maps.x_m, maps.y_m, maps.t_s, maps.adt, u, v, maps.dates, maps.origin_lonlat
+    )
+    return MedWorld(flat, 0, 6, world.start_xy, world.goal_xy, world.region)
+
+
+def test_a_current_stronger_than_the_vehicle_pushes_it_off_the_region_and_ends_the_run():
+    """A 0.4 m/s vehicle planning for still water in a 0.6 m/s southward stream: the run ends
+    at the first position south of the region (as the short-range mission's left_region),
+    not after 8 days of drifting outside the planner's chart."""
+    from auvsim.config.schema import compose
+    from auvsim.mission.long_range import run_long_range
+
+    cfg = compose(["scenario=med_eddies", "seed=6", "planner=ocip", "scenario.speed_mps=0.4"])
+    m = run_long_range(cfg, _uniform_world(0.0, -0.6))
+    xy = np.asarray(m["_flight"].xy)
+    assert not m["reached_goal"] and m["failure"].startswith("left_region: at t = ")
+    assert xy[-1, 1] < 0.0 and (xy[:-1, 1] >= 0.0).all()  # ends at the first point outside
+    # 20 km north of the edge, closing at 0.6 m/s less what the vehicle's heading takes off
+    assert 20e3 / 0.6 < m["execution_time_s"] < 20e3 / 0.2
+    assert m["execution_time_s"] == m["_flight"].t[-1]

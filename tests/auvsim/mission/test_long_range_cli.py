@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from auvsim.run import main
@@ -76,3 +77,22 @@ def test_fcp_flies_to_the_goal_and_expects_its_time(tmp_path):
     assert m["replans"] >= 1  # the map of departure day arrives en route
     for name in ("config.yaml", "trajectory.csv", "map.png"):
         assert (run_dir / name).stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_a_replan_with_nothing_feasible_keeps_the_path_it_flies():
+    """2005-05-21 at 0.4 m/s: SCP's path runs along the region's south edge, where the eddy
+    current is stronger than the vehicle; the first daily re-plan finds no feasible path, so
+    the vehicle keeps its path (as the short-range mission does) until the current pushes it
+    off the region, which ends the run."""
+    from auvsim.config.schema import compose
+    from auvsim.mission.long_range import run_long_range
+
+    cfg = compose(["scenario=med_eddies", "seed=44", "planner=scp", "scenario.speed_mps=0.4"])
+    m = run_long_range(cfg)
+    first, second = m["plans"][:2]
+    assert first["feasible"] and first["trigger"] == "departure"
+    assert not second["feasible"] and second["trigger"] == "new_map:kept"
+    assert second["expected_time_s"] is None and second["t_s"] == 86400.0
+    assert m["failure"].startswith("left_region") and m["execution_time_s"] > 86400.0
+    assert np.isfinite(m["expected_time_last_s"])  # from the last feasible plan
