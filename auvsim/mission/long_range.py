@@ -296,8 +296,10 @@ def run_long_range(cfg, world: MedWorld | None = None) -> dict:
     while True:
         result = _plan(arm, world, xy, t, cfg, fcp, rng_planner, rng_hadcp, warm)
         expected = float(result.expected_time_s) if result.feasible else None
-        flight.plans.append({"t_s": t, "cpu_s": result.cpu_s, "trigger": trigger,
-                             "feasible": bool(result.feasible), "expected_time_s": expected})  # fmt: skip
+        flight.plans.append(
+            {"t_s": t, "cpu_s": result.cpu_s, "trigger": trigger,
+             "feasible": bool(result.feasible), "expected_time_s": expected}
+        )  # fmt: skip
         if result.feasible:
             path = result.path
             flight.paths.append(path)
