@@ -43,7 +43,8 @@ def cpu_probe_s() -> float:
 
 
 def _trackers(cfg, clutter_density: float):
-    from planner.tracking.imm import IMMObstacleTracker, IMMSettings
+    from auvsim.onboard.builder import imm_settings
+    from planner.tracking.imm import IMMObstacleTracker
     from planner.tracking.tracks import ObstacleTracker, TrackerSettings
 
     obs = cfg.scenario.obstacles
@@ -54,15 +55,7 @@ def _trackers(cfg, clutter_density: float):
         p_detect=float(son.p_detect),
         clutter_density=clutter_density,
     )
-    lo, hi = (float(v) for v in obs.turn_rate_range_rad_s)
-    imm = IMMSettings.for_turn_rates(
-        lo,
-        hi,
-        float(obs.mean_straight_s),
-        float(obs.mean_turn_s),
-        float(cfg.tracker.imm_turn_rate_q),
-    )
-    return {"cv": ObstacleTracker(s), "imm": IMMObstacleTracker(s, imm)}
+    return {"cv": ObstacleTracker(s), "imm": IMMObstacleTracker(s, imm_settings(cfg))}
 
 
 def run_seed(

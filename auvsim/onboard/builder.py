@@ -65,6 +65,7 @@ __all__ = [
     "StaticSnapshot",
     "build_onboard",
     "forecast_settings",
+    "imm_settings",
     "inflate_chart",
     "make_planner",
     "planner_settings",
@@ -296,6 +297,23 @@ def _sensors(cfg: DictConfig, streams: RandomStreams) -> tuple[Sonar, HADCP]:
     return sonar, hadcp
 
 
+def imm_settings(cfg: DictConfig):
+    """The IMM's settings (issue 24) for a composed config: its Markov chain and turn-rate
+    prior match the truth's obstacles (``scenario.obstacles``), its CT mode's turn-rate noise
+    is ``tracker.imm_turn_rate_q``. Imports filterpy's side of the tracker."""
+    from planner.tracking.imm import IMMSettings
+
+    obs = cfg.scenario.obstacles
+    low, high = (float(v) for v in obs.turn_rate_range_rad_s)
+    return IMMSettings.for_turn_rates(
+        low,
+        high,
+        float(obs.mean_straight_s),
+        float(obs.mean_turn_s),
+        float(cfg.tracker.imm_turn_rate_q),
+    )
+
+
 def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     """PMHT trackers whose models match the truth (Eq. 7 intensities) and the sensors."""
     sc = cfg.scenario
@@ -308,18 +326,9 @@ def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     )
     obstacle_tracker: Tracker
     if cfg.tracker.obstacle_model == "imm":  # issue 24; filterpy is imported only here
-        from planner.tracking.imm import IMMObstacleTracker, IMMSettings
+        from planner.tracking.imm import IMMObstacleTracker
 
-        obs = sc.obstacles  # the IMM's chain and turn-rate prior match the truth's
-        low, high = (float(v) for v in obs.turn_rate_range_rad_s)
-        imm = IMMSettings.for_turn_rates(
-            low,
-            high,
-            float(obs.mean_straight_s),
-            float(obs.mean_turn_s),
-            float(cfg.tracker.imm_turn_rate_q),
-        )
-        obstacle_tracker = IMMObstacleTracker(obstacle_settings, imm)
+        obstacle_tracker = IMMObstacleTracker(obstacle_settings, imm_settings(cfg))
     else:
         obstacle_tracker = ObstacleTracker(obstacle_settings)
     vortex_tracker = VortexTracker(

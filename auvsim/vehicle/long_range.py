@@ -121,34 +121,12 @@ class _Polyline:
         return self.p[k] + self.tangent[k] * (s - self.s0[k])
 
 
-def _nearest_segment_loop(p, tangent, seg_len, s0, x, y, s_min):
-    """(segment, foot's arc on it, distance) of the nearest foot at arc >= ``s_min``; the
-    last segment with an infinite distance when none qualifies (:meth:`_Polyline.project`)."""
-    best, k_best, w_best = math.inf, -1, 0.0
-    n = seg_len.shape[0]
-    for k in range(n):
-        r0, r1 = x - p[k, 0], y - p[k, 1]
-        w = r0 * tangent[k, 0] + r1 * tangent[k, 1]
-        w = min(max(w, 0.0), seg_len[k])
-        if s0[k] + w < s_min:
-            continue
-        d = math.hypot(x - (p[k, 0] + tangent[k, 0] * w), y - (p[k, 1] + tangent[k, 1] * w))
-        if d < best:
-            best, k_best, w_best = d, k, w
-    if k_best < 0:
-        k = n - 1
-        w = (x - p[k, 0]) * tangent[k, 0] + (y - p[k, 1]) * tangent[k, 1]
-        return k, min(max(w, 0.0), seg_len[k]), math.inf
-    return k_best, w_best, best
-
-
-@functools.cache
 def _nearest_segment():
-    """The compiled :func:`_nearest_segment_loop` (numba, cached on disk; compiled on the
-    first long-range flight, so the main job never pays for it)."""
-    import numba
+    """The compiled :func:`~auvsim.vehicle.long_range_kernel.nearest_segment` (numba, cached
+    on disk; compiled on the first long-range flight, so the main job never pays for it)."""
+    from auvsim.vehicle.long_range_kernel import compiled_nearest_segment
 
-    return numba.njit(cache=True, nogil=True)(_nearest_segment_loop)
+    return compiled_nearest_segment()
 
 
 def point_sampler(current: CurrentField):

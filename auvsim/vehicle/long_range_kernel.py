@@ -18,34 +18,21 @@ import math
 
 import numpy as np
 
-__all__ = ["fly_gridded"]
+from planner.currents.gridded_kernel import count_at_most, grid_cell
 
-
-def _cell(axis, q):
-    """``point_sampler``'s cell: lower node (clipped to the last cell) and fraction."""
-    n = axis.shape[0]
-    q = min(max(q, axis[0]), axis[n - 1])
-    lo, hi = 0, n  # bisect_right
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if q < axis[mid]:
-            hi = mid
-        else:
-            lo = mid + 1
-    i = min(max(lo - 1, 0), n - 2)
-    return i, (q - axis[i]) / (axis[i + 1] - axis[i])
+__all__ = ["compiled_nearest_segment", "fly_gridded", "nearest_segment"]
 
 
 def _current(xs, ys, ts, u, v, x, y, t):
     """The gridded current at one point, as ``point_sampler``'s ``gridded`` sums it."""
-    ix, fx = _cell(xs, x)
-    iy, fy = _cell(ys, y)
+    ix, fx = grid_cell(xs, x)
+    iy, fy = grid_cell(ys, y)
     cu = 0.0
     cv = 0.0
     n_slices = 1 if ts.shape[0] == 1 else 2
     it, ft = 0, 0.0
     if n_slices == 2:
-        it, ft = _cell(ts, t)
+        it, ft = grid_cell(ts, t)
     for j in range(n_slices):
         if n_slices == 1:
             k, wt = 0, 1.0
@@ -62,8 +49,14 @@ def _current(xs, ys, ts, u, v, x, y, t):
     return cu, cv
 
 
-def _project(p, tangent, seg_len, s0, x, y, s_min):
-    """``_Polyline.project``: (arc length, signed cross-track) of the nearest foot."""
+def nearest_segment(p, tangent, seg_len, s0, x, y, s_min):
+    """(segment, foot's arc on it, distance) of the nearest foot of (x, y) on the polyline
+    at arc >= ``s_min``; the last segment with an infinite distance when none qualifies.
+
+    ``p`` (n, 2) segment starts, ``tangent`` (n, 2) unit directions, ``seg_len`` (n,) and
+    ``s0`` (n,) each segment's length and starting arc [m]. Shared by the Python flight
+    (``_Polyline.project``, compiled on its own) and this module's loop.
+    """
     best, k_best, w_best = math.inf, -1, 0.0
     n = seg_len.shape[0]
     for k in range(n):
@@ -76,11 +69,17 @@ def _project(p, tangent, seg_len, s0, x, y, s_min):
         if d < best:
             best, k_best, w_best = d, k, w
     if k_best < 0:
-        k_best = n - 1
-        w = (x - p[k_best, 0]) * tangent[k_best, 0] + (y - p[k_best, 1]) * tangent[k_best, 1]
-        w_best = min(max(w, 0.0), seg_len[k_best])
-    side = tangent[k_best, 0] * (y - p[k_best, 1]) - tangent[k_best, 1] * (x - p[k_best, 0])
-    return s0[k_best] + w_best, math.copysign(best, side)
+        k = n - 1
+        w = (x - p[k, 0]) * tangent[k, 0] + (y - p[k, 1]) * tangent[k, 1]
+        return k, min(max(w, 0.0), seg_len[k]), math.inf
+    return k_best, w_best, best
+
+
+def _project(p, tangent, seg_len, s0, x, y, s_min):
+    """``_Polyline.project``: (arc length, signed cross-track) of the nearest foot."""
+    k, w, d = nearest_segment(p, tangent, seg_len, s0, x, y, s_min)
+    side = tangent[k, 0] * (y - p[k, 1]) - tangent[k, 1] * (x - p[k, 0])
+    return s0[k] + w, math.copysign(d, side)
 
 
 def _ground_velocity(p, tangent, seg_len, s0, grid, x, y, t, s_min, speed, lookahead):
@@ -88,15 +87,7 @@ def _ground_velocity(p, tangent, seg_len, s0, grid, x, y, t, s_min, speed, looka
     xs, ys, ts, u, v = grid
     s, _ = _project(p, tangent, seg_len, s0, x, y, s_min)
     s = max(s + lookahead, 0.0)  # _Polyline.at
-    k = 0
-    lo, hi = 0, s0.shape[0]  # searchsorted(side="right")
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if s < s0[mid]:
-            hi = mid
-        else:
-            lo = mid + 1
-    k = min(lo - 1, seg_len.shape[0] - 1)
+    k = min(count_at_most(s0, s) - 1, seg_len.shape[0] - 1)
     tx = p[k, 0] + tangent[k, 0] * (s - s0[k])
     ty = p[k, 1] + tangent[k, 1] * (s - s0[k])
     d0, d1 = tx - x, ty - y
@@ -172,12 +163,21 @@ def _fly_loop(p, tangent, seg_len, s0, length, grid, x, y, t, until, step, speed
 
 @functools.cache
 def _compiled():
+    """The compiled step loop. Its helpers are rebound to their numba versions in this
+    module's namespace, which is where numba resolves the loop's global calls (each is
+    compiled on its first call, so a caller of one helper compiles only that one)."""
     import numba
 
     jit = numba.njit(cache=True, nogil=True)
-    for f in (_cell, _current, _project, _ground_velocity, _goal_entry):
+    for f in (nearest_segment, _current, _project, _ground_velocity, _goal_entry):
         globals()[f.__name__] = jit(f)
     return jit(_fly_loop)
+
+
+def compiled_nearest_segment():
+    """The numba version of :func:`nearest_segment` (``_Polyline.project``'s loop)."""
+    _compiled()
+    return globals()["nearest_segment"]
 
 
 def fly_gridded(line, grid, xy, t0_s, until_s, step_s, speed_mps, lookahead_m, goal, radius_m):

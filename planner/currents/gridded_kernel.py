@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["HAVE_NUMBA", "trilinear_velocity"]
+__all__ = ["HAVE_NUMBA", "count_at_most", "grid_cell", "trilinear_velocity"]
 
 try:
     import numba
@@ -29,21 +29,28 @@ except ImportError:  # pragma: no cover - numba is a hard dependency of the pack
     HAVE_NUMBA = False
 
 
-def _cell(axis: np.ndarray, q: float) -> tuple[int, float]:
-    """Lower node index (clipped to the last cell) and fraction of ``q`` on ``axis``."""
-    n = axis.shape[0]
-    if q < axis[0]:
-        q = axis[0]
-    if q > axis[n - 1]:
-        q = axis[n - 1]
-    lo, hi = 0, n  # bisection: the number of nodes <= q (searchsorted side="right")
+def count_at_most(axis: np.ndarray, q: float) -> int:
+    """How many of the increasing ``axis`` are <= ``q``: ``searchsorted(axis, q, "right")``
+    by bisection (numpy's searchsorted costs a compilation of its own in numba)."""
+    lo, hi = 0, axis.shape[0]
     while lo < hi:
         mid = (lo + hi) // 2
         if axis[mid] <= q:
             lo = mid + 1
         else:
             hi = mid
-    i = lo - 1
+    return lo
+
+
+def grid_cell(axis: np.ndarray, q: float) -> tuple[int, float]:
+    """Lower node index (clipped to the last cell) and fraction of ``q`` on ``axis``, the
+    query held inside the axis: the interpolation cell of one coordinate."""
+    n = axis.shape[0]
+    if q < axis[0]:
+        q = axis[0]
+    if q > axis[n - 1]:
+        q = axis[n - 1]
+    i = count_at_most(axis, q) - 1
     if i > n - 2:
         i = n - 2
     if i < 0:
@@ -61,9 +68,9 @@ def _trilinear_loop(t_axis, y_axis, x_axis, values, offsets, t, xy, out) -> None
     ny, nx = y_axis.shape[0], x_axis.shape[0]
     one_time = t.shape[0] == 1
     for k in range(xy.shape[0]):
-        it, wt = _cell(t_axis, t[0] if one_time else t[k])
-        iy, wy = _cell(y_axis, xy[k, 1])
-        ix, wx = _cell(x_axis, xy[k, 0])
+        it, wt = grid_cell(t_axis, t[0] if one_time else t[k])
+        iy, wy = grid_cell(y_axis, xy[k, 1])
+        ix, wx = grid_cell(x_axis, xy[k, 0])
         base = (it * ny + iy) * nx + ix
         u = 0.0
         v = 0.0
@@ -84,7 +91,8 @@ def _trilinear_loop(t_axis, y_axis, x_axis, values, offsets, t, xy, out) -> None
 
 _trilinear_compiled: Any = _trilinear_loop
 if HAVE_NUMBA:
-    _cell = numba.njit(cache=True, nogil=True)(_cell)
+    count_at_most = numba.njit(cache=True, nogil=True)(count_at_most)
+    grid_cell = numba.njit(cache=True, nogil=True)(grid_cell)
     _trilinear_compiled = numba.njit(cache=True, nogil=True)(_trilinear_loop)
 
 
