@@ -19,6 +19,7 @@ from auvsim.envs.loop import PlanCursor  # noqa: E402
 from auvsim.mission.metrics import METRIC_KEYS  # noqa: E402
 from auvsim.vehicle.guidance import PathFollower  # noqa: E402
 from planner.currents.fields import lamb_oseen_velocity  # noqa: E402
+from planner.forecast.providers import current_estimate_field  # noqa: E402
 
 STILL = ["scenario.current.kind=uniform", "scenario.current.velocity=[0.0,0.0]"]
 
@@ -418,9 +419,19 @@ def test_the_current_observation_is_the_forecasts_field_background_included():
     xy = np.array(obs["pose"][:2], dtype=float)[None]
     expected = maps.current.velocity(m.vehicle.position[None], m.t_s)[0]
     np.testing.assert_allclose(obs["current"], expected, rtol=1e-5, atol=1e-6)
-    # The prior is not small here, so a vortex-only estimate would miss it.
+    # The prior is not small here, so a vortex-only estimate would miss it: the observation is
+    # the vortex tracks' field plus the background, each computed here on its own.
     background = m.currents.forecast_background(m.t_s).velocity(m.vehicle.position[None], m.t_s)
     assert np.hypot(*background[0]) > 0.05
+    vortices = current_estimate_field(ob.vortex_tracker.tracks, m.t_s).velocity(
+        m.vehicle.position[None], m.t_s
+    )
+    np.testing.assert_allclose(
+        np.asarray(obs["current"]).reshape(-1, 2)[0],
+        (vortices + background)[0],
+        rtol=1e-5,
+        atol=1e-6,
+    )
     assert xy.shape == (1, 2)
     env.close()
 
