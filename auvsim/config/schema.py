@@ -246,7 +246,11 @@ def _explain_compose_error(exc: BaseException, overrides: list[str]) -> str:
     if "not in" in cause and full_key:
         return f"unknown config key {full_key!r} (see auvsim/config/schema.py for the schema)"
     if cause and full_key:
-        return f"wrong type for {full_key}: {first_line(Exception(cause))}"
+        text = f"wrong type for {full_key}: {first_line(Exception(cause))}"
+        if "(int) is incompatible with type hint 'float'" in text:
+            # OmegaConf converts a whole number to float in a flat list, not in a nested one
+            text += "; write it as a decimal number (30.0, not 30)"
+        return text
     return first
 
 

@@ -38,6 +38,7 @@ def test_an_out_of_range_long_range_key_is_refused(tmp_path, capsys):
         ("scenario.long_range.routes=[[4.25,37.48,5.95]]", "routes[0] must be [start lon"),
         ("scenario.long_range.routes=[]", "routes is empty"),
         ("scenario.long_range.routes=[[4.25,37.48,9.5,38.47]]", "goal is at"),
+        ("scenario.long_range.routes=[[4,37.48,5.95,38.47]]", "write it as a decimal number"),
     ],
 )
 def test_a_route_that_is_not_there_is_refused(tmp_path, capsys, override, expected):
