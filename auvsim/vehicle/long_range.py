@@ -121,6 +121,7 @@ class _Polyline:
         return self.p[k] + self.tangent[k] * (s - self.s0[k])
 
 
+@functools.cache
 def _nearest_segment():
     """The compiled :func:`~auvsim.vehicle.long_range_kernel.nearest_segment` (numba, cached
     on disk; compiled on the first long-range flight, so the main job never pays for it)."""
