@@ -16,7 +16,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["models_dir"]
+__all__ = ["data_file", "models_dir"]
 
 
 def models_dir() -> Path:
@@ -36,3 +36,21 @@ def models_dir() -> Path:
         f"auvsim's model files are missing: looked in {packaged} (installed package data) "
         f"and {checkout} (source checkout); reinstall auvsim"
     )
+
+
+def data_file(name: str) -> Path:
+    """A data file a config names (``scenario.current.gridded.file``,
+    ``scenario.long_range.file``), in every kind of install.
+
+    An absolute path, or a relative one that exists from the working directory, is used as
+    given; otherwise a path under ``models/`` (how the shipped scenarios name their files) is
+    looked up in :func:`models_dir`, so it is found in a wheel install run from any
+    directory. Anything else is returned as given, for the caller's "does not exist" error.
+    """
+    p = Path(name).expanduser()
+    if p.is_absolute() or p.exists():
+        return p
+    parts = p.parts
+    if parts and parts[0] == "models":
+        return models_dir().joinpath(*parts[1:])
+    return p

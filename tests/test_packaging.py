@@ -192,3 +192,26 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_an_empty_directory(tmp_p
     assert any(p.name.startswith("evaluate_kernel.") for p in before), sorted(before)
     _run(runs["open_water"][:-1] + ["hydra.run.dir=ow2"], cwd=work, env=env)
     assert cache_files() == before
+
+    # The data files a shipped scenario names as ``models/...`` (a netCDF forecast, the
+    # altimetry of issue 27) are found from an empty directory, in the wheel's package data.
+    for name, extra in (("gridded_example", []), ("med_eddies", ["seed=24", "planner=fcp"])):
+        cmd = [str(py), "-m", "auvsim.run", f"scenario={name}", *extra, "quiet=true"]
+        _run(cmd + [f"hydra.run.dir={name}"], cwd=work, env=env)
+        m = json.loads((work / name / "metrics.json").read_text())
+        assert m["scenario"] == name and m["reached_goal"] is True, m
+
+
+def test_a_data_file_named_under_models_is_found_from_any_directory(tmp_path, monkeypatch):
+    """``scenario.long_range.file: models/currents/...`` resolves into the shipped data folder
+    when the working directory is not the checkout (a wheel install run from anywhere)."""
+    import auvsim.resources as res
+
+    monkeypatch.chdir(tmp_path)
+    name = "models/currents/med_2005/dt_med_allsat_phy_l4_2005T2.nc"
+    found = res.data_file(name)
+    assert found == res.models_dir() / "currents" / "med_2005" / "dt_med_allsat_phy_l4_2005T2.nc"
+    assert found.is_file()
+    (tmp_path / "mine.nc").write_bytes(b"")
+    assert res.data_file("mine.nc") == Path("mine.nc")  # the working directory's own file
+    assert res.data_file(str(tmp_path / "x.nc")) == tmp_path / "x.nc"  # absolute: as given

@@ -35,11 +35,11 @@ import functools
 import math
 import time
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
 
+from auvsim.resources import data_file
 from planner.currents.fields import CurrentField, GriddedCurrent, SumCurrent, ZeroCurrent
 from planner.currents.gridded import AltimetryMaps, load_altimetry_maps
 
@@ -62,7 +62,6 @@ ARMS = ("ocip", "scp", "fcp", "oracle")
 HADCP_STD_MPS = 0.02
 CORRECTION_LENGTH_M = 10_000.0
 CORRECTION_TIME_S = 6 * 3600.0
-REPO_DIR = Path(__file__).resolve().parents[2]
 
 
 @dataclass(frozen=True)
@@ -139,8 +138,7 @@ def build_med_world(cfg) -> MedWorld:
     from planner.currents.altimetry import lonlat_to_tangent_plane
 
     lr = cfg.scenario.long_range
-    path = Path(str(lr.file))
-    path = path if path.is_absolute() or path.exists() else REPO_DIR / path
+    path = data_file(str(lr.file))
     with xr.open_dataset(path) as ds:
         dates = np.asarray(ds["time"].values)
     first_dep, last_dep = departure_days(lr, dates.size)

@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import functools
 import math
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
+from auvsim.resources import data_file
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
@@ -58,7 +58,6 @@ __all__ = [
 
 CURRENT_PARTS = ("vortices", "background", "tide", "gridded")
 TIDE_SHAPES = ("uniform", "coast")
-REPO_DIR = Path(__file__).resolve().parents[2]
 
 
 #: An (x, y) or (u, v) pair, as planner.currents.fields takes them.
@@ -92,13 +91,6 @@ def scenario_origin_lonlat(sc) -> tuple[float, float] | None:
     return None
 
 
-def _resolve_file(name: str) -> Path:
-    p = Path(name).expanduser()
-    if p.is_absolute() or p.exists():
-        return p
-    return REPO_DIR / p
-
-
 @functools.lru_cache(maxsize=8)
 def _load_cached(path: str, mtime: float, origin, start_time) -> GriddedCurrent:
     return load_netcdf_current(path, origin, start_time)
@@ -107,7 +99,7 @@ def _load_cached(path: str, mtime: float, origin, start_time) -> GriddedCurrent:
 def gridded_field(sc) -> GriddedCurrent:
     """The scenario's gridded part (read once per file version)."""
     g = sc.current.gridded
-    path = _resolve_file(str(g.file))
+    path = data_file(str(g.file))
     if not path.is_file():
         raise GriddedDataError(f"scenario.current.gridded.file {str(g.file)!r} does not exist")
     return _load_cached(
