@@ -64,6 +64,7 @@ import numpy as np
 
 from planner.tracking.motion_model import cv_process_noise, cv_transition, kalman_update
 from planner.tracking.pmht import pmht_weights, synthetic_measurements
+from planner.tracking.pmht_kernel import newest_scan_weights
 
 __all__ = [
     "ModeMixture",
@@ -300,8 +301,12 @@ class PMHTTracker:
     machinery for a CV centre plus optional random-walk states.
     """
 
-    def __init__(self, settings: TrackerSettings) -> None:
+    def __init__(self, settings: TrackerSettings, *, compiled: bool = True) -> None:
         self.settings = settings
+        #: The PMHT EM as one compiled loop (:mod:`planner.tracking.pmht_kernel`); False runs
+        #: its numpy reference :func:`planner.tracking.pmht.pmht_weights` (same weights to
+        #: rounding, 3-10x slower on the trackers' small windows).
+        self.compiled = compiled
         self.n_extra = len(settings.random_walk_q)
         self.n = 4 + self.n_extra
         self.dz = 2 + self.n_extra
@@ -316,6 +321,8 @@ class PMHTTracker:
         self._tracks: list[_TrackState] = []
         self._window: deque[tuple[int, float, np.ndarray]] = deque(maxlen=settings.pmht_window)
         self._serial = 0
+        self._cv_models: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._birth_gain: tuple[np.ndarray, np.ndarray] | None = None
         self.t_s: float | None = None
         #: Track id assigned to each row of the last scan (-1 = clutter / new track).
         self.last_assignment = np.zeros(0, dtype=np.intp)
@@ -449,12 +456,24 @@ class PMHTTracker:
 
     def _predict_track(self, tr: _TrackState, t_s: float) -> None:
         """Predict one track's filter to ``t_s`` (Eq. 6-7, exact for any gap)."""
-        dt = t_s - tr.t_s
-        F = cv_transition(dt, self.n_extra)
-        Q = cv_process_noise(dt, self.settings.q, self.settings.random_walk_q)
+        F, Q = self._cv_model(t_s - tr.t_s)
         tr.x = F @ tr.x
         tr.P = F @ tr.P @ F.T + Q
         tr.t_s = t_s
+
+    def _cv_model(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Φ and Q of the CV model over ``dt_s`` (Eq. 7), read-only, remembered per gap: every
+        track is predicted over the same gap each scan, and the window reuses the gaps."""
+        model = self._cv_models.get(dt_s)
+        if model is None:
+            if len(self._cv_models) >= 64:  # irregular scan times: keep the memory bounded
+                self._cv_models.clear()
+            F = cv_transition(dt_s, self.n_extra)
+            Q = cv_process_noise(dt_s, self.settings.q, self.settings.random_walk_q)
+            F.setflags(write=False)
+            Q.setflags(write=False)
+            model = self._cv_models[dt_s] = (F, Q)
+        return model
 
     def _update_track(self, tr: _TrackState, z: np.ndarray, R: np.ndarray) -> None:
         """Update one track's filter with its assigned measurement (Eq. 32-33, Joseph form)."""
@@ -494,7 +513,18 @@ class PMHTTracker:
         # the velocity: after the update the track holds z with covariance ≈ R.
         P0 = np.diag(np.full(self.n, s.init_diffuse_std**2))
         P0[2, 2] = P0[3, 3] = s.init_speed_std_mps**2
-        x, P = kalman_update(x0, P0, z, self.H, self.R if R is None else R)
+        if R is None:
+            # The settings' R: the gain and covariance of a birth depend on P0, H and R only
+            # (most births are clutter: 10 false alarms a scan), so they are computed once;
+            # x is formed as kalman_update forms it, to the same bits.
+            if self._birth_gain is None:
+                _, P_born = kalman_update(x0, P0, z, self.H, self.R)
+                S = self.H @ P0 @ self.H.T + self.R
+                self._birth_gain = (np.linalg.solve(S, self.H @ P0).T, P_born)
+            K, P_born = self._birth_gain
+            x, P = x0 + K @ (z - self.H @ x0), P_born.copy()
+        else:
+            x, P = kalman_update(x0, P0, z, self.H, R)
         tr = _TrackState(id=next(self._ids), x=x, P=P, t_s=t_s, hits=[True])
         tr.prior[serial] = (x0.copy(), P0.copy())
         tr.post[serial] = (x.copy(), P.copy())
@@ -538,16 +568,9 @@ class PMHTTracker:
         scans = list(self._window)
         W = len(scans)
         times = np.array([t for _, t, _ in scans])
-        Fs = [
-            cv_transition(times[k] - times[k - 1], self.n_extra) if k else np.eye(n)
-            for k in range(W)
-        ]
-        Qs = [
-            cv_process_noise(times[k] - times[k - 1], s.q, s.random_walk_q)
-            if k
-            else np.zeros((n, n))
-            for k in range(W)
-        ]
+        models = [self._cv_model(float(times[k] - times[k - 1])) for k in range(1, W)]
+        Fs = [np.eye(n)] + [F for F, _ in models]
+        Qs = [np.zeros((n, n))] + [Q for _, Q in models]
 
         # Anchor (prior at the first window scan of each track) and initial trajectory:
         # the filter's posteriors on old scans, its prediction on the newest.
@@ -564,6 +587,12 @@ class PMHTTracker:
                 ser = scans[k][0]
                 X[m, k], P[m, k] = tr.post[ser] if ser in tr.post else tr.prior[ser]
         # PMHT's EM over the window: the newest scan's weights (M, m_new), row = track.
+        if self.compiled:
+            return newest_scan_weights(
+                [zz for _, _, zz in scans], anchor, ax, aP, X, P, np.stack(Fs), np.stack(Qs),
+                self.R, self._meas_idx, p_detect=s.p_detect, clutter_density=s.clutter_density,
+                iterations=s.pmht_iterations,
+            )  # fmt: skip
         return pmht_weights(
             [zz for _, _, zz in scans], anchor, ax, aP, X, P, Fs, Qs, self.R, self._meas_idx,
             p_detect=s.p_detect, clutter_density=s.clutter_density, iterations=s.pmht_iterations,
@@ -573,20 +602,20 @@ class PMHTTracker:
 class ObstacleTracker(PMHTTracker):
     """Obstacle tracks ``[x, y, vx, vy]`` from sonar detections ``(m, 2)`` (Eq. 6-7, 18)."""
 
-    def __init__(self, settings: TrackerSettings | None = None) -> None:
+    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = True) -> None:
         settings = settings or TrackerSettings.paper()
         if settings.random_walk_q:
             raise ValueError("ObstacleTracker takes settings without random_walk_q")
-        super().__init__(settings)
+        super().__init__(settings, compiled=compiled)
 
 
 class VortexTracker(PMHTTracker):
     """Vortex tracks ``[x, y, vx, vy, Γ, δ]`` (Eq. 25) from H-ADCP rows ``[x, y, Γ, δ]``."""
 
-    def __init__(self, settings: TrackerSettings | None = None) -> None:
+    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = True) -> None:
         settings = settings or TrackerSettings.vortices()
         if len(settings.random_walk_q) != 2:
             raise ValueError(
                 f"VortexTracker needs random_walk_q for (Γ, δ); got {settings.random_walk_q}"
             )
-        super().__init__(settings)
+        super().__init__(settings, compiled=compiled)
