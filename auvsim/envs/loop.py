@@ -20,6 +20,8 @@ policy that reads the estimates needs).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from auvsim.mission.loop import SENSING_MODES, Mission, TickEvents
@@ -67,6 +69,11 @@ class SteppedMission(Mission):
     def start(self) -> None:
         """Pre-departure sensing, then (with a reference planner) the departure plan."""
         self.depart()
+
+    def start_steps(self) -> Iterator[bool]:
+        """:meth:`start` resumable: yields True after each pre-departure sensing second and
+        False before the departure plan (which the last resumption runs)."""
+        return self.depart_steps()
 
     @property
     def in_emergency(self) -> bool:

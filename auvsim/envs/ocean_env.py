@@ -60,11 +60,21 @@ left; ``truncated``: ``mission.max_time_s`` reached. On the last step ``info`` c
 Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
 overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
 from the environment's generator.
+
+Preparing resets: :meth:`OceanEnv.prepare_reset` does the next unseeded reset's work ahead of
+time, a slice per call (the world, the mission, then one pre-departure second of sensing),
+and that reset then finishes it; the episode is the same to the bit. A vector env's worker
+calls it while it waits for the other workers (:mod:`auvsim.envs.vector`).
 """
 
 from __future__ import annotations
 
+import copy
 import math
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -76,6 +86,9 @@ from auvsim.envs.loop import SENSING_MODES, STEERING_MODES, SteppedMission
 from auvsim.envs.spaces import ACTION_KINDS, LAND_CLEARANCE_CAP_M
 from auvsim.mission.safeguards import LEFT_REGION
 from auvsim.mission.threats import LAND_FAILURE
+
+if TYPE_CHECKING:
+    from auvsim.world.truth import TruthWorld
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
 
@@ -216,6 +229,7 @@ class AUVOceanEnv(gym.Env):
         self.observation_space = env_spaces.gym_observation_space(self.n_obstacles, g)
         self.mission: SteppedMission | None = None
         self._seeded = False
+        self._next: _PreparedEpisode | None = None  # the next episode, built ahead
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -224,20 +238,23 @@ class AUVOceanEnv(gym.Env):
         super().reset(seed=seed)
         self._seeded = True
         world_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
-        cfg = self.cfg.copy()
-        OmegaConf.update(cfg, "seed", world_seed)
         self._close_recorder()
-        self.mission = SteppedMission(
-            cfg,
-            self._world(cfg, world_seed),
-            reference_planner=self.planner is not None,
-            sensing=self.sensing,
-            steering=self.steering,
-            recorder=self._open_recorder(cfg, world_seed),
-        )
-        self.mission.start()
+        prepared, self._next = self._next, None
+        if prepared is not None and prepared.seed == world_seed and prepared.mission is not None:
+            # Built ahead by prepare_reset for this very seed: finish its departure.
+            mission = prepared.mission
+            t0 = time.perf_counter()
+            for _ in prepared.pre_departure:
+                pass
+            mission._wall0 = t0 - prepared.busy_s  # the mission's wall time: its own work
+        else:
+            cfg = self._episode_config(world_seed)
+            world = self._world(cfg, world_seed)
+            mission = self._new_mission(cfg, world, self._open_recorder(cfg, world_seed))
+            mission.start()
+        self.mission = mission
         self._ended = False
-        return self._observation(), self._info(final=self.mission.done)
+        return self._observation(), self._info(final=mission.done)
 
     def step(self, action):
         ms = self.mission
@@ -265,7 +282,60 @@ class AUVOceanEnv(gym.Env):
         self._ended = terminated or truncated
         return self._observation(), float(reward), terminated, truncated, self._info(self._ended)
 
+    def prepare_reset(self) -> bool:
+        """One slice of the next unseeded reset's work, done ahead -> whether work is left.
+
+        The next ``reset()`` without a seed (a vector env's auto-reset) starts the world of
+        the seed this env's generator will draw next; the first call draws that seed from a
+        copy of the generator and builds the world, the second builds the mission, and each
+        further call runs one second of its pre-departure sensing. The reset then finishes
+        what is left (with a reference planner, the departure plan) and the episode is the
+        one an unprepared reset gives, bit for bit: a prepared episode is used only for the
+        seed it was built for, and any reset discards it. Envs that record each episode
+        (``record=``) prepare nothing.
+        """
+        if self.record is not None or not self._seeded:
+            return False
+        t0 = time.perf_counter()
+        nxt = self._next
+        if nxt is None:
+            seed = int(copy.deepcopy(self.np_random).integers(2**31 - 1))
+            self._next = nxt = _PreparedEpisode(seed, self._episode_config(seed))
+        elif nxt.world is None:
+            nxt.world = self._world(nxt.cfg, nxt.seed)
+        elif nxt.mission is None:
+            nxt.mission = self._new_mission(nxt.cfg, nxt.world, None)
+            nxt.steps = nxt.mission.start_steps()
+        elif nxt.presensing:  # True per sensing second; False: only the departure is left
+            nxt.presensing = bool(next(nxt.pre_departure, False))
+            nxt.seconds += nxt.presensing
+        nxt.busy_s += time.perf_counter() - t0
+        return nxt.presensing
+
+    @property
+    def prepared_seconds(self) -> int:
+        """Pre-departure seconds of the next episode already run by :meth:`prepare_reset`
+        (0: nothing prepared)."""
+        return 0 if self._next is None else self._next.seconds
+
     # ------------------------------------------------------------------ internals
+    def _episode_config(self, world_seed: int) -> DictConfig:
+        """The env's configuration with ``seed`` = the episode's world seed."""
+        cfg = self.cfg.copy()
+        OmegaConf.update(cfg, "seed", world_seed)
+        return cfg
+
+    def _new_mission(self, cfg: DictConfig, world, recorder) -> SteppedMission:
+        """The episode's mission (not started)."""
+        return SteppedMission(
+            cfg,
+            world,
+            reference_planner=self.planner is not None,
+            sensing=self.sensing,
+            steering=self.steering,
+            recorder=recorder,
+        )
+
     def _live(self) -> SteppedMission:
         if self.mission is None:
             raise RuntimeError("call reset() before step()")
@@ -399,3 +469,22 @@ class AUVOceanEnv(gym.Env):
     def close(self) -> None:
         self._close_recorder()
         super().close()
+
+
+@dataclass
+class _PreparedEpisode:
+    """The next episode as :meth:`OceanEnv.prepare_reset` builds it ahead."""
+
+    seed: int
+    cfg: DictConfig
+    world: TruthWorld | None = None
+    mission: SteppedMission | None = None
+    steps: Iterator[bool] | None = None  # the mission's departure, resumable
+    presensing: bool = True
+    seconds: int = 0  # pre-departure sensing seconds run
+    busy_s: float = 0.0  # wall seconds of the slices (the mission's own work)
+
+    @property
+    def pre_departure(self) -> Iterator[bool]:
+        assert self.steps is not None
+        return self.steps

@@ -43,6 +43,7 @@ import contextlib
 import functools
 import math
 import time
+from collections.abc import Iterator
 from typing import cast
 
 import numpy as np
@@ -238,10 +239,18 @@ class Mission:
 
     def depart(self) -> None:
         """Pre-departure sensing, then (when planning) the departure plan."""
+        for _ in self.depart_steps():
+            pass
+
+    def depart_steps(self) -> Iterator[bool]:
+        """:meth:`depart` a pre-departure second at a time: yields True after each sensing
+        tick and False once the sensing is over, before the departure (the plan), so a
+        caller may spread the work (the vector env's waiting worker prepares its next
+        episode with it, :mod:`auvsim.envs.vector`); exhausting it is :meth:`depart`."""
         self._wall0 = time.perf_counter()
         self.tap.setup(self.world.chart, self.start_xy, self.goal)
-        with self._timed("sensing_tracking"):
-            self._presense()
+        yield from self._presense_steps()
+        yield False
         self.steering.start()
         if self.planning:
             first = self._plan(0.0, "departure")
@@ -397,7 +406,14 @@ class Mission:
             )
 
     def _presense(self) -> None:
-        """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``.
+        """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``
+        (:meth:`_presense_steps` run to the end)."""
+        for _ in self._presense_steps():
+            pass
+
+    def _presense_steps(self) -> Iterator[bool]:
+        """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``, yielding
+        after each tick (each tick's work timed as ``sensing_tracking``, the pauses not).
 
         The vehicle holds station and turns its H-ADCP beam over ``presense_bearings``
         bearings during each H-ADCP period; the vortices seen on any bearing form that
@@ -416,17 +432,19 @@ class Mission:
         t = -float(self.ms.presense_s)
         bar = safeguards.presense_progress(-t, self.progress)
         while t < 0.0:
-            if bar is not None:
-                bar.update(TICK_S)
-            if ob.sonar.due(t):
-                self._scan_obstacles(t, xy, heading0)
-            if ob.hadcp.due(t):
-                # One row per vortex seen on any bearing (CurrentSensing.vortex_scan).
-                scan = self.currents.vortex_scan(t, xy, bearings, ob.vortex_tracker.tracks)
-                ob.vortex_tracker.step(
-                    t, scan, seen, measurement_covs=self.currents.last_measurement_covs
-                )
-            t += TICK_S
+            with self._timed("sensing_tracking"):
+                if bar is not None:
+                    bar.update(TICK_S)
+                if ob.sonar.due(t):
+                    self._scan_obstacles(t, xy, heading0)
+                if ob.hadcp.due(t):
+                    # One row per vortex seen on any bearing (CurrentSensing.vortex_scan).
+                    scan = self.currents.vortex_scan(t, xy, bearings, ob.vortex_tracker.tracks)
+                    ob.vortex_tracker.step(
+                        t, scan, seen, measurement_covs=self.currents.last_measurement_covs
+                    )
+                t += TICK_S
+            yield True
         if bar is not None:
             bar.close()
 

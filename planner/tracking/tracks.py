@@ -323,6 +323,7 @@ class PMHTTracker:
         self._serial = 0
         self._cv_models: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._birth_gain: tuple[np.ndarray, np.ndarray] | None = None
+        self._scan_d2 = np.zeros((0, 0))  # gate distances (tracks, rows) of the last scan
         self.t_s: float | None = None
         #: Track id assigned to each row of the last scan (-1 = clutter / new track).
         self.last_assignment = np.zeros(0, dtype=np.intp)
@@ -406,12 +407,17 @@ class PMHTTracker:
             visible = np.ones(len(self._tracks), dtype=bool)
         s = self.settings
         survivors: list[_TrackState] = []
+        survivor_rows: list[int] = []
         ids_by_old: dict[int, int] = {}
+        row_of: dict[int, int] = {}  # track index -> its (first) assigned measurement row
+        for r, j in enumerate(assigned.tolist()):
+            if j >= 0:
+                row_of.setdefault(j, r)
         for j, tr in enumerate(self._tracks):
-            rows = np.flatnonzero(assigned == j)
-            if rows.size:
-                R = self.R if measurement_covs is None else measurement_covs[rows[0]]
-                self._update_track(tr, z[rows[0]], R)
+            taken = row_of.get(j)
+            if taken is not None:
+                R = self.R if measurement_covs is None else measurement_covs[taken]
+                self._update_track(tr, z[taken], R)
                 tr.hits.append(True)
                 tr.misses = 0
             else:  # a miss: the prediction stands
@@ -432,17 +438,20 @@ class PMHTTracker:
             if pos_var > s.max_position_var_m2:
                 continue
             survivors.append(tr)
+            survivor_rows.append(j)
             ids_by_old[j] = tr.id  # the surviving track's identity by its row this scan
         self._tracks = list(survivors)
 
         # New tentative tracks from measurements no track took and no track gates.
         births = np.flatnonzero(assigned < 0)
         if births.size and survivors:
-            d2 = self._gate_d2(survivors, z[births])
+            # The survivors' gates on this scan, from the association's distances (the same
+            # predictions and measurements; each entry is computed on its own).
+            d2 = self._scan_d2[np.array(survivor_rows)][:, births]
             births = births[~np.any(d2 <= self._gate, axis=0)]
-        for r in births:
-            R_r = None if measurement_covs is None else measurement_covs[r]
-            self._tracks.append(self._birth(float(t_s), serial, z[r], R_r))
+        for b in births:
+            R_r = None if measurement_covs is None else measurement_covs[b]
+            self._tracks.append(self._birth(float(t_s), serial, z[b], R_r))
 
         # Report the assignment by track id.
         out = np.full(z.shape[0], -1, dtype=np.intp)
@@ -549,7 +558,7 @@ class PMHTTracker:
         self.last_weights = np.vstack([1.0 - w_new.sum(axis=0, keepdims=True), w_new])
         # Eq. 18: each measurement to its most probable source (clutter included), within
         # the gate of that track's filter prediction; one measurement per track per scan.
-        d2 = self._gate_d2(tracks, z_new)
+        d2 = self._scan_d2 = self._gate_d2(tracks, z_new)
         best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
         assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
         for m in range(len(tracks)):
