@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
-from typing import Any
+from typing import Any, cast
 
 from gymnasium.vector import AsyncVectorEnv
 
@@ -51,9 +51,10 @@ def make_vector_env(
     if not (isinstance(num_envs, int) and num_envs >= 1):
         raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
     make = partial(_make_env, scenario, env_kwargs)
-    return AsyncVectorEnv(
-        [make] * num_envs, context=context, worker=preparing_worker if prepare_resets else None
-    )
+    # Gymnasium's annotation of `worker` names 6 arguments; it calls it with the 8 of
+    # its own _async_worker, which preparing_worker takes.
+    worker = cast(Any, preparing_worker) if prepare_resets else None
+    return AsyncVectorEnv([make] * num_envs, context=context, worker=worker)
 
 
 def _make_env(scenario: str, env_kwargs: dict[str, Any]):
@@ -82,7 +83,7 @@ def preparing_worker(
         return env
 
     _async_worker(
-        index, make, _PreparingPipe(pipe, made), parent_pipe, shared_memory, error_queue,
+        index, make, cast(Any, _PreparingPipe(pipe, made)), parent_pipe, shared_memory, error_queue,
         autoreset_mode, semaphore,
     )  # fmt: skip
 
