@@ -148,19 +148,49 @@ THREAD_VARIABLES = (
 )
 
 
-def _vector(scenario, period, steps, n, spawn_one_thread=False):
-    from functools import partial
-
-    from gymnasium.vector import AsyncVectorEnv
-
+def _policy_for(space):
     from auvsim.envs import GreedyHeadingPolicy
+
+    return GreedyHeadingPolicy(space)
+
+
+def _same_worlds(scenario, period, steps, seeds=(0, 1)):
+    """The vector env's envs one after the other in this process: each from ``reset(seed=s)``
+    then unseeded auto-resets (the worlds the vector env flies), ``steps`` steps each, resets
+    included -> steps per wall second."""
+    wall = 0.0
+    for s in seeds:
+        wall += _loop_seconds(scenario, period, steps, s)
+    return round(len(seeds) * steps / wall, 1)
+
+
+def _loop_seconds(scenario, period, steps, seed):
+    """Wall seconds of ``steps`` steps of one env from ``reset(seed=seed)``, auto-resets
+    (unseeded) included."""
+    env = _make(scenario, period, None)
+    policy = _policy_for(env.action_space)
+    obs, _ = env.reset(seed=seed)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        obs, _, term, trunc, _ = env.step(policy(obs))
+        if term or trunc:
+            obs, _ = env.reset()
+    return time.perf_counter() - t0
+
+
+def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False):
+    """``n`` envs in ``AsyncVectorEnv`` workers (auvsim.envs.vector.make_vector_env), reset
+    with seeds 0..n-1, ``steps`` vector steps (auto-resets included) -> steps/s of all envs."""
+    from auvsim.envs.vector import make_vector_env
 
     saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
     if spawn_one_thread:  # read by the spawned workers' numpy/numba at their import
         os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))
-    make = partial(_make, scenario, period, None)
     try:
-        venv = AsyncVectorEnv([make] * n, context="spawn" if spawn_one_thread else None)
+        venv = make_vector_env(
+            n, scenario, prepare_resets=prepare, context="spawn" if spawn_one_thread else None,
+            decision_period_s=period,
+        )  # fmt: skip
     finally:
         for k, v in saved.items():
             if v is None:
@@ -168,20 +198,69 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False):
             else:
                 os.environ[k] = v
     try:
-        policy = GreedyHeadingPolicy(venv.single_action_space)
+        policy = _policy_for(venv.single_action_space)
         obs, _ = venv.reset(seed=list(range(n)))
-        obs, *_ = venv.step(policy(obs))
         t0 = time.perf_counter()
         for _ in range(steps):
             obs, *_ = venv.step(policy(obs))
         wall = time.perf_counter() - t0
     finally:
         venv.close()
-    total = steps * n
+    return round(steps * n / wall, 1)
+
+
+def _independent_worker(scenario, period, steps, seed, start, out):
+    start.wait()
+    out.put(_loop_seconds(scenario, period, steps, seed))
+
+
+def _independent(scenario, period, steps, seeds=(0, 1)):
+    """Each env in a process of its own with its own policy loop (how dm_env actors run, no
+    vector env between them): the same worlds as :func:`_same_worlds`, started together ->
+    steps/s of all envs over the slower one's wall time."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    start, out = ctx.Event(), ctx.Queue()
+    procs = [
+        ctx.Process(target=_independent_worker, args=(scenario, period, steps, s, start, out))
+        for s in seeds
+    ]
+    for p in procs:
+        p.start()
+    time.sleep(1.0)  # both built their envs' modules (fork: already imported)
+    start.set()
+    walls = [out.get() for _ in procs]
+    for p in procs:
+        p.join()
+    return round(len(seeds) * steps / max(walls), 1)
+
+
+def _median(xs):
+    import statistics
+
+    return round(statistics.median(xs), 2)
+
+
+def _vector_rounds(scenario, period, steps, rounds):
+    """Interleaved rounds of: the two envs one after the other here, the 2-process vector env
+    with Gymnasium's worker and with the preparing worker, and two independent processes;
+    each round's ratios over the first (this machine's speed moves within minutes)."""
+    rows = {"same_worlds_single": [], "plain": [], "preparing": [], "independent": []}
+    for _ in range(rounds):
+        rows["same_worlds_single"].append(_same_worlds(scenario, period, steps))
+        rows["plain"].append(_vector(scenario, period, steps, 2))
+        rows["preparing"].append(_vector(scenario, period, steps, 2, prepare=True))
+        rows["independent"].append(_independent(scenario, period, steps))
+    base = rows["same_worlds_single"]
+    ratios = {
+        k: [round(v / b, 2) for v, b in zip(rows[k], base, strict=True)]
+        for k in ("plain", "preparing", "independent")
+    }
     return {
-        "steps_per_s": round(total / wall, 1),
-        "rtf": round(total * period / wall, 1),
-        "wall_s": round(wall, 2),
+        "steps_per_s": rows,
+        "over_single": ratios,
+        "median_over_single": {k: _median(v) for k, v in ratios.items()},
     }
 
 
@@ -191,46 +270,56 @@ def main() -> None:
     ap.add_argument("--scenario", default="open_water")
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--period", type=float, default=5.0)
+    ap.add_argument(
+        "--rounds", type=int, default=5, help="rounds of the default env and vector rows"
+    )
     args = ap.parse_args()
+    if args.steps < 10 or args.rounds < 1 or not args.period >= 1.0:
+        ap.error("--steps must be >= 10, --rounds >= 1 and --period >= 1")
     from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy
 
     probe_before = cpu_probe_s()
-    single = _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+    singles = [
+        _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+        for _ in range(args.rounds)
+    ]
+    single = singles[0]
     quiet = _single(
         args.scenario, args.period, args.steps, None, GreedyHeadingPolicy, sensing="duty_cycle"
     )
     duty = _single(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     dm_single = _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
-    vec = _vector(args.scenario, args.period, args.steps // 2, 2)
-    vec_spawn = _vector(args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True)
+    vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
+    spawn = _vector(
+        args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True, prepare=True
+    )
     physics = _physics_only(args.scenario, args.period, args.steps)
+    single_cpu = [r["rtf_cpu"] for r in singles]
     out = {
         "scenario": args.scenario,
         "decision_period_s": args.period,
+        "rounds": args.rounds,
         "single": single,
+        "single_rtf_cpu_rounds": single_cpu,
+        "single_rtf_cpu_median": _median(single_cpu),
         "single_sensors_duty_cycle": quiet,
         "single_fcp_plan_following": duty,
-        "vector_2proc": vec,
-        "vector_over_single": round(vec["steps_per_s"] / single["steps_per_s"], 2),
-        "vector_over_single_with_resets": round(
-            vec["steps_per_s"] / single["steps_per_s_with_resets"], 2
-        ),
-        "vector_2proc_spawn_1thread": vec_spawn,
-        "vector_spawn_1thread_over_single_with_resets": round(
-            vec_spawn["steps_per_s"] / single["steps_per_s_with_resets"], 2
-        ),
+        "vector_2proc": vector,
+        "vector_2proc_spawn_1thread_preparing_steps_per_s": spawn,
         "dm_control_single": dm_single,
         "dm_control_fcp_plan_following": dm_duty,
         "dm_control_over_gymnasium_cpu": round(dm_single["rtf_cpu"] / single["rtf_cpu"], 3),
         "dm_control_over_gymnasium_fcp_cpu": round(dm_duty["rtf_cpu"] / duty["rtf_cpu"], 3),
+        "dm_control_meets_target_cpu": dm_single["rtf_cpu"] >= 1000.0,
         "dm_control_fcp_meets_target_cpu": dm_duty["rtf_cpu"] >= 1000.0,
         "physics_only": physics,
         "single_over_physics_only_cpu": round(single["rtf_cpu"] / physics["rtf_cpu"], 2),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "cpu_probe_s": [probe_before, cpu_probe_s()],
         "target_rtf": 1000.0,
-        "single_meets_target_cpu": single["rtf_cpu"] >= 1000.0,
+        "single_meets_target_cpu_median": _median(single_cpu) >= 1000.0,
+        "target_vector_over_single": 1.7,
     }
     print(json.dumps(out))
 

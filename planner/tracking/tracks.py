@@ -561,11 +561,11 @@ class PMHTTracker:
         d2 = self._scan_d2 = self._gate_d2(tracks, z_new)
         best = np.argmax(self.last_weights, axis=0) - 1  # -1 = clutter
         assigned = np.full(z_new.shape[0], -1, dtype=np.intp)
-        for m in range(len(tracks)):
-            g = self._gate if tracks[m].confirmed else self._tentative_gate
-            rows = np.flatnonzero((best == m) & (d2[m] <= g))
-            if rows.size:
-                assigned[rows[np.argmax(w_new[m, rows])]] = m
+        gates = np.array([self._gate if t.confirmed else self._tentative_gate for t in tracks])
+        candidate = (best[None, :] == np.arange(len(tracks))[:, None]) & (d2 <= gates[:, None])
+        for m in np.flatnonzero(candidate.any(axis=1)).tolist():  # tracks with a candidate
+            rows = np.flatnonzero(candidate[m])
+            assigned[rows[np.argmax(w_new[m, rows])]] = m
         return assigned
 
     def _newest_weights(self, z_new: np.ndarray) -> np.ndarray:
@@ -574,6 +574,8 @@ class PMHTTracker:
         s = self.settings
         tracks = self._tracks
         M, n = len(tracks), self.n
+        if z_new.shape[0] == 0:  # no returns to weigh (the EM's answer is empty)
+            return np.zeros((M, 0))
         scans = list(self._window)
         W = len(scans)
         times = np.array([t for _, t, _ in scans])
