@@ -40,6 +40,7 @@ an IMM is asked for (``tracker.obstacle_model=imm``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import cast
 
@@ -155,10 +156,10 @@ def ct_step(x: np.ndarray, dt_s: float) -> np.ndarray:
     ``vx' = c vx - s vy``, ``vy' = s vx + c vy``, ``ω' = ω`` (ω > 0 turns counter-clockwise;
     the limit ω -> 0, taken by its series below ``|ωT| < 1e-4``, is the CV step).
     """
-    px, py, vx, vy, w = (float(v) for v in x)
+    px, py, vx, vy, w = np.asarray(x, dtype=float).tolist()
     T = float(dt_s)
     wT = w * T
-    s, c = np.sin(wT), np.cos(wT)
+    s, c = math.sin(wT), math.cos(wT)  # the sigma points call this 10 times per prediction
     if abs(wT) < 1e-4:
         a, b = T * (1.0 - wT * wT / 6.0), 0.5 * w * T * T  # sin(ωT)/ω, (1 - cos ωT)/ω
     else:
@@ -168,7 +169,44 @@ def ct_step(x: np.ndarray, dt_s: float) -> np.ndarray:
     )
 
 
-class ConstantVelocityKF(KalmanFilter):
+def innovation_log_likelihood(y: np.ndarray, S: np.ndarray) -> float:
+    """log N(y; 0, S) of a 2-D innovation y (2,) with covariance S (2, 2), in closed form.
+
+    ``-½ (2 log 2π + log det S + yᵀ S⁻¹ y)``: what filterpy's ``log_likelihood`` returns
+    through scipy's ``multivariate_normal.logpdf`` (an eigendecomposition per call, a sixth of
+    the IMM's scan time), to rounding; an S that is not positive definite goes to scipy's
+    pseudo-determinant as before.
+    """
+    a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
+    det = a * d - b * c
+    if not (det > 0.0 and a > 0.0 and math.isfinite(det)):
+        from filterpy.stats import logpdf
+
+        return float(logpdf(x=y, cov=S))
+    y0, y1 = float(y[0]), float(y[1])
+    maha = (d * y0 * y0 - (b + c) * y0 * y1 + a * y1 * y1) / det
+    return -0.5 * (2.0 * _LOG_2PI + math.log(det) + maha)
+
+
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+class _ClosedFormLikelihood:
+    """The 2-D closed form for filterpy's ``log_likelihood`` (mixed into both mode filters;
+    filterpy resets ``_log_likelihood`` to None at every update)."""
+
+    _log_likelihood: float | None
+    y: np.ndarray
+    S: np.ndarray
+
+    @property
+    def log_likelihood(self) -> float:
+        if self._log_likelihood is None:
+            self._log_likelihood = innovation_log_likelihood(np.asarray(self.y).reshape(-1), self.S)
+        return self._log_likelihood
+
+
+class ConstantVelocityKF(_ClosedFormLikelihood, KalmanFilter):
     """Mode 0: filterpy's linear Kalman filter with Eq. 7 and the turn-rate prior reset."""
 
     def __init__(self, q: float, turn_rate_std: float) -> None:
@@ -185,7 +223,7 @@ class ConstantVelocityKF(KalmanFilter):
         self.F, self.Q = F, Q
 
 
-class CoordinatedTurnUKF(UnscentedKalmanFilter):
+class CoordinatedTurnUKF(_ClosedFormLikelihood, UnscentedKalmanFilter):
     """Mode 1: filterpy's UKF with the exact CT step (:func:`ct_step`) on Julier's sigma
     points (κ = 0: 2n points at ±√n σ, equal positive weights).
 
@@ -232,7 +270,21 @@ class TimedIMM(IMMEstimator):
         self._compute_mixing_probabilities()  # filterpy's mixing, for this interval's M
         for f in self.filters:
             f.set_interval(dt_s)
-        self.predict()
+        # filterpy's IMM.predict, step for step, without its combined estimate under the old
+        # probabilities (recomputed below under c̄, so it was work thrown away).
+        mixed = []
+        for w in self.omega.T:
+            x = np.zeros(self.x.shape)
+            for kf, wj in zip(self.filters, w, strict=True):
+                x += kf.x * wj
+            P = np.zeros(self.P.shape)
+            for kf, wj in zip(self.filters, w, strict=True):
+                y = kf.x - x
+                P += wj * (np.outer(y, y) + kf.P)
+            mixed.append((x, P))
+        for f, (x, P) in zip(self.filters, mixed, strict=True):
+            f.x, f.P = x, P
+            f.predict()
         self.mu = self.cbar.copy()
         self._compute_state_estimate()  # filterpy's combined estimate, weighed by c̄
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()

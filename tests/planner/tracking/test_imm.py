@@ -14,6 +14,7 @@ from planner.tracking.imm import (
     IMMSettings,
     TimedIMM,
     ct_step,
+    innovation_log_likelihood,
     markov_transition,
     mixture_from_modes,
     new_imm,
@@ -84,6 +85,39 @@ def test_one_imm_step_equals_the_hand_computed_two_model_case():
     np.testing.assert_allclose(imm.x, x, rtol=1e-10)
     np.testing.assert_allclose(imm.P, P, rtol=1e-9)
     assert abs(mu_post[1] - cbar[1]) > 0.02  # the measurement moved the mode probabilities
+
+
+def test_the_closed_form_innovation_likelihood_is_scipys_gaussian():
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        A = rng.normal(size=(2, 2))
+        S = A @ A.T + rng.uniform(0.01, 10.0) * np.eye(2)
+        y = rng.normal(size=2) * rng.uniform(0.1, 30.0)
+        want = multivariate_normal.logpdf(y, np.zeros(2), S)
+        assert innovation_log_likelihood(y, S) == pytest.approx(want, rel=1e-12, abs=1e-12)
+    # not positive definite: scipy's pseudo-determinant, as filterpy gave
+    from filterpy.stats import logpdf
+
+    singular = np.array([[1.0, 1.0], [1.0, 1.0]])
+    assert innovation_log_likelihood(np.array([0.3, 0.3]), singular) == logpdf(
+        x=np.array([0.3, 0.3]), cov=singular
+    )
+
+
+def test_both_mode_filters_report_the_likelihood_of_their_innovation():
+    imm = new_imm(
+        0.1, IMMSettings(), np.array([[0, 0, 1, 0, 0], [0, 0, 1, 0, 0.02]], float),
+        np.stack([np.eye(5), np.eye(5)]), np.array([0.8, 0.2]),
+    )  # fmt: skip
+    for f in imm.filters:
+        f.R = np.eye(2) * 2.0
+    imm.predict_over(5.0)
+    imm.update(np.array([5.5, 0.7]))
+    for f in imm.filters:
+        want = multivariate_normal.logpdf(np.ravel(f.y), np.zeros(2), f.S)
+        assert f.log_likelihood == pytest.approx(want, rel=1e-12)
+        assert f.likelihood == pytest.approx(np.exp(want), rel=1e-12)
+    assert imm.likelihood[0] != imm.likelihood[1]
 
 
 def test_markov_transition_is_the_matrix_exponential_of_the_chain():
