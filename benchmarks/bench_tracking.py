@@ -4,7 +4,9 @@ Scenario: 5 CV obstacles inside a 300 m sonar disk, Pd 0.9, 10 clutter points pe
 2 s scans; after a 50-scan warm-up the tracker is timed over 200 scans. The forecast
 series is 30 maps (T_s = 50 s) of the 5 confirmed obstacle tracks plus 4 vortex tracks,
 exact no-fly radius. The single-scan association (pmht_window = 1) is timed side by side
-in the same run, as the ratio ``scan_ms / scan_ms_window1``.
+in the same run, as the ratio ``scan_ms / scan_ms_window1``. ``scan_ms`` runs the EM compiled
+(:mod:`planner.tracking.pmht_kernel`); ``scan_ms_numpy_em`` is the same tracker on its numpy
+reference (``compiled=False``), interleaved with it in three rounds (medians).
 
 Issue 24: ``imm_scan_ms`` is the IMM tracker (filterpy's IMM of a CV Kalman filter and a
 coordinated-turn UKF per track, ``planner.tracking.imm``) on the same scans in the same run
@@ -52,14 +54,16 @@ def cpu_probe_s() -> float:
     return time.perf_counter() - t0
 
 
-def time_scans(window: int, warm: int = 50, n: int = 200, model: str = "cv") -> tuple[float, int]:
+def time_scans(
+    window: int, warm: int = 50, n: int = 200, model: str = "cv", compiled: bool = True
+) -> tuple[float, int]:
     s = TrackerSettings(clutter_density=10.0 / (np.pi * 300.0**2), pmht_window=window)
     if model == "imm":
         from planner.tracking.imm import IMMObstacleTracker
 
         trk = IMMObstacleTracker(s)
     else:
-        trk = ObstacleTracker(s)
+        trk = ObstacleTracker(s, compiled=compiled)
     scans = _scans(0, warm + n)
     for t, z in scans[:warm]:
         trk.step(t, z)
@@ -121,9 +125,18 @@ def time_cv_filter(reps: int = 2000) -> tuple[float, float]:
 
 
 def main() -> None:
+    import statistics
+
     probe0 = cpu_probe_s()
-    scan_ms, n_tracks = time_scans(window=4)
-    imm_ms, imm_tracks = time_scans(window=4, model="imm")
+    time_scans(window=4, warm=5, n=5)  # compile / load the EM kernel outside the timing
+    rounds = [
+        (time_scans(window=4), time_scans(window=4, compiled=False), time_scans(4, model="imm"))
+        for _ in range(3)
+    ]  # interleaved: the three trackers' scan times in the same minutes, medians below
+    scan_ms = statistics.median(r[0][0] for r in rounds)
+    numpy_ms = statistics.median(r[1][0] for r in rounds)
+    imm_ms = statistics.median(r[2][0] for r in rounds)
+    n_tracks, imm_tracks = rounds[0][0][1], rounds[0][2][1]
     scan1_ms, _ = time_scans(window=1)
     forecast_ms = time_forecast()
     hand_us, filterpy_us = time_cv_filter()
@@ -131,6 +144,8 @@ def main() -> None:
     print(
         json.dumps(
             {
+                "scan_ms_numpy_em": round(numpy_ms, 3),
+                "compiled_em_speedup": round(numpy_ms / scan_ms, 2),
                 "scan_ms": round(scan_ms, 3),
                 "imm_scan_ms": round(imm_ms, 3),
                 "imm_over_cv": round(imm_ms / scan_ms, 2),
