@@ -230,6 +230,7 @@ class AUVOceanEnv(gym.Env):
         self.mission: SteppedMission | None = None
         self._seeded = False
         self._next: _PreparedEpisode | None = None  # the next episode, built ahead
+        self._world_seed = int(self.cfg.seed)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -253,6 +254,7 @@ class AUVOceanEnv(gym.Env):
             mission = self._new_mission(cfg, world, self._open_recorder(cfg, world_seed))
             mission.start()
         self.mission = mission
+        self._world_seed = world_seed  # for info (a config lookup costs 50 us a step)
         self._ended = False
         return self._observation(), self._info(final=mission.done)
 
@@ -434,7 +436,7 @@ class AUVOceanEnv(gym.Env):
             "t_s": ms.t_s,
             "emergency": ms.in_emergency,
             "replans": max(0, len(ms.plans) - 1),
-            "world_seed": int(ms.cfg.seed),
+            "world_seed": self._world_seed,
         }
         if final:
             name = self.planner if self.planner is not None else "policy"
