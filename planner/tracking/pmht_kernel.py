@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -90,198 +90,88 @@ def lu_solve(LU: np.ndarray, piv: np.ndarray, B: np.ndarray) -> None:
             B[r, j] = s / LU[r, r]
 
 
-def _e_step(zall, scan_of, anchor, X, P, R, idx, log_pd, log_c, w):
-    """Fill ``w`` (M, L) with the posterior weights of every measurement to every track."""
-    M, W = X.shape[0], X.shape[1]
-    L, dz = zall.shape[0], zall.shape[1]
-    Sinv = np.zeros((M, W, dz, dz))
-    logdet = np.zeros((M, W))
-    S = np.empty((dz, dz))
-    piv = np.empty(dz, dtype=np.int64)
-    for m in range(M):
-        for k in range(anchor[m], W):
-            for a in range(dz):
-                for b in range(dz):
-                    S[a, b] = P[m, k, idx[a], idx[b]] + R[a, b]
-            logdet[m, k] = lu_factor(S, piv)
-            inv = np.zeros((dz, dz))
-            for a in range(dz):
-                inv[a, a] = 1.0
-            lu_solve(S, piv, inv)
-            Sinv[m, k] = inv
-    nu = np.empty(dz)
-    ll = np.empty((M, L))
-    for m in range(M):
-        for r in range(L):
-            k = scan_of[r]
-            if k < anchor[m]:
-                ll[m, r] = -np.inf
-                continue
-            for a in range(dz):
-                nu[a] = zall[r, a] - X[m, k, idx[a]]
-            maha = 0.0
-            for a in range(dz):
-                s = 0.0
-                for b in range(dz):
-                    s += Sinv[m, k, a, b] * nu[b]
-                maha += nu[a] * s
-            ll[m, r] = log_pd - 0.5 * (maha + logdet[m, k] + dz * _LOG_2PI)
-    for r in range(L):
-        top = log_c
-        for m in range(M):
-            if ll[m, r] > top:
-                top = ll[m, r]
-        den = 0.0
-        for m in range(M):
-            w[m, r] = math.exp(ll[m, r] - top)
-            den += w[m, r]
-        den += math.exp(log_c - top)
-        for m in range(M):
-            w[m, r] /= den
-
-
-def _smooth_track(m, ax, aP, anchor, Fs, Qs, zt, eff, use, R, idx, X, P, x_pred, P_pred):
-    """Kalman filter + RTS smoother of track ``m`` from its anchor scan on the synthetic
-    measurements ``zt[m]`` (covariance ``R / eff[m]`` where ``use[m]``) -> ``X[m]``, ``P[m]``
-    smoothed, ``x_pred[m]``, ``P_pred[m]`` the forward prediction at the newest scan."""
-    W, n, dz = Fs.shape[0], ax.shape[1], R.shape[0]
-    first = anchor[m]
-    xf = np.zeros((W, n))
-    Pf = np.zeros((W, n, n))
-    xp = np.zeros((W, n))
-    Pp = np.zeros((W, n, n))
-    x = ax[m].copy()
-    Pc = aP[m].copy()
-    FP = np.empty((n, n))
-    S = np.empty((dz, dz))
-    piv = np.empty(dz, dtype=np.int64)
-    for k in range(first, W):
-        if k > first:  # predict: x = F x, P = F P Fᵀ + Q
-            F = Fs[k]
-            xn = np.zeros(n)
-            for i in range(n):
-                s = 0.0
-                for j in range(n):
-                    s += F[i, j] * x[j]
-                xn[i] = s
-            x = xn
-            for i in range(n):
-                for j in range(n):
-                    s = 0.0
-                    for q in range(n):
-                        s += F[i, q] * Pc[q, j]
-                    FP[i, j] = s
-            Pn = np.empty((n, n))
-            for i in range(n):
-                for j in range(n):
-                    s = 0.0
-                    for q in range(n):
-                        s += FP[i, q] * F[j, q]
-                    Pn[i, j] = s + Qs[k, i, j]
-            Pc = Pn
-        xp[k] = x
-        Pp[k] = Pc
-        if use[m, k]:  # update with the synthetic measurement (skipped: K = 0)
-            for a in range(dz):
-                for b in range(dz):
-                    S[a, b] = Pc[idx[a], idx[b]] + R[a, b] / eff[m, k]
-            lu_factor(S, piv)
-            # K = P Hᵀ S⁻¹, computed as (S⁻ᵀ (P Hᵀ)ᵀ)ᵀ; S is symmetric, so S⁻¹ (H P).
-            HP = np.empty((dz, n))
-            for a in range(dz):
-                for j in range(n):
-                    HP[a, j] = Pc[j, idx[a]]  # (P Hᵀ)ᵀ
-            lu_solve(S, piv, HP)  # S⁻¹ (P Hᵀ)ᵀ = Kᵀ
-            nu = np.empty(dz)
-            for a in range(dz):
-                nu[a] = zt[m, k, a] - x[idx[a]]
-            xn = x.copy()
-            for i in range(n):
-                s = 0.0
-                for a in range(dz):
-                    s += HP[a, i] * nu[a]
-                xn[i] += s
-            x = xn
-            Pn = Pc.copy()
-            for i in range(n):
-                for j in range(n):
-                    s = 0.0
-                    for a in range(dz):
-                        s += HP[a, i] * Pc[j, idx[a]]
-                    Pn[i, j] -= s
-            Pc = Pn
-        xf[k] = x
-        Pf[k] = Pc
-    X[m, first:] = xf[first:]
-    P[m, first:] = Pf[first:]
-    x_pred[m] = xp[W - 1]
-    P_pred[m] = Pp[W - 1]
-    LU = np.empty((n, n))
-    pivn = np.empty(n, dtype=np.int64)
-    G = np.empty((n, n))
-    D = np.empty((n, n))
-    for k in range(W - 2, first - 1, -1):
-        # C = Pf Fᵀ Pp⁻¹, as (Pp⁻¹ F Pf)ᵀ
-        F = Fs[k + 1]
-        for i in range(n):
-            for j in range(n):
-                LU[i, j] = Pp[k + 1, i, j]
-                s = 0.0
-                for q in range(n):
-                    s += F[i, q] * Pf[k, q, j]
-                G[i, j] = s
-        lu_factor(LU, pivn)
-        lu_solve(LU, pivn, G)  # G = Cᵀ
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += G[j, i] * (X[m, k + 1, j] - xp[k + 1, j])
-            X[m, k, i] = xf[k, i] + s
-        for i in range(n):  # D = C (Ps - Pp)
-            for j in range(n):
-                s = 0.0
-                for q in range(n):
-                    s += G[q, i] * (P[m, k + 1, q, j] - Pp[k + 1, q, j])
-                D[i, j] = s
-        for i in range(n):  # P = Pf + D Cᵀ
-            for j in range(n):
-                s = 0.0
-                for q in range(n):
-                    s += D[i, q] * G[q, j]
-                P[m, k, i, j] = Pf[k, i, j] + s
-
-
 def _newest_scan_weights_loop(
-    zall, scan_of, anchor, ax, aP, X, P, Fs, Qs, R, idx, log_pd, log_c, iterations, m_new
-):
-    """The EM of :func:`planner.tracking.pmht.pmht_weights` -> (M, m_new) weights."""
+    zall, scan_of, anchor, ax, aP, X, P, Fs, Qs, R, idx, log_pd, log_c, iterations, out,
+    w, w_prev, ll, Sinv, logdet, x_pred, P_pred, wsum, zt, eff, use,
+    xf, Pf, xp, Pp, x, tmp, Pc, FP, LU, G, D, HP, S, nu, piv, pivn,
+):  # fmt: skip
+    """The EM of :func:`planner.tracking.pmht.pmht_weights` -> ``out`` (M, m_new) weights.
+
+    One function, with each step written once (a kernel calling kernels is optimised again
+    with its callees inlined: three times the compile time of a first run). ``X``, ``P`` are
+    overwritten (the wrapper passes copies); the arrays after ``out`` are scratch
+    (:class:`_Scratch`): nothing is allocated here, as a numpy allocation inside a kernel
+    compiles numpy's own code.
+    """
     M, W, n = X.shape[0], X.shape[1], X.shape[2]
     L, dz = zall.shape[0], zall.shape[1]
-    X = X.copy()
-    P = P.copy()
-    w = np.zeros((M, L))
-    w_prev = np.zeros((M, L))
-    x_pred = np.zeros((M, n))
-    P_pred = np.zeros((M, n, n))
-    wsum = np.zeros((M, W))
-    zt = np.zeros((M, W, dz))
-    eff = np.zeros((M, W))
-    use = np.zeros((M, W), dtype=np.bool_)
-    for it in range(iterations):
-        _e_step(zall, scan_of, anchor, X, P, R, idx, log_pd, log_c, w)
-        if it > 0:
+    it = 0
+    final = False
+    while True:
+        if final:  # the newest scan is scored with the EM's forward prediction
+            for m in range(M):
+                for i in range(n):
+                    X[m, W - 1, i] = x_pred[m, i]
+                    for j in range(n):
+                        P[m, W - 1, i, j] = P_pred[m, i, j]
+        # E-step: innovation covariance, inverse and log-determinant per active (track, scan)
+        for m in range(M):
+            for k in range(anchor[m], W):
+                for a in range(dz):
+                    for b in range(dz):
+                        S[a, b] = P[m, k, idx[a], idx[b]] + R[a, b]
+                logdet[m, k] = lu_factor(S, piv)
+                for a in range(dz):
+                    for b in range(dz):
+                        Sinv[m, k, a, b] = 1.0 if a == b else 0.0
+                lu_solve(S, piv, Sinv[m, k])
+        for m in range(M):
+            for r in range(L):
+                k = scan_of[r]
+                if k < anchor[m]:
+                    ll[m, r] = -math.inf
+                    continue
+                for a in range(dz):
+                    nu[a] = zall[r, a] - X[m, k, idx[a]]
+                maha = 0.0
+                for a in range(dz):
+                    t = 0.0
+                    for b in range(dz):
+                        t += Sinv[m, k, a, b] * nu[b]
+                    maha += nu[a] * t
+                ll[m, r] = log_pd - 0.5 * (maha + logdet[m, k] + dz * _LOG_2PI)
+        for r in range(L):
+            top = log_c
+            for m in range(M):
+                if ll[m, r] > top:
+                    top = ll[m, r]
+            den = 0.0
+            for m in range(M):
+                w[m, r] = math.exp(ll[m, r] - top)
+                den += w[m, r]
+            den += math.exp(log_c - top)
+            for m in range(M):
+                w[m, r] /= den
+        if final:
+            break
+        if it > 0:  # converged once no weight moves by 1e-3
             moved = 0.0
             for m in range(M):
                 for r in range(L):
                     d = abs(w[m, r] - w_prev[m, r])
                     if d > moved:
                         moved = d
-            if L == 0 or moved < 1e-3:
-                break
-        w_prev[:, :] = w
-        wsum[:, :] = 0.0
-        zt[:, :, :] = 0.0
+            if moved < 1e-3:
+                final = True
+                continue
+        # M-step: synthetic measurements and their capped weights per (track, scan)
         for m in range(M):
+            for r in range(L):
+                w_prev[m, r] = w[m, r]
+            for k in range(W):
+                wsum[m, k] = 0.0
+                for a in range(dz):
+                    zt[m, k, a] = 0.0
             for r in range(L):
                 k = scan_of[r]
                 wsum[m, k] += w[m, r]
@@ -291,14 +181,157 @@ def _newest_scan_weights_loop(
                 if wsum[m, k] > 0:
                     for a in range(dz):
                         zt[m, k, a] /= wsum[m, k]
-                eff[m, k] = min(max(wsum[m, k], 1e-12), 1.0)
+                e = wsum[m, k]
+                if e < 1e-12:
+                    e = 1e-12
+                if e > 1.0:
+                    e = 1.0
+                eff[m, k] = e
                 use[m, k] = k >= anchor[m] and wsum[m, k] > 1e-6
+        # Kalman filter + RTS smoother of each track from its anchor scan (Eq. 32-33)
         for m in range(M):
-            _smooth_track(m, ax, aP, anchor, Fs, Qs, zt, eff, use, R, idx, X, P, x_pred, P_pred)
-    X[:, W - 1] = x_pred
-    P[:, W - 1] = P_pred
-    _e_step(zall, scan_of, anchor, X, P, R, idx, log_pd, log_c, w)
-    return w[:, L - m_new :].copy()
+            first = anchor[m]
+            for i in range(n):
+                x[i] = ax[m, i]
+                for j in range(n):
+                    Pc[i, j] = aP[m, i, j]
+            for k in range(first, W):
+                if k > first:  # predict: x = F x, P = F P Fᵀ + Q
+                    F = Fs[k]
+                    for i in range(n):
+                        t = 0.0
+                        for j in range(n):
+                            t += F[i, j] * x[j]
+                        tmp[i] = t
+                    for i in range(n):
+                        x[i] = tmp[i]
+                    for i in range(n):
+                        for j in range(n):
+                            t = 0.0
+                            for q in range(n):
+                                t += F[i, q] * Pc[q, j]
+                            FP[i, j] = t
+                    for i in range(n):
+                        for j in range(n):
+                            t = 0.0
+                            for q in range(n):
+                                t += FP[i, q] * F[j, q]
+                            Pc[i, j] = t + Qs[k, i, j]
+                for i in range(n):
+                    xp[k, i] = x[i]
+                    for j in range(n):
+                        Pp[k, i, j] = Pc[i, j]
+                if use[m, k]:  # update with the synthetic measurement (skipped: K = 0)
+                    for a in range(dz):
+                        for b in range(dz):
+                            S[a, b] = Pc[idx[a], idx[b]] + R[a, b] / eff[m, k]
+                    lu_factor(S, piv)
+                    for a in range(dz):  # (P Hᵀ)ᵀ, then S⁻¹ (P Hᵀ)ᵀ = Kᵀ (S symmetric)
+                        for j in range(n):
+                            HP[a, j] = Pc[j, idx[a]]
+                    lu_solve(S, piv, HP)
+                    for a in range(dz):
+                        nu[a] = zt[m, k, a] - x[idx[a]]
+                    for i in range(n):
+                        t = 0.0
+                        for a in range(dz):
+                            t += HP[a, i] * nu[a]
+                        x[i] += t
+                    for i in range(n):  # P - K (P Hᵀ)ᵀ with the prediction's P (in Pp[k])
+                        for j in range(n):
+                            t = 0.0
+                            for a in range(dz):
+                                t += HP[a, i] * Pp[k, j, idx[a]]
+                            Pc[i, j] -= t
+                for i in range(n):
+                    xf[k, i] = x[i]
+                    X[m, k, i] = x[i]
+                    for j in range(n):
+                        Pf[k, i, j] = Pc[i, j]
+                        P[m, k, i, j] = Pc[i, j]
+            for i in range(n):
+                x_pred[m, i] = xp[W - 1, i]
+                for j in range(n):
+                    P_pred[m, i, j] = Pp[W - 1, i, j]
+            for k in range(W - 2, first - 1, -1):
+                F = Fs[k + 1]  # C = Pf Fᵀ Pp⁻¹, as (Pp⁻¹ F Pf)ᵀ
+                for i in range(n):
+                    for j in range(n):
+                        LU[i, j] = Pp[k + 1, i, j]
+                        t = 0.0
+                        for q in range(n):
+                            t += F[i, q] * Pf[k, q, j]
+                        G[i, j] = t
+                lu_factor(LU, pivn)
+                lu_solve(LU, pivn, G)  # G = Cᵀ
+                for i in range(n):
+                    t = 0.0
+                    for j in range(n):
+                        t += G[j, i] * (X[m, k + 1, j] - xp[k + 1, j])
+                    X[m, k, i] = xf[k, i] + t
+                for i in range(n):  # D = C (Ps - Pp)
+                    for j in range(n):
+                        t = 0.0
+                        for q in range(n):
+                            t += G[q, i] * (P[m, k + 1, q, j] - Pp[k + 1, q, j])
+                        D[i, j] = t
+                for i in range(n):  # P = Pf + D Cᵀ
+                    for j in range(n):
+                        t = 0.0
+                        for q in range(n):
+                            t += D[i, q] * G[q, j]
+                        P[m, k, i, j] = Pf[k, i, j] + t
+        it += 1
+        if it == iterations:
+            final = True
+    m_new = out.shape[1]
+    for m in range(M):
+        for r in range(m_new):
+            out[m, r] = w[m, L - m_new + r]
+
+
+class _Scratch(NamedTuple):
+    """Every array the compiled EM writes, allocated by the caller (:func:`_scratch`)."""
+
+    w: np.ndarray
+    w_prev: np.ndarray
+    ll: np.ndarray
+    Sinv: np.ndarray
+    logdet: np.ndarray
+    x_pred: np.ndarray
+    P_pred: np.ndarray
+    wsum: np.ndarray
+    zt: np.ndarray
+    eff: np.ndarray
+    use: np.ndarray
+    xf: np.ndarray
+    Pf: np.ndarray
+    xp: np.ndarray
+    Pp: np.ndarray
+    x: np.ndarray
+    tmp: np.ndarray
+    Pc: np.ndarray
+    FP: np.ndarray
+    LU: np.ndarray
+    G: np.ndarray
+    D: np.ndarray
+    HP: np.ndarray
+    S: np.ndarray
+    nu: np.ndarray
+    piv: np.ndarray
+    pivn: np.ndarray
+
+
+def _scratch(M: int, W: int, n: int, dz: int, L: int) -> _Scratch:
+    e = np.empty
+    return _Scratch(
+        w=e((M, L)), w_prev=e((M, L)), ll=e((M, L)), Sinv=e((M, W, dz, dz)), logdet=e((M, W)),
+        x_pred=e((M, n)), P_pred=e((M, n, n)), wsum=e((M, W)), zt=e((M, W, dz)),
+        eff=e((M, W)), use=np.zeros((M, W), dtype=np.bool_), xf=e((W, n)), Pf=e((W, n, n)),
+        xp=e((W, n)), Pp=e((W, n, n)), x=e(n), tmp=e(n), Pc=e((n, n)), FP=e((n, n)),
+        LU=e((n, n)), G=e((n, n)), D=e((n, n)), HP=e((dz, n)), S=e((dz, dz)), nu=e(dz),
+        piv=np.zeros(dz, dtype=np.int64), pivn=np.zeros(n, dtype=np.int64),
+    )  # fmt: skip
 
 
 @functools.cache
@@ -308,7 +341,7 @@ def compiled_loop() -> Any:
     import numba
 
     jit = numba.njit(cache=True, nogil=True)
-    names = ("lu_factor", "lu_solve", "_e_step", "_smooth_track")
+    names = ("lu_factor", "lu_solve")
     module = globals()
     for name in names:
         module[name] = jit(module[name])
@@ -333,15 +366,18 @@ def newest_scan_weights(
     """:func:`planner.tracking.pmht.pmht_weights` compiled: the same arguments, with ``Fs``
     and ``Qs`` stacked (W, n, n) -> (M, m) weights of the newest scan's measurements."""
     m_new = scans_z[-1].shape[0]
-    M = X.shape[0]
+    M, W, n = X.shape
     if m_new == 0 or M == 0:  # nothing to weigh: the EM cannot change an empty answer
         return np.zeros((M, m_new))
     zall = np.ascontiguousarray(np.concatenate(scans_z, axis=0), dtype=float)
-    scan_of = np.repeat(np.arange(len(scans_z), dtype=np.int64), [z.shape[0] for z in scans_z])
+    scan_of = np.repeat(np.arange(W, dtype=np.int64), [z.shape[0] for z in scans_z])
     f = np.ascontiguousarray
-    return compiled_loop()(
+    out = np.empty((M, m_new))
+    compiled_loop()(
         zall, scan_of, f(anchor, dtype=np.int64), f(ax, dtype=float), f(aP, dtype=float),
-        f(X, dtype=float), f(P, dtype=float), f(Fs, dtype=float), f(Qs, dtype=float),
-        f(R, dtype=float), f(meas_idx, dtype=np.int64), math.log(p_detect),
-        math.log(clutter_density), int(iterations), m_new,
+        np.array(X, dtype=float), np.array(P, dtype=float), f(Fs, dtype=float),
+        f(Qs, dtype=float), f(R, dtype=float), f(meas_idx, dtype=np.int64),
+        math.log(p_detect), math.log(clutter_density), int(iterations), out,
+        *_scratch(M, W, n, zall.shape[1], zall.shape[0]),
     )  # fmt: skip
+    return out

@@ -37,6 +37,7 @@ def test_every_mission_kernel_is_known():
         "auvsim.vehicle.guidance_kernels.follow_path",
         "planner.path.evaluate_kernel._algorithm1_compiled",
         "planner.path.spline._curvature_and_resample",
+        "planner.tracking.pmht_kernel._newest_scan_weights_loop",
     ):
         assert must in names
 
@@ -105,10 +106,13 @@ def fake_compiler(monkeypatch):
         return started[-1]
 
     monkeypatch.setattr(w, "_start_hull_compiler", start)
+    monkeypatch.setattr(w, "_start_tracker_compiler", lambda: None)
     monkeypatch.setattr(w, "_warm_planner", lambda: None)
     monkeypatch.setattr(w, "_warm_vehicle", lambda: None)
+    monkeypatch.setattr(w, "_warm_tracker", lambda: None)
     monkeypatch.setattr(w, "_DONE", False)
     monkeypatch.setattr(w, "_EARLY_CHILD", None)
+    monkeypatch.setattr(w, "_EARLY_TRACKER_CHILD", None)
     return started
 
 
