@@ -184,6 +184,13 @@ class TrackerConfig:
     # IMM's model-mismatch noise (planner.tracking.imm.DEFAULT_TURN_RATE_Q, calibrated for
     # consistent 50-200 s predictions on manoeuvring_obstacles; README).
     imm_turn_rate_q: float = 2e-3
+    # PMHT's EM as one compiled loop (planner/tracking/pmht_kernel.py; issue 26): the same
+    # weights to 1e-9, and so the same tracks unless two sources' weights tie that closely,
+    # 1.8x faster tracking; numba compiles it once per install (about 5 s, in the first
+    # mission that uses it). Off for auvsim.run and the experiments (the committed results
+    # were made with the numpy EM, and a first run stays short); on in the Gymnasium env and
+    # the dm_control suite, where throughput is the point.
+    compiled_em: bool = False
 
 
 OBSTACLE_MODELS = ("cv", "imm")

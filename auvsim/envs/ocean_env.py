@@ -57,6 +57,12 @@ or leaving the charted region (either ends the run), ``+goal_bonus`` on arrival.
 left; ``truncated``: ``mission.max_time_s`` reached. On the last step ``info`` carries every
 ``metrics.json`` field (:data:`auvsim.mission.metrics.METRIC_KEYS`).
 
+Tracking: the env runs the trackers' PMHT EM compiled (``tracker.compiled_em=true``, numba,
+compiled once per install when the first env is built), where ``python -m auvsim.run`` runs
+its numpy reference by default; the weights agree to 1e-9 and only decide the hard
+assignment, so an episode is the mission of ``auvsim.run ... tracker.compiled_em=true`` to the
+tick, and that of plain ``auvsim.run`` unless two sources' weights tie within 1e-9.
+
 Seeding: ``reset(seed=s)`` builds the world of ``python -m auvsim.run seed=s`` (same
 overrides); ``reset()`` with no seed uses ``cfg.seed`` on the first call and then seeds drawn
 from the environment's generator.
@@ -195,10 +201,19 @@ class AUVOceanEnv(gym.Env):
             _fail(
                 f"render_mode must be None (record with python -m auvsim.run); got {render_mode!r}"
             )
-        over = [f"scenario={scenario}", "mission.record=false", "quiet=true", *overrides]
+        # The compiled PMHT EM (tracker.compiled_em; the mission's default is the numpy one):
+        # an env is for throughput; `tracker.compiled_em=false` in overrides turns it off.
+        over = [
+            f"scenario={scenario}", "mission.record=false", "quiet=true",
+            "tracker.compiled_em=true", *overrides,
+        ]  # fmt: skip
         if planner is not None:
             over.append(f"planner={planner}")
         cfg, world, _ = prepare(over)  # raises ConfigError: unknown scenario, bad override
+        if cfg.tracker.compiled_em:  # compile (once per install) or load it now, not mid-episode
+            from auvsim.mission.warmup import warm_tracker
+
+            warm_tracker()
         self.cfg = cfg
         self._chart = world.chart
         self._world_cache = {int(cfg.seed): world}

@@ -15,16 +15,16 @@ Every kernel is declared with ``cache=True``: the machine code is kept on disk (
 package is read-only; ``NUMBA_CACHE_DIR`` overrides both), so only the first run after an
 install compiles and later runs load (``compile_s`` of a few tenths of a second).
 
-The first run compiles in three processes: when the hull kernels are not in the cache yet
+The first run compiles in two processes: when the hull kernels are not in the cache yet
 (:func:`hull_kernels_cached`) and the machine has a second core, a child interpreter
-compiles them (and writes the cache) while this process compiles the planner's, and a second
-child compiles the tracker's PMHT EM (:func:`tracker_kernel_cached`); this process then loads
-their kernels from the cache. The CLI starts the children even earlier
-(:func:`start_hull_compiler_early`, once the configuration is checked), so that their work
-also overlaps the world and mission set-up; ``compile_s`` is then the time the run still
-waits for compilation (``benchmarks/bench_mission.py``, ``first_run_compile_s``).
-If a child fails or overruns
-:data:`CHILD_TIMEOUT_S`, this process compiles its kernels itself: slower, never wrong.
+compiles them (and writes the cache) while this process compiles the planner's; this
+process then loads the hull kernels from the cache. The CLI starts that child even
+earlier (:func:`start_hull_compiler_early`, once the configuration is checked), so that the
+child's work also overlaps the world and mission set-up; ``compile_s`` is then the time the
+run still waits for compilation. The two halves take about the same
+time, so the first run's compilation takes about half as long (``benchmarks/
+bench_mission.py``, ``first_run_compile_s``). If the child fails or overruns
+:data:`CHILD_TIMEOUT_S`, this process compiles them itself: slower, never wrong.
 """
 
 from __future__ import annotations
@@ -45,21 +45,18 @@ __all__ = [
     "numba_kernels",
     "start_hull_compiler_early",
     "stop_hull_compiler_early",
+    "tracker_kernel_cached",
+    "warm_tracker",
     "warm_up",
 ]
 
 #: The child compiling the hull kernels is given this long [s] (a few seconds is typical).
 CHILD_TIMEOUT_S = 300.0
 _CHILD_CODE = "from auvsim.mission.warmup import _warm_vehicle; _warm_vehicle()"
-#: The tracker's compiled PMHT EM (planner/tracking/pmht_kernel.py) compiles in a child of
-#: its own on a first run (some 4 s): three processes on two cores end sooner than adding it
-#: to either half.
-_TRACKER_CHILD_CODE = "from auvsim.mission.warmup import _warm_tracker; _warm_tracker()"
 
 _DONE = False
 #: The hull compiler started by :func:`start_hull_compiler_early`, for :func:`warm_up` to join.
 _EARLY_CHILD: subprocess.Popen | None = None
-_EARLY_TRACKER_CHILD: subprocess.Popen | None = None
 
 
 def numba_kernels() -> dict:
@@ -82,15 +79,21 @@ def numba_kernels() -> dict:
     return found
 
 
-def _warm_tracker() -> None:
-    """The PMHT EM's kernel (``planner.tracking.pmht_kernel``) on a small window of two tracks
-    (a vortex tracker's arrays have the same types, so one call compiles both)."""
+def warm_tracker() -> float:
+    """Compile (or load) the PMHT EM's kernel (``tracker.compiled_em=true``; the Gymnasium env
+    and the dm_control suite call this when they are built) -> wall seconds spent.
+
+    A small window of two tracks: a vortex tracker's arrays have the same types, so one call
+    covers both. Not part of :func:`warm_up`: the main job runs the numpy EM by default, and
+    compiling this kernel (about 5 s once per install) would double its first run.
+    """
     from planner.tracking.tracks import ObstacleTracker, TrackerSettings
 
-    tracker = ObstacleTracker(TrackerSettings(clutter_density=1e-4))
+    t0 = time.perf_counter()
+    tracker = ObstacleTracker(TrackerSettings(clutter_density=1e-4), compiled=True)
     for k in range(4):
-        z = np.array([[10.0 + k, 5.0], [60.0, 40.0 - k], [30.0, 30.0]])
-        tracker.step(2.0 * k, z)
+        tracker.step(2.0 * k, np.array([[10.0 + k, 5.0], [60.0, 40.0 - k], [30.0, 30.0]]))
+    return time.perf_counter() - t0
 
 
 def _warm_planner() -> None:
@@ -178,7 +181,7 @@ def kernels_cached() -> bool:
         *lattice.COMPILED_KERNELS,
         *spline.COMPILED_KERNELS,
     )
-    return hull_kernels_cached() and _in_cache(planner_kernels) and tracker_kernel_cached()
+    return hull_kernels_cached() and _in_cache(planner_kernels)
 
 
 def tracker_kernel_cached() -> bool:
@@ -212,22 +215,11 @@ def _start_hull_compiler() -> subprocess.Popen | None:
     """A child interpreter compiling the hull kernels into the cache, or None (not needed)."""
     if (os.cpu_count() or 1) < 2 or hull_kernels_cached():
         return None
-    return _start_child(_CHILD_CODE)
-
-
-def _start_tracker_compiler() -> subprocess.Popen | None:
-    """A child interpreter compiling the PMHT EM's kernel into the cache, or None."""
-    if (os.cpu_count() or 1) < 2 or tracker_kernel_cached():
-        return None
-    return _start_child(_TRACKER_CHILD_CODE)
-
-
-def _start_child(code: str) -> subprocess.Popen | None:
     try:
         # MUJOCO_GL=disable: the child renders nothing, and mujoco then skips importing
         # its GL bindings (glfw, cffi: 0.06 s of the child's start-up on the first run).
         return subprocess.Popen(
-            [sys.executable, "-c", code],
+            [sys.executable, "-c", _CHILD_CODE],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             env={**os.environ, "MUJOCO_GL": "disable"},
         )  # fmt: skip
@@ -255,12 +247,10 @@ def start_hull_compiler_early() -> bool:
     child left unjoined (the run stopped before its warm-up) is stopped at exit. Returns True
     when a child is running.
     """
-    global _EARLY_CHILD, _EARLY_TRACKER_CHILD
+    global _EARLY_CHILD
     if _EARLY_CHILD is None and not _DONE:
         _EARLY_CHILD = _start_hull_compiler()
-        if _EARLY_TRACKER_CHILD is None:
-            _EARLY_TRACKER_CHILD = _start_tracker_compiler()
-        if _EARLY_CHILD is not None or _EARLY_TRACKER_CHILD is not None:
+        if _EARLY_CHILD is not None:
             atexit.register(stop_hull_compiler_early)
     return _EARLY_CHILD is not None
 
@@ -268,13 +258,11 @@ def start_hull_compiler_early() -> bool:
 def stop_hull_compiler_early() -> None:
     """Stop a child started by :func:`start_hull_compiler_early` that no warm-up joined
     (the run ended before its mission, e.g. on a configuration error)."""
-    global _EARLY_CHILD, _EARLY_TRACKER_CHILD
-    children = (_EARLY_CHILD, _EARLY_TRACKER_CHILD)
-    _EARLY_CHILD = _EARLY_TRACKER_CHILD = None
-    for child in children:
-        if child is not None and child.poll() is None:
-            child.kill()  # numba writes a cache file whole (temporary file, then rename)
-            child.wait()
+    global _EARLY_CHILD
+    child, _EARLY_CHILD = _EARLY_CHILD, None
+    if child is not None and child.poll() is None:
+        child.kill()  # numba writes a cache file whole (temporary file, then rename)
+        child.wait()
 
 
 def warm_up(force: bool = False, parallel: bool = True) -> float:
@@ -285,22 +273,17 @@ def warm_up(force: bool = False, parallel: bool = True) -> float:
     ``parallel``: compile the hull kernels in a child process when they are not cached
     (module docstring).
     """
-    global _DONE, _EARLY_CHILD, _EARLY_TRACKER_CHILD
+    global _DONE, _EARLY_CHILD
     if _DONE and not force:
         return 0.0
     t0 = time.perf_counter()
     child, _EARLY_CHILD = _EARLY_CHILD, None
-    tracker_child, _EARLY_TRACKER_CHILD = _EARLY_TRACKER_CHILD, None
     if child is None and parallel:
         child = _start_hull_compiler()
-    if tracker_child is None and parallel:
-        tracker_child = _start_tracker_compiler()
     try:
         _warm_planner()
     finally:
         _join(child)
-        _join(tracker_child)
     _warm_vehicle()  # loads what the child cached, or compiles
-    _warm_tracker()  # the same for the tracker's kernel
     _DONE = True
     return time.perf_counter() - t0

@@ -318,6 +318,7 @@ def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
     """PMHT trackers whose models match the truth (Eq. 7 intensities) and the sensors."""
     sc = cfg.scenario
     son, had = sc.sensors.sonar, sc.sensors.hadcp
+    compiled_em = bool(cfg.tracker.get("compiled_em", False))  # the EM compiled (issue 26)
     obstacle_settings = TrackerSettings(
         q=float(sc.obstacles.q),
         measurement_std=(float(son.sigma_m), float(son.sigma_m)),
@@ -330,7 +331,7 @@ def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
 
         obstacle_tracker = IMMObstacleTracker(obstacle_settings, imm_settings(cfg))
     else:
-        obstacle_tracker = ObstacleTracker(obstacle_settings)
+        obstacle_tracker = ObstacleTracker(obstacle_settings, compiled=compiled_em)
     vortex_tracker = VortexTracker(
         replace(
             TrackerSettings.vortices(),
@@ -340,7 +341,8 @@ def _trackers(cfg: DictConfig, sonar: Sonar) -> tuple[Tracker, VortexTracker]:
                 math.sqrt(max(v, _TINY))
                 for v in (had.centre_var_m2, had.centre_var_m2, had.gamma_var, had.delta_var)
             ),
-        )
+        ),
+        compiled=compiled_em,
     )
     return obstacle_tracker, vortex_tracker
 

@@ -183,11 +183,12 @@ class PMHTTracker:
     machinery for a CV centre plus optional random-walk states.
     """
 
-    def __init__(self, settings: TrackerSettings, *, compiled: bool = True) -> None:
+    def __init__(self, settings: TrackerSettings, *, compiled: bool = False) -> None:
         self.settings = settings
-        #: The PMHT EM as one compiled loop (:mod:`planner.tracking.pmht_kernel`); False runs
-        #: its numpy reference :func:`planner.tracking.pmht.pmht_weights` (same weights to
-        #: rounding, 3-10x slower on the trackers' small windows).
+        #: True: the PMHT EM as one compiled loop (:mod:`planner.tracking.pmht_kernel`; numba
+        #: compiles it once per install, about 5 s); False (the default): its numpy reference
+        #: :func:`planner.tracking.pmht.pmht_weights`. The weights agree to 1e-9 and only
+        #: decide the hard assignment, so the tracks are the same unless two sources tie.
         self.compiled = compiled
         self.n_extra = len(settings.random_walk_q)
         self.n = 4 + self.n_extra
@@ -495,7 +496,7 @@ class PMHTTracker:
 class ObstacleTracker(PMHTTracker):
     """Obstacle tracks ``[x, y, vx, vy]`` from sonar detections ``(m, 2)`` (Eq. 6-7, 18)."""
 
-    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = True) -> None:
+    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = False) -> None:
         settings = settings or TrackerSettings.paper()
         if settings.random_walk_q:
             raise ValueError("ObstacleTracker takes settings without random_walk_q")
@@ -505,7 +506,7 @@ class ObstacleTracker(PMHTTracker):
 class VortexTracker(PMHTTracker):
     """Vortex tracks ``[x, y, vx, vy, Γ, δ]`` (Eq. 25) from H-ADCP rows ``[x, y, Γ, δ]``."""
 
-    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = True) -> None:
+    def __init__(self, settings: TrackerSettings | None = None, *, compiled: bool = False) -> None:
         settings = settings or TrackerSettings.vortices()
         if len(settings.random_walk_q) != 2:
             raise ValueError(

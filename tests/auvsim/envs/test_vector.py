@@ -117,3 +117,20 @@ def test_the_preparing_worker_has_the_signature_asyncvectorenv_requires():
     assert len(inspect.signature(preparing_worker).parameters) == len(
         inspect.signature(_async_worker).parameters
     )
+
+
+def test_the_env_runs_the_compiled_em_the_mission_the_numpy_one():
+    from auvsim.config.prepare import prepare
+    from auvsim.onboard.builder import build_onboard
+
+    env = gym.make("auvsim/OpenWater-v0", overrides=SHORT)
+    env.reset(seed=0)
+    onboard = env.unwrapped.mission.onboard
+    assert onboard.obstacle_tracker.compiled and onboard.vortex_tracker.compiled
+    off = gym.make("auvsim/OpenWater-v0", overrides=[*SHORT, "tracker.compiled_em=false"])
+    off.reset(seed=0)
+    assert not off.unwrapped.mission.onboard.obstacle_tracker.compiled
+    cfg, world, _ = prepare(["scenario=open_water", "mission.record=false"])
+    mission_onboard = build_onboard(cfg, world)
+    assert not mission_onboard.obstacle_tracker.compiled
+    assert not mission_onboard.vortex_tracker.compiled

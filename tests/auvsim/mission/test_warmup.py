@@ -106,13 +106,10 @@ def fake_compiler(monkeypatch):
         return started[-1]
 
     monkeypatch.setattr(w, "_start_hull_compiler", start)
-    monkeypatch.setattr(w, "_start_tracker_compiler", lambda: None)
     monkeypatch.setattr(w, "_warm_planner", lambda: None)
     monkeypatch.setattr(w, "_warm_vehicle", lambda: None)
-    monkeypatch.setattr(w, "_warm_tracker", lambda: None)
     monkeypatch.setattr(w, "_DONE", False)
     monkeypatch.setattr(w, "_EARLY_CHILD", None)
-    monkeypatch.setattr(w, "_EARLY_TRACKER_CHILD", None)
     return started
 
 

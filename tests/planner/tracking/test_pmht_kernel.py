@@ -118,7 +118,7 @@ def test_a_tracker_on_the_compiled_em_keeps_the_numpy_trackers_tracks_to_the_bit
     and each window they met gives the numpy weights within 1e-9."""
     scans, dt = _crossing_scans(seed)
     settings = TrackerSettings(clutter_density=5.0 / SQUARE**2)
-    fast, slow = ObstacleTracker(settings), ObstacleTracker(settings, compiled=False)
+    fast, slow = ObstacleTracker(settings, compiled=True), ObstacleTracker(settings)
     assert fast.compiled and not slow.compiled
     worst, calls = 0.0, 0
     original = tracks_module.newest_scan_weights
@@ -148,7 +148,7 @@ def test_a_tracker_on_the_compiled_em_keeps_the_numpy_trackers_tracks_to_the_bit
 
 def test_a_vortex_tracker_on_the_compiled_em_matches_the_numpy_one():
     rng = np.random.default_rng(7)
-    fast, slow = VortexTracker(), VortexTracker(compiled=False)
+    fast, slow = VortexTracker(compiled=True), VortexTracker()
     centre = np.array([200.0, 150.0])
     for k in range(40):
         z = np.array([[*(centre + [1.0 * k, 0.5 * k]), 5.0, 30.0]])
