@@ -10,12 +10,16 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   plan-following policy (the baseline's setting; planning time included);
 * ``physics_only``: the hull and guidance alone flying the same world (no sensing, no
   observation): the ceiling of any environment step, and the single env's share of it;
-* ``vector_2proc``: ``gymnasium.vector.AsyncVectorEnv`` with two processes (steps/s counts
-  the steps of both envs), and its ratio to ``single``; ``vector_2proc_spawn_1thread``: the
-  same with spawned workers whose BLAS/OpenMP/numba pools are held to one thread (environment
-  variables set before the workers start), so two workers cannot oversubscribe two cores;
-  ``vector_over_single_with_resets`` compares like with like: the vector env's steps include
-  its auto-resets, so the single env's figure here includes its resets too;
+* ``vector_2proc``: two processes against one env, over the worlds the vector env flies
+  (each env from ``reset(seed=0|1)``, then its own unseeded auto-resets), in ``--rounds``
+  interleaved rounds of: ``same_worlds_single`` (those two envs one after the other in this
+  process, resets included: the baseline), ``plain`` (``AsyncVectorEnv``, Gymnasium's worker),
+  ``preparing`` (``auvsim.envs.vector.make_vector_env``: the worker prepares the next episode
+  while it waits) and ``independent`` (each env in a process of its own with its own loop, no
+  vector env: the machine's control); steps/s of both envs, each round's ratio over its
+  baseline and the medians (target 1.7); ``vector_2proc_spawn_1thread_preparing_steps_per_s``:
+  the preparing vector env with spawned workers whose BLAS/OpenMP/numba pools are held to one
+  thread (environment variables set before the workers start);
 * ``dm_control_single`` / ``dm_control_fcp_plan_following``: the same two settings through
   ``auvsim.suite.load("auv", scenario)`` (dm_env TimeSteps, the scene posed every step, no
   pixels), and their ratio to the Gymnasium rows (target: >= 1000x per CPU second).
@@ -29,7 +33,11 @@ pre-departure sensing).
 ``cpu_probe_s``: a fixed pure-Python loop timed before and after (bench_mission.py's), to
 tell a slow run from a loaded machine.
 
-Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]``.
+``single`` is the first of ``--rounds`` rounds of the default env; ``single_rtf_cpu_rounds``
+and ``single_rtf_cpu_median`` are all of them (this machine's CPU speed moves within minutes).
+
+Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]
+[--rounds 5]``.
 """
 
 from __future__ import annotations
