@@ -18,11 +18,14 @@ step for step the numpy version's algebra:
 
 The two differ only in rounding (LU against LAPACK's blocked routines, sums in another
 order): ``tests/planner/tracking/test_pmht_kernel.py`` holds them within 1e-9 on random
-windows and on the windows the trackers meet in a mission; the trackers use this loop and keep
-the numpy function as its reference (``PMHTTracker(..., compiled=False)``).
+windows and on the windows the trackers meet in a mission. A tracker runs this loop with
+``PMHTTracker(..., compiled=True)`` (config ``tracker.compiled_em``: on in the Gymnasium env
+and the dm_control suite); the numpy function stays the default and the reference.
 
 Compiled with ``cache=True`` on the first call, and numba imported only then: the recorder's
-child process unpickles tracks (this module's importers) and stays free of numba.
+child process unpickles tracks (this module's importers) and stays free of numba. The first
+compile takes about 5 s (once per install; ``auvsim.mission.warmup.warm_tracker``), which is
+why the main job does not use it by default: its first run would double.
 """
 
 from __future__ import annotations
