@@ -45,7 +45,6 @@ __all__ = [
     "numba_kernels",
     "start_hull_compiler_early",
     "stop_hull_compiler_early",
-    "tracker_kernel_cached",
     "warm_tracker",
     "warm_up",
 ]
@@ -182,13 +181,6 @@ def kernels_cached() -> bool:
         *spline.COMPILED_KERNELS,
     )
     return hull_kernels_cached() and _in_cache(planner_kernels)
-
-
-def tracker_kernel_cached() -> bool:
-    """True when numba's on-disk cache holds the PMHT EM's kernel for its present source."""
-    from planner.tracking import pmht_kernel
-
-    return _in_cache((pmht_kernel.compiled_loop(),))
 
 
 def _in_cache(kernels) -> bool:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cv_process_noise", "cv_transition", "kalman_update"]
+__all__ = ["cv_process_noise", "cv_transition", "kalman_gain", "kalman_update"]
 
 
 def cv_transition(dt_s: float, n_extra: int = 0) -> np.ndarray:
@@ -63,9 +63,15 @@ def kalman_update(
 
     Shapes: x (n,), P (n, n), z (m,), H (m, n), R (m, m). Returns new arrays.
     """
+    K, P = kalman_gain(P_pred, H, R)
+    return x_pred + K @ (z - H @ x_pred), P
+
+
+def kalman_gain(P_pred: np.ndarray, H: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The gain K (n, m) and updated covariance (n, n) of :func:`kalman_update`, which depend
+    on the prediction's covariance only (a tracker's births share them: one per R)."""
     S = H @ P_pred @ H.T + R
     K = np.linalg.solve(S, H @ P_pred).T
-    x = x_pred + K @ (z - H @ x_pred)
-    A = np.eye(x.size) - K @ H
+    A = np.eye(K.shape[0]) - K @ H
     P = A @ P_pred @ A.T + K @ R @ K.T
-    return x, 0.5 * (P + P.T)
+    return K, 0.5 * (P + P.T)

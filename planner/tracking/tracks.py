@@ -64,7 +64,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.tracking.motion_model import cv_process_noise, cv_transition, kalman_update
+from planner.tracking.motion_model import (
+    cv_process_noise,
+    cv_transition,
+    kalman_gain,
+    kalman_update,
+)
 from planner.tracking.pmht import pmht_weights, synthetic_measurements
 from planner.tracking.pmht_kernel import newest_scan_weights
 from planner.tracking.tracker_settings import TrackerSettings
@@ -410,9 +415,7 @@ class PMHTTracker:
             # (most births are clutter: 10 false alarms a scan), so they are computed once;
             # x is formed as kalman_update forms it, to the same bits.
             if self._birth_gain is None:
-                _, P_born = kalman_update(x0, P0, z, self.H, self.R)
-                S = self.H @ P0 @ self.H.T + self.R
-                self._birth_gain = (np.linalg.solve(S, self.H @ P0).T, P_born)
+                self._birth_gain = kalman_gain(P0, self.H, self.R)
             K, P_born = self._birth_gain
             x, P = x0 + K @ (z - self.H @ x0), P_born.copy()
         else:
