@@ -487,6 +487,31 @@ def test_a_mission_out_of_memory_is_a_failed_run_with_the_reason():
     assert death_reason(3) == "worker exited with status 3 in the middle of the run"
 
 
+def test_a_broken_pools_exit_codes_are_read_after_its_manager_thread_reaped_them():
+    """The codes of a broken pool's workers are read after ``shutdown(wait=True)``: before it,
+    the pool's manager thread may be reaping the very worker (its code not yet stored), which
+    made a CI run record a SIGKILLed worker as "exit status unknown". The fake pool stores
+    the codes only in ``shutdown``, as the manager thread does.
+    (Mutation: codes read before shutdown -> None -> this test fails.)"""
+    from auvsim.experiment.backends import shutdown_reading_exitcodes
+
+    class Worker:
+        exitcode = None
+
+        def join(self, timeout=None):
+            pass
+
+    class BrokenPool:
+        def __init__(self):
+            self._processes = {11: Worker(), 12: Worker()}
+
+        def shutdown(self, wait=True):
+            self._processes[11].exitcode, self._processes[12].exitcode = -9, -15
+            self._processes = None  # as ProcessPoolExecutor.shutdown forgets its workers
+
+    assert shutdown_reading_exitcodes(BrokenPool()) == {11: -9, 12: -15}
+
+
 def test_figures_true_on_a_full_disk_is_a_write_fault(tmp_path, monkeypatch, capsys):
     """``figures=true``: a figure that cannot be written is one line naming the file and the
     cause, and the run's exit status is the write fault's."""

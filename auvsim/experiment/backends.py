@@ -252,9 +252,9 @@ def run_process(run_fn, todo, run_dir, workers, mp_start, record) -> None:
                 pool.shutdown(wait=False, cancel_futures=True)
                 _terminate_pool(pool)
                 raise
-            # The exit codes are read before shutdown, which forgets the workers.
-            exitcodes = _worker_exitcodes(pool) if broken else {}
-            pool.shutdown(wait=True)
+            exitcodes = shutdown_reading_exitcodes(pool) if broken else {}
+            if not broken:
+                pool.shutdown(wait=True)
             if broken:
                 started_pids.update(_drain(started))
                 if any(t.run_id in started_pids for t in inflight.values()):
@@ -292,11 +292,22 @@ def _collect(finished, inflight: dict, record) -> None:
         raise stop
 
 
-def _worker_exitcodes(pool: ProcessPoolExecutor) -> dict[int, int | None]:
-    procs = getattr(pool, "_processes", None) or {}
+def shutdown_reading_exitcodes(pool: ProcessPoolExecutor) -> dict[int, int | None]:
+    """Shut a broken pool down and return ``{pid: exit code}`` of its workers.
+
+    The workers are taken from the pool before :meth:`~ProcessPoolExecutor.shutdown` (which
+    forgets them) and their codes are read after it. The order matters: a broken pool's
+    manager thread SIGTERMs and joins (reaps) the workers itself, and a ``join`` from this
+    thread that races it can see the child already reaped while its return code is not yet
+    stored, i.e. an exit code ``None`` for a worker that was SIGKILLed (a CI run saw
+    "worker died (exit status unknown)" for it). After ``shutdown(wait=True)`` the manager
+    thread has finished and every worker's code is stored.
+    """
+    procs = dict(getattr(pool, "_processes", None) or {})
+    pool.shutdown(wait=True)
     out = {}
-    for pid, p in list(procs.items()):
-        p.join(timeout=5.0)
+    for pid, p in procs.items():
+        p.join(timeout=5.0)  # normally a no-op: the manager thread joined it
         out[pid] = p.exitcode
     return out
 
