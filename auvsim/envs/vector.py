@@ -18,39 +18,67 @@ episode is used only for the seed it was built for); only when the work is done 
 
 Use :func:`make_vector_env` (``prepare_resets=False`` gives Gymnasium's plain worker), or
 pass ``worker=preparing_worker`` to ``AsyncVectorEnv`` yourself.
+
+:class:`GroupedVectorEnv` (``make_vector_env(..., envs_per_worker=K)``) runs ``K`` envs in each
+worker process, stepped one after the other there. A vector step then costs the parent one
+message per worker instead of one per env, and a worker's step time is the sum of ``K`` env
+steps, whose spread is smaller relative to its mean, so the lockstep waits shrink; its workers
+prepare resets while they wait, as :func:`preparing_worker` does. Its auto-reset is
+Gymnasium's ``NEXT_STEP`` mode, and its results are those of a ``SyncVectorEnv`` of the same
+envs, to the bit.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import multiprocessing
+import traceback
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any, cast
 
-from gymnasium.vector import AsyncVectorEnv
+import numpy as np
+from gymnasium.vector import AsyncVectorEnv, AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
 
-__all__ = ["make_vector_env", "preparing_worker"]
+__all__ = ["GroupedVectorEnv", "make_vector_env", "preparing_worker"]
 
 
 def make_vector_env(
     num_envs: int,
     scenario: str = "open_water",
     *,
+    envs_per_worker: int = 1,
     prepare_resets: bool = True,
     context: str | None = None,
     **env_kwargs: Any,
-) -> AsyncVectorEnv:
-    """``num_envs`` ``auvsim/Scenario-v0`` envs in worker processes (``AsyncVectorEnv``).
+) -> AsyncVectorEnv | GroupedVectorEnv:
+    """``num_envs`` ``auvsim/Scenario-v0`` envs in worker processes.
 
     Args:
-        num_envs: workers, one env each (>= 1).
+        num_envs: envs in all (>= 1).
         scenario, env_kwargs: as ``gym.make("auvsim/Scenario-v0", scenario=..., ...)``.
-        prepare_resets: the workers prepare their next episode while they wait
-            (:func:`preparing_worker`); False: Gymnasium's worker.
+        envs_per_worker: 1: Gymnasium's ``AsyncVectorEnv``, one worker per env; K > 1: a
+            :class:`GroupedVectorEnv` of ``num_envs / K`` workers with K envs each
+            (``num_envs`` must be a multiple of K).
+        prepare_resets: the workers prepare their next episodes while they wait
+            (:func:`preparing_worker`); False: Gymnasium's worker (with K = 1), or none.
         context: the multiprocessing start method (None: the platform's default).
     """
     if not (isinstance(num_envs, int) and num_envs >= 1):
         raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
+    if not (isinstance(envs_per_worker, int) and 1 <= envs_per_worker <= num_envs):
+        raise ValueError(
+            f"envs_per_worker must be an integer in [1, num_envs={num_envs}]; "
+            f"got {envs_per_worker!r}"
+        )
+    if num_envs % envs_per_worker:
+        raise ValueError(
+            f"num_envs ({num_envs}) must be a multiple of envs_per_worker ({envs_per_worker})"
+        )
     make = partial(_make_env, scenario, env_kwargs)
+    if envs_per_worker > 1:
+        groups = [[make] * envs_per_worker] * (num_envs // envs_per_worker)
+        return GroupedVectorEnv(groups, prepare_resets=prepare_resets, context=context)
     # Gymnasium's annotation of `worker` names 6 arguments; it calls it with the 8 of
     # its own _async_worker, which preparing_worker takes.
     worker = cast(Any, preparing_worker) if prepare_resets else None
@@ -114,3 +142,207 @@ class _PreparingPipe:
 
     def __getattr__(self, name: str):
         return getattr(self._pipe, name)
+
+
+# --------------------------------------------------------------------------------------------
+# Several envs per worker process
+# --------------------------------------------------------------------------------------------
+
+
+class GroupedVectorEnv(VectorEnv):
+    """A Gymnasium vector env whose worker processes each run a group of envs.
+
+    ``env_fn_groups[w]`` are the env constructors of worker ``w``; env ``i`` of the vector is
+    the ``i``-th in the groups' order. A vector step sends each worker its envs' actions in one
+    message and gets their results in one; the worker steps its envs one after the other,
+    auto-resetting as Gymnasium's ``NEXT_STEP`` mode does (the step after an episode's last
+    returns the reset's observation, reward 0, not terminated, not truncated). With
+    ``prepare_resets`` a worker calls its envs' ``prepare_reset`` while no command waits
+    (see :func:`preparing_worker`). Observations and infos are those of a ``SyncVectorEnv``
+    over the same envs, merged the same way.
+
+    Args:
+        env_fn_groups: one sequence of env constructors per worker (picklable under the
+            ``spawn`` and ``forkserver`` start methods).
+        prepare_resets: prepare each env's next episode while the worker waits.
+        context: the multiprocessing start method (None: the platform's default).
+    """
+
+    def __init__(
+        self,
+        env_fn_groups: Sequence[Sequence[Callable[[], Any]]],
+        *,
+        prepare_resets: bool = True,
+        context: str | None = None,
+    ) -> None:
+        groups = [list(g) for g in env_fn_groups]
+        if not groups or not all(groups):
+            raise ValueError("env_fn_groups must be non-empty sequences of env constructors")
+        self._sizes = [len(g) for g in groups]
+        self.num_envs = sum(self._sizes)
+        self.closed = False
+        self._pipes: list[Any] = []
+        self._procs: list[Any] = []
+        probe = groups[0][0]()  # the spaces and metadata, as AsyncVectorEnv reads them
+        try:
+            self.single_observation_space = probe.observation_space
+            self.single_action_space = probe.action_space
+            self.metadata = dict(probe.metadata)
+            self.render_mode = probe.render_mode
+        finally:
+            probe.close()
+        self.metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        ctx: Any = multiprocessing.get_context(context)
+        for g in groups:
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(
+                target=_group_worker, args=(child, parent, g, prepare_resets), daemon=True
+            )
+            proc.start()
+            child.close()
+            self._pipes.append(parent)
+            self._procs.append(proc)
+
+    # ------------------------------------------------------------------ VectorEnv API
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
+    ) -> tuple[Any, dict]:
+        """Reset every env: ``seed`` None (each env its own), an int (env ``i`` gets
+        ``seed + i``) or one seed per env, as Gymnasium's vector envs take it."""
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must give {self.num_envs} seeds; got {len(seeds)}")
+        if options is not None and "reset_mask" in options:
+            raise ValueError("GroupedVectorEnv does not take options['reset_mask']")
+        results = self._call("reset", self._split(seeds), options)
+        obs: list = []
+        infos: dict[str, Any] = {}
+        i = 0
+        for group in results:
+            for o, info in group:
+                obs.append(o)
+                infos = self._add_info(infos, info, i)
+                i += 1
+        return self._batch(obs), infos
+
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict]:
+        acts = list(iterate(self.action_space, actions))
+        if len(acts) != self.num_envs:
+            raise ValueError(f"actions must hold {self.num_envs} actions; got {len(acts)}")
+        results = self._call("step", self._split(acts))
+        obs: list = []
+        infos: dict[str, Any] = {}
+        i = 0
+        rewards = np.zeros(self.num_envs, np.float64)
+        terms = np.zeros(self.num_envs, np.bool_)
+        truncs = np.zeros(self.num_envs, np.bool_)
+        for group in results:
+            for o, r, te, tr, info in group:
+                obs.append(o)
+                rewards[i], terms[i], truncs[i] = r, te, tr
+                infos = self._add_info(infos, info, i)
+                i += 1
+        return self._batch(obs), rewards, terms, truncs, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for pipe in self._pipes:
+            try:
+                pipe.send(("close", None, None))
+            except (BrokenPipeError, OSError):
+                pass
+        for proc in self._procs:
+            proc.join(timeout=5.0)
+            if proc.is_alive():
+                proc.terminate()
+                proc.join()
+        for pipe in self._pipes:
+            pipe.close()
+
+    # ------------------------------------------------------------------ internals
+    def _split(self, items: list) -> list[list]:
+        out, start = [], 0
+        for n in self._sizes:
+            out.append(items[start : start + n])
+            start += n
+        return out
+
+    def _call(self, command: str, per_worker: list, extra=None) -> list:
+        if self.closed:
+            raise RuntimeError(f"{command}() on a closed GroupedVectorEnv")
+        for pipe, data in zip(self._pipes, per_worker, strict=True):
+            pipe.send((command, data, extra))
+        results, errors = [], []
+        for w, pipe in enumerate(self._pipes):
+            try:
+                ok, payload = pipe.recv()
+            except EOFError:
+                ok, payload = False, f"worker {w} died (exit code {self._procs[w].exitcode})"
+            if ok:
+                results.append(payload)
+            else:
+                errors.append(payload)
+        if errors:
+            self.close()
+            raise RuntimeError(f"GroupedVectorEnv worker failed: {errors[0]}")
+        return results
+
+    def _batch(self, obs: list):
+        # A fresh batch each call (concatenate copies into it): an observation the caller
+        # keeps is never overwritten by the next step.
+        out: Any = create_empty_array(self.single_observation_space, n=self.num_envs, fn=np.empty)
+        return concatenate(self.single_observation_space, obs, out)
+
+
+def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool) -> None:
+    """A :class:`GroupedVectorEnv` worker: its envs, stepped in order on each command."""
+    parent_end.close()
+    envs: list[Any] = []
+    try:
+        envs = [fn() for fn in env_fns]
+        found = [getattr(e.unwrapped, "prepare_reset", None) for e in envs]
+        preparers: list[Callable[[], bool]] = (
+            [p for p in found if p is not None] if prepare_resets else []
+        )
+        autoreset = [False] * len(envs)
+        while True:
+            for prepare in preparers:  # one env's next episode after the other's
+                while not pipe.poll() and prepare():
+                    pass
+            command, data, extra = pipe.recv()
+            if command == "close":
+                return
+            try:
+                if command == "reset":
+                    pairs = zip(envs, data, strict=True)
+                    out: list = [e.reset(seed=s, options=extra) for e, s in pairs]
+                    autoreset = [False] * len(envs)
+                elif command == "step":
+                    out = []
+                    for k, (env, action) in enumerate(zip(envs, data, strict=True)):
+                        if autoreset[k]:  # Gymnasium's NEXT_STEP auto-reset
+                            o, info = env.reset()
+                            autoreset[k] = False
+                            out.append((o, 0.0, False, False, info))
+                        else:
+                            o, r, te, tr, info = env.step(action)
+                            autoreset[k] = bool(te or tr)
+                            out.append((o, r, te, tr, info))
+                else:
+                    raise ValueError(f"unknown command {command!r}")
+            except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises
+                pipe.send((False, f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}"))
+                continue
+            pipe.send((True, out))
+    except (EOFError, KeyboardInterrupt):
+        return  # the parent is gone or interrupted
+    finally:
+        for env in envs:
+            env.close()
+        pipe.close()
