@@ -251,6 +251,24 @@ class GroupedVectorEnv(VectorEnv):
                 i += 1
         return self._batch(obs), rewards, terms, truncs, infos
 
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Each env's attribute ``name`` (through its wrappers), called with the arguments if
+        it is callable -> one result per env (as ``AsyncVectorEnv.call``)."""
+        results = self._call("call", [[None] * n for n in self._sizes], (name, args, kwargs))
+        return tuple(r for group in results for r in group)
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Each env's attribute ``name`` (called if callable, as ``AsyncVectorEnv``)."""
+        return self.call(name)
+
+    def set_attr(self, name: str, values: Any) -> None:
+        """Set attribute ``name`` of every env: one value for all, or a list of one per env."""
+        if not isinstance(values, (list, tuple)):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise ValueError(f"values must hold {self.num_envs} values; got {len(values)}")
+        self._call("set_attr", self._split(list(values)), name)
+
     def close_extras(self, **kwargs: Any) -> None:
         for pipe in self._pipes:
             try:
@@ -334,6 +352,16 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool) -> None:
                             o, r, te, tr, info = env.step(action)
                             autoreset[k] = bool(te or tr)
                             out.append((o, r, te, tr, info))
+                elif command == "call":
+                    name, args, kwargs = extra
+                    out = []
+                    for env in envs:
+                        attr = env.get_wrapper_attr(name)
+                        out.append(attr(*args, **kwargs) if callable(attr) else attr)
+                elif command == "set_attr":
+                    for env, value in zip(envs, data, strict=True):
+                        env.set_wrapper_attr(extra, value)
+                    out = [None] * len(envs)
                 else:
                     raise ValueError(f"unknown command {command!r}")
             except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises

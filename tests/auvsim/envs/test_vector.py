@@ -1,5 +1,6 @@
-"""Resets prepared ahead (AUVOceanEnv.prepare_reset) and the preparing vector-env worker
-(auvsim.envs.vector): the episodes are those of plain resets, to the bit."""
+"""Resets prepared ahead (AUVOceanEnv.prepare_reset), the preparing vector-env worker and the
+grouped vector env (auvsim.envs.vector): the episodes are those of plain resets and of a
+SyncVectorEnv, to the bit."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ gym = pytest.importorskip("gymnasium")
 
 import auvsim.envs  # noqa: E402, F401  (registers the ids)
 from auvsim.envs import GreedyHeadingPolicy  # noqa: E402
-from auvsim.envs.vector import make_vector_env, preparing_worker  # noqa: E402
+from auvsim.envs.vector import GroupedVectorEnv, make_vector_env, preparing_worker  # noqa: E402
 
 SHORT = ["mission.max_time_s=40"]  # episodes of 8 decision periods: resets come quickly
 
@@ -82,6 +83,88 @@ def test_a_recording_env_prepares_nothing(tmp_path):
 def test_make_vector_env_rejects_a_bad_count():
     with pytest.raises(ValueError, match="num_envs must be an integer >= 1"):
         make_vector_env(0)
+    with pytest.raises(
+        ValueError, match=r"envs_per_worker must be an integer in \[1, num_envs=4\]"
+    ):
+        make_vector_env(4, envs_per_worker=0)
+    with pytest.raises(
+        ValueError, match=r"num_envs \(4\) must be a multiple of envs_per_worker \(3\)"
+    ):
+        make_vector_env(4, envs_per_worker=3)
+
+
+#: The metrics of an episode's last step measured in wall or CPU time (they differ run to run).
+WALL_TIME_KEYS = {"wall_s", "planning_cpu_s", "compile_s"}
+
+
+def _sync(n):
+    from functools import partial
+
+    from auvsim.envs.vector import _make_env
+
+    return gym.vector.SyncVectorEnv([partial(_make_env, "open_water", {"overrides": SHORT})] * n)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("prepare", [True, False])
+def test_the_grouped_vector_env_gives_a_sync_vector_envs_results(prepare):
+    """4 envs, 2 per worker, against SyncVectorEnv: observations, rewards, flags and infos over
+    25 steps with auto-resets (8-step episodes) are equal; a kept observation is not
+    overwritten by the next step; the workers prepared the next episodes (or did not).
+    (Mutations: the auto-reset flag never cleared -> a second reset, reward 0; one shared
+    observation buffer -> the kept one changes; no preparing -> prepared_seconds all 0.)"""
+    grouped = make_vector_env(
+        4, "open_water", envs_per_worker=2, prepare_resets=prepare, overrides=SHORT
+    )
+    sync = _sync(4)
+    try:
+        assert isinstance(grouped, GroupedVectorEnv) and grouped.num_envs == 4
+        assert grouped.observation_space == sync.observation_space
+        assert grouped.action_space == sync.action_space
+        policy = GreedyHeadingPolicy(grouped.single_action_space)
+        og, ig = grouped.reset(seed=3)
+        os_, is_ = sync.reset(seed=3)
+        assert list(ig["world_seed"]) == [3, 4, 5, 6] == list(is_["world_seed"])
+        resets, prepared, kept = 0, 0, None
+        for i in range(25):
+            action = policy(og)
+            og, rg, tg, trg, ig = grouped.step(action)
+            os_, rs, ts, trs, is_ = sync.step(action)
+            for key in os_:
+                np.testing.assert_array_equal(og[key], os_[key], err_msg=f"{key}, step {i}")
+            np.testing.assert_array_equal(rg, rs)
+            np.testing.assert_array_equal(tg, ts)
+            np.testing.assert_array_equal(trg, trs)
+            assert sorted(ig) == sorted(is_)
+            for key in is_:
+                if key.lstrip("_") not in WALL_TIME_KEYS:
+                    np.testing.assert_array_equal(ig[key], is_[key], err_msg=f"info {key}")
+            resets += int(np.sum(tg | trg))
+            prepared = max(prepared, *grouped.get_attr("prepared_seconds"))
+            if i == 3:
+                kept = (og["pose"], og["pose"].copy())
+        assert resets >= 8  # two or three episodes per env
+        np.testing.assert_array_equal(kept[0], kept[1])
+        assert (prepared > 0) is prepare
+    finally:
+        grouped.close()
+        sync.close()
+
+
+def test_a_grouped_workers_error_is_raised_in_the_parent_with_its_reason():
+    grouped = make_vector_env(2, "open_water", envs_per_worker=2, overrides=SHORT)
+    try:
+        grouped.reset(seed=0)
+        bad = np.full(grouped.action_space.shape, np.nan, np.float32)
+        with pytest.raises(
+            RuntimeError, match="worker failed: ValueError: action must be a finite"
+        ):
+            grouped.step(bad)
+        assert grouped.closed
+        with pytest.raises(RuntimeError, match="closed GroupedVectorEnv"):
+            grouped.step(bad)
+    finally:
+        grouped.close()
 
 
 @pytest.mark.slow
