@@ -10,16 +10,22 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   plan-following policy (the baseline's setting; planning time included);
 * ``physics_only``: the hull and guidance alone flying the same world (no sensing, no
   observation): the ceiling of any environment step, and the single env's share of it;
-* ``vector_2proc``: two processes against one env, over the worlds the vector env flies
-  (each env from ``reset(seed=0|1)``, then its own unseeded auto-resets), in ``--rounds``
-  interleaved rounds of: ``same_worlds_single`` (those two envs one after the other in this
-  process, resets included: the baseline), ``plain`` (``AsyncVectorEnv``, Gymnasium's worker),
-  ``preparing`` (``auvsim.envs.vector.make_vector_env``: the worker prepares the next episode
-  while it waits) and ``independent`` (each env in a process of its own with its own loop, no
-  vector env: the machine's control); steps/s of both envs, each round's ratio over its
-  baseline and the medians (target 1.7); ``vector_2proc_spawn_1thread_preparing_steps_per_s``:
-  the preparing vector env with spawned workers whose BLAS/OpenMP/numba pools are held to one
-  thread (environment variables set before the workers start);
+* ``vector_2proc``: two worker processes against one env, over the worlds the vector env flies
+  (each env from ``reset(seed=i)``, then its own unseeded auto-resets), in ``--rounds``
+  interleaved rounds; each row's ratio is over a baseline flying the same worlds one after the
+  other in this process, resets included (``baseline`` names it), and the medians (target
+  1.7): ``plain`` (``AsyncVectorEnv``, Gymnasium's worker), ``preparing``
+  (``auvsim.envs.vector.make_vector_env``: the worker prepares the next episode while it
+  waits) and ``independent`` (each env in a process of its own with its own loop, no vector
+  env: the machine's control) over worlds 0, 1; ``grouped_2x2``
+  (``make_vector_env(4, envs_per_worker=2)``: a ``GroupedVectorEnv``, 4 envs in 2 worker
+  processes) over worlds 0-3; ``dm_control_independent`` (two processes, each its own
+  ``auvsim.suite`` loop: dm_env's way, it has no vector API) over the suite's random 0, 1;
+  ``pure_python_two_process_scaling``: a pure-Python loop in two processes against one, 3
+  pairs a round (what the machine's two cores give code that shares nothing);
+  ``vector_2proc_spawn_1thread_preparing_steps_per_s``: the preparing vector env with spawned
+  workers whose BLAS/OpenMP/numba pools are held to one thread (environment variables set
+  before the workers start);
 * ``dm_control_single`` / ``dm_control_fcp_plan_following``: the same two settings through
   ``auvsim.suite.load("auv", scenario)`` (dm_env TimeSteps, the scene posed every step, no
   pixels), and their ratio to the Gymnasium rows (target: >= 1000x per CPU second).
@@ -162,19 +168,33 @@ def _policy_for(space):
     return GreedyHeadingPolicy(space)
 
 
-def _same_worlds(scenario, period, steps, seeds=(0, 1)):
+def _same_worlds(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
     """The vector env's envs one after the other in this process: each from ``reset(seed=s)``
     then unseeded auto-resets (the worlds the vector env flies), ``steps`` steps each, resets
-    included -> steps per wall second."""
+    included -> steps per wall second. ``api="dm_control"``: the same through ``auvsim.suite``
+    (``task_kwargs={"random": s}``, then the task's own resets)."""
     wall = 0.0
     for s in seeds:
-        wall += _loop_seconds(scenario, period, steps, s)
+        wall += _loop_seconds(scenario, period, steps, s, api)
     return round(len(seeds) * steps / wall, 1)
 
 
-def _loop_seconds(scenario, period, steps, seed):
+def _loop_seconds(scenario, period, steps, seed, api="gymnasium"):
     """Wall seconds of ``steps`` steps of one env from ``reset(seed=seed)``, auto-resets
     (unseeded) included."""
+    if api == "dm_control":
+        from auvsim import suite
+
+        kwargs = {"random": seed, "decision_period_s": period}
+        denv = suite.load("auv", scenario, task_kwargs=kwargs)
+        policy = _policy_for(denv.task.env.action_space)
+        ts = denv.reset()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            ts = denv.step(policy(ts.observation))
+            if ts.last():
+                ts = denv.reset()
+        return time.perf_counter() - t0
     env = _make(scenario, period, None)
     policy = _policy_for(env.action_space)
     obs, _ = env.reset(seed=seed)
@@ -186,9 +206,10 @@ def _loop_seconds(scenario, period, steps, seed):
     return time.perf_counter() - t0
 
 
-def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False):
-    """``n`` envs in ``AsyncVectorEnv`` workers (auvsim.envs.vector.make_vector_env), reset
-    with seeds 0..n-1, ``steps`` vector steps (auto-resets included) -> steps/s of all envs."""
+def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, per_worker=1):
+    """``n`` envs in worker processes (auvsim.envs.vector.make_vector_env: ``AsyncVectorEnv``,
+    or a ``GroupedVectorEnv`` of ``per_worker`` envs per worker), reset with seeds 0..n-1,
+    ``steps`` vector steps (auto-resets included) -> steps/s of all envs."""
     from auvsim.envs.vector import make_vector_env
 
     saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
@@ -196,8 +217,8 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False):
         os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))
     try:
         venv = make_vector_env(
-            n, scenario, prepare_resets=prepare, context="spawn" if spawn_one_thread else None,
-            decision_period_s=period,
+            n, scenario, envs_per_worker=per_worker, prepare_resets=prepare,
+            context="spawn" if spawn_one_thread else None, decision_period_s=period,
         )  # fmt: skip
     finally:
         for k, v in saved.items():
@@ -217,12 +238,12 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False):
     return round(steps * n / wall, 1)
 
 
-def _independent_worker(scenario, period, steps, seed, start, out):
+def _independent_worker(scenario, period, steps, seed, api, start, out):
     start.wait()
-    out.put(_loop_seconds(scenario, period, steps, seed))
+    out.put(_loop_seconds(scenario, period, steps, seed, api))
 
 
-def _independent(scenario, period, steps, seeds=(0, 1)):
+def _independent(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
     """Each env in a process of its own with its own policy loop (how dm_env actors run, no
     vector env between them): the same worlds as :func:`_same_worlds`, started together ->
     steps/s of all envs over the slower one's wall time."""
@@ -231,7 +252,7 @@ def _independent(scenario, period, steps, seeds=(0, 1)):
     ctx = mp.get_context("fork")
     start, out = ctx.Event(), ctx.Queue()
     procs = [
-        ctx.Process(target=_independent_worker, args=(scenario, period, steps, s, start, out))
+        ctx.Process(target=_independent_worker, args=(scenario, period, steps, s, api, start, out))
         for s in seeds
     ]
     for p in procs:
@@ -244,6 +265,29 @@ def _independent(scenario, period, steps, seeds=(0, 1)):
     return round(len(seeds) * steps / max(walls), 1)
 
 
+def _python_loop_s(_=None) -> float:
+    """Wall seconds of a fixed pure-Python loop (no numpy, no memory traffic to speak of)."""
+    t0 = time.perf_counter()
+    acc = 0
+    for i in range(2_000_000):
+        acc += i * i % 7
+    return time.perf_counter() - t0
+
+
+def _pure_python_scaling(pairs: int = 3) -> list[float]:
+    """The machine's own two-core figure: ``2 x`` (the loop alone) / (the slower of the loop
+    in two processes at once), ``pairs`` times."""
+    import multiprocessing as mp
+
+    out = []
+    with mp.get_context("fork").Pool(2) as pool:
+        pool.map(_python_loop_s, [0, 0])  # the workers are up
+        for _ in range(pairs):
+            alone = _python_loop_s()
+            out.append(round(2.0 * alone / max(pool.map(_python_loop_s, [0, 0])), 2))
+    return out
+
+
 def _median(xs):
     import statistics
 
@@ -251,24 +295,54 @@ def _median(xs):
 
 
 def _vector_rounds(scenario, period, steps, rounds):
-    """Interleaved rounds of: the two envs one after the other here, the 2-process vector env
-    with Gymnasium's worker and with the preparing worker, and two independent processes;
-    each round's ratios over the first (this machine's speed moves within minutes)."""
-    rows = {"same_worlds_single": [], "plain": [], "preparing": [], "independent": []}
+    """Interleaved rounds (this machine's speed moves within minutes); each row's ratio is over
+    the baseline flying the same worlds one after the other in this process:
+
+    * over ``same_worlds_single`` (worlds 0, 1): the 2-process ``AsyncVectorEnv`` with
+      Gymnasium's worker (``plain``) and with the preparing worker (``preparing``), and two
+      independent processes (``independent``);
+    * over ``same_worlds_single_4`` (worlds 0-3): ``grouped_2x2``, a ``GroupedVectorEnv`` of 4
+      envs in 2 worker processes;
+    * over ``dm_control_same_worlds_single`` (``auvsim.suite``, random 0, 1):
+      ``dm_control_independent``, two processes each with its own dm_env loop (how dm_env
+      actors run: dm_env has no vector API).
+    """
+    baseline = {
+        "plain": "same_worlds_single",
+        "preparing": "same_worlds_single",
+        "independent": "same_worlds_single",
+        "grouped_2x2": "same_worlds_single_4",
+        "dm_control_independent": "dm_control_same_worlds_single",
+    }
+    rows: dict[str, list] = {k: [] for k in (*dict.fromkeys(baseline.values()), *baseline)}
+    python_scaling: list[float] = []
     for _ in range(rounds):
+        python_scaling += _pure_python_scaling()
         rows["same_worlds_single"].append(_same_worlds(scenario, period, steps))
         rows["plain"].append(_vector(scenario, period, steps, 2))
         rows["preparing"].append(_vector(scenario, period, steps, 2, prepare=True))
         rows["independent"].append(_independent(scenario, period, steps))
-    base = rows["same_worlds_single"]
+        rows["same_worlds_single_4"].append(
+            _same_worlds(scenario, period, steps, seeds=(0, 1, 2, 3))
+        )
+        rows["grouped_2x2"].append(_vector(scenario, period, steps, 4, prepare=True, per_worker=2))
+        rows["dm_control_same_worlds_single"].append(
+            _same_worlds(scenario, period, steps, api="dm_control")
+        )
+        rows["dm_control_independent"].append(
+            _independent(scenario, period, steps, api="dm_control")
+        )
     ratios = {
-        k: [round(v / b, 2) for v, b in zip(rows[k], base, strict=True)]
-        for k in ("plain", "preparing", "independent")
+        k: [round(v / b, 2) for v, b in zip(rows[k], rows[base], strict=True)]
+        for k, base in baseline.items()
     }
     return {
         "steps_per_s": rows,
+        "baseline": baseline,
         "over_single": ratios,
         "median_over_single": {k: _median(v) for k, v in ratios.items()},
+        "pure_python_two_process_scaling": python_scaling,
+        "pure_python_two_process_scaling_median": _median(python_scaling),
     }
 
 
