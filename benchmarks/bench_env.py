@@ -23,9 +23,6 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   ``auvsim.suite`` loop: dm_env's way, it has no vector API) over the suite's random 0, 1;
   ``pure_python_two_process_scaling``: a pure-Python loop in two processes against one, 3
   pairs a round (what the machine's two cores give code that shares nothing);
-  ``co_running``: one env loop alone, beside a pure-Python loop and beside another env loop
-  (``--rounds`` interleaved times): the slowdowns, and the cap ``2 / (1 + slowdown beside an
-  env)`` they put on any two-process figure of this workload on this machine;
   ``vector_2proc_spawn_1thread_preparing_steps_per_s``: the preparing vector env with spawned
   workers whose BLAS/OpenMP/numba pools are held to one thread (environment variables set
   before the workers start);
@@ -291,54 +288,6 @@ def _pure_python_scaling(pairs: int = 3) -> list[float]:
     return out
 
 
-def _spin_until(stop) -> None:
-    while not stop.is_set():
-        _python_loop_s()
-
-
-def _env_loops_until(scenario, period, stop) -> None:
-    while not stop.is_set():
-        _loop_seconds(scenario, period, 60, 5)
-
-
-def _co_running(scenario, period, steps, rounds):
-    """The workload's own two-core ceiling: wall seconds of one env loop (world 0, ``steps``
-    steps) alone, beside a pure-Python loop in another process, and beside another env loop
-    (world 5), interleaved ``rounds`` times -> the medians and the slowdowns over alone. An env
-    loop slowed by a fraction f beside another caps any two-process figure at 2 / (1 + f)."""
-    import multiprocessing as mp
-
-    ctx = mp.get_context("fork")
-    runs: dict[str, list[float]] = {"alone": [], "beside_python": [], "beside_env": []}
-    _loop_seconds(scenario, period, 10, 0)  # imports and kernels are in place
-    for _ in range(rounds):
-        for name in runs:
-            stop, proc = ctx.Event(), None
-            if name != "alone":
-                target, args = (
-                    (_spin_until, (stop,))
-                    if name == "beside_python"
-                    else (_env_loops_until, (scenario, period, stop))
-                )
-                proc = ctx.Process(target=target, args=args)
-                proc.start()
-                time.sleep(1.0)  # the neighbour is running
-            runs[name].append(round(_loop_seconds(scenario, period, steps, 0), 3))
-            stop.set()
-            if proc is not None:
-                proc.join()
-    import statistics
-
-    med = {k: round(statistics.median(v), 3) for k, v in runs.items()}
-    slow = {k: round(med[k] / med["alone"] - 1.0, 3) for k in ("beside_python", "beside_env")}
-    return {
-        "wall_s": runs,
-        "median_wall_s": med,
-        "slowdown": slow,
-        "two_process_cap": round(2.0 / (1.0 + slow["beside_env"]), 2),
-    }
-
-
 def _median(xs):
     import statistics
 
@@ -424,7 +373,6 @@ def main() -> None:
     dm_single = _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
-    co_running = _co_running(args.scenario, args.period, args.steps // 2, args.rounds)
     spawn = _vector(
         args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True, prepare=True
     )
@@ -440,7 +388,6 @@ def main() -> None:
         "single_sensors_duty_cycle": quiet,
         "single_fcp_plan_following": duty,
         "vector_2proc": vector,
-        "co_running": co_running,
         "vector_2proc_spawn_1thread_preparing_steps_per_s": spawn,
         "dm_control_single": dm_single,
         "dm_control_fcp_plan_following": dm_duty,
