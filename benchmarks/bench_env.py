@@ -23,6 +23,9 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   ``auvsim.suite`` loop: dm_env's way, it has no vector API) over the suite's random 0, 1;
   ``pure_python_two_process_scaling``: a pure-Python loop in two processes against one, 3
   pairs a round (what the machine's two cores give code that shares nothing);
+  ``vector_8_envs``: 8 envs on the 2 cores, ``AsyncVectorEnv`` (8 worker processes, plain and
+  preparing) against ``make_vector_env(8, envs_per_worker=4)`` (2 workers), in
+  ``min(--rounds, 3)`` interleaved rounds;
   ``vector_2proc_spawn_1thread_preparing_steps_per_s``: the preparing vector env with spawned
   workers whose BLAS/OpenMP/numba pools are held to one thread (environment variables set
   before the workers start);
@@ -288,6 +291,31 @@ def _pure_python_scaling(pairs: int = 3) -> list[float]:
     return out
 
 
+def _many_envs(scenario, period, steps, rounds, n=8):
+    """``n`` envs on this 2-core machine, ``steps`` vector steps from ``reset(seed=0..n-1)``,
+    interleaved ``rounds`` times: ``AsyncVectorEnv`` (``n`` worker processes, Gymnasium's worker
+    and the preparing one) against a ``GroupedVectorEnv`` of 2 workers with ``n / 2`` envs each
+    -> steps/s of all envs, and the grouped env's ratio over each (same worlds, same steps)."""
+    rows: dict[str, list] = {"async_plain": [], "async_preparing": [], "grouped_2_workers": []}
+    for _ in range(rounds):
+        rows["async_plain"].append(_vector(scenario, period, steps, n))
+        rows["async_preparing"].append(_vector(scenario, period, steps, n, prepare=True))
+        rows["grouped_2_workers"].append(
+            _vector(scenario, period, steps, n, prepare=True, per_worker=n // 2)
+        )
+    g = rows["grouped_2_workers"]
+    return {
+        "num_envs": n,
+        "steps_per_s": rows,
+        "grouped_over_async_plain": [
+            round(a / b, 2) for a, b in zip(g, rows["async_plain"], strict=True)
+        ],
+        "grouped_over_async_preparing": [
+            round(a / b, 2) for a, b in zip(g, rows["async_preparing"], strict=True)
+        ],
+    }
+
+
 def _median(xs):
     import statistics
 
@@ -373,6 +401,7 @@ def main() -> None:
     dm_single = _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
+    many = _many_envs(args.scenario, args.period, args.steps // 2, min(args.rounds, 3))
     spawn = _vector(
         args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True, prepare=True
     )
@@ -388,6 +417,7 @@ def main() -> None:
         "single_sensors_duty_cycle": quiet,
         "single_fcp_plan_following": duty,
         "vector_2proc": vector,
+        "vector_8_envs": many,
         "vector_2proc_spawn_1thread_preparing_steps_per_s": spawn,
         "dm_control_single": dm_single,
         "dm_control_fcp_plan_following": dm_duty,
