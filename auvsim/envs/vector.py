@@ -292,16 +292,24 @@ class GroupedVectorEnv(VectorEnv):
         return out
 
     def _call(self, command: str, per_worker: list, extra=None) -> list:
+        """Send each worker its part of ``command`` and gather the answers; a worker that
+        failed or died closes the vector env and raises ``RuntimeError`` with the reason."""
         if self.closed:
             raise RuntimeError(f"{command}() on a closed GroupedVectorEnv")
-        for pipe, data in zip(self._pipes, per_worker, strict=True):
-            pipe.send((command, data, extra))
-        results, errors = [], []
-        for w, pipe in enumerate(self._pipes):
+        errors: list[str] = []
+        sent = []
+        for w, (pipe, data) in enumerate(zip(self._pipes, per_worker, strict=True)):
             try:
-                ok, payload = pipe.recv()
-            except EOFError:
-                ok, payload = False, f"worker {w} died (exit code {self._procs[w].exitcode})"
+                pipe.send((command, data, extra))
+                sent.append(w)
+            except (BrokenPipeError, OSError):
+                errors.append(self._death(w))
+        results = []
+        for w in sent:
+            try:
+                ok, payload = self._pipes[w].recv()
+            except (EOFError, OSError):
+                ok, payload = False, self._death(w)
             if ok:
                 results.append(payload)
             else:
@@ -310,6 +318,11 @@ class GroupedVectorEnv(VectorEnv):
             self.close()
             raise RuntimeError(f"GroupedVectorEnv worker failed: {errors[0]}")
         return results
+
+    def _death(self, w: int) -> str:
+        proc = self._procs[w]
+        proc.join(timeout=1.0)  # its exit code, once the process is gone
+        return f"worker {w} died (exit code {proc.exitcode})"
 
     def _batch(self, obs: list):
         # A fresh batch each call (concatenate copies into it): an observation the caller

@@ -217,3 +217,24 @@ def test_the_env_runs_the_compiled_em_the_mission_the_numpy_one():
     mission_onboard = build_onboard(cfg, world)
     assert not mission_onboard.obstacle_tracker.compiled
     assert not mission_onboard.vortex_tracker.compiled
+
+
+def test_a_grouped_worker_that_dies_is_named_with_its_exit_code():
+    """A worker killed between steps (SIGKILL, as the out-of-memory killer does): the next step
+    raises with the worker and its exit code, and the vector env is closed, nothing hangs.
+    (Mutation: the send to the dead worker not caught -> a bare BrokenPipeError.)"""
+    import os
+    import signal
+
+    grouped = make_vector_env(4, "open_water", envs_per_worker=2, overrides=SHORT)
+    try:
+        obs, _ = grouped.reset(seed=0)
+        victim = grouped._procs[1]
+        os.kill(victim.pid, signal.SIGKILL)
+        victim.join(timeout=5.0)
+        policy = GreedyHeadingPolicy(grouped.single_action_space)
+        with pytest.raises(RuntimeError, match=r"worker 1 died \(exit code -9\)"):
+            grouped.step(policy(obs))
+        assert grouped.closed
+    finally:
+        grouped.close()
