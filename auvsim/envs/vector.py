@@ -33,12 +33,19 @@ from __future__ import annotations
 import multiprocessing
 import traceback
 from collections.abc import Callable, Sequence
+from copy import deepcopy
 from functools import partial
 from typing import Any, cast
 
 import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
+from gymnasium.vector.utils import (
+    batch_space,
+    create_shared_memory,
+    iterate,
+    read_from_shared_memory,
+    write_to_shared_memory,
+)
 
 __all__ = ["GroupedVectorEnv", "make_vector_env", "preparing_worker"]
 
@@ -154,7 +161,8 @@ class GroupedVectorEnv(VectorEnv):
 
     ``env_fn_groups[w]`` are the env constructors of worker ``w``; env ``i`` of the vector is
     the ``i``-th in the groups' order. A vector step sends each worker its envs' actions in one
-    message and gets their results in one; the worker steps its envs one after the other,
+    message and gets their rewards, flags and infos in one (the observations in shared memory,
+    as ``AsyncVectorEnv``'s); the worker steps its envs one after the other,
     auto-resetting as Gymnasium's ``NEXT_STEP`` mode does (the step after an episode's last
     returns the reset's observation, reward 0, not terminated, not truncated). With
     ``prepare_resets`` a worker calls its envs' ``prepare_reset`` while no command waits
@@ -195,11 +203,20 @@ class GroupedVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         ctx: Any = multiprocessing.get_context(context)
+        # The observations travel through shared memory, as AsyncVectorEnv's do: a worker
+        # writes its envs' rows, and the pipes carry only rewards, flags and infos.
+        space = self.single_observation_space
+        self._shared = create_shared_memory(space, n=self.num_envs, ctx=ctx)
+        self._shared_obs = read_from_shared_memory(space, self._shared, n=self.num_envs)
+        offset = 0
         for g in groups:
             parent, child = ctx.Pipe()
             proc = ctx.Process(
-                target=_group_worker, args=(child, parent, g, prepare_resets), daemon=True
+                target=_group_worker,
+                args=(child, parent, g, prepare_resets, self._shared, offset),
+                daemon=True,
             )
+            offset += len(g)
             proc.start()
             child.close()
             self._pipes.append(parent)
@@ -222,34 +239,30 @@ class GroupedVectorEnv(VectorEnv):
         if options is not None and "reset_mask" in options:
             raise ValueError("GroupedVectorEnv does not take options['reset_mask']")
         results = self._call("reset", self._split(seeds), options)
-        obs: list = []
         infos: dict[str, Any] = {}
         i = 0
         for group in results:
-            for o, info in group:
-                obs.append(o)
+            for info in group:
                 infos = self._add_info(infos, info, i)
                 i += 1
-        return self._batch(obs), infos
+        return self._observations(), infos
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict]:
         acts = list(iterate(self.action_space, actions))
         if len(acts) != self.num_envs:
             raise ValueError(f"actions must hold {self.num_envs} actions; got {len(acts)}")
         results = self._call("step", self._split(acts))
-        obs: list = []
         infos: dict[str, Any] = {}
         i = 0
         rewards = np.zeros(self.num_envs, np.float64)
         terms = np.zeros(self.num_envs, np.bool_)
         truncs = np.zeros(self.num_envs, np.bool_)
         for group in results:
-            for o, r, te, tr, info in group:
-                obs.append(o)
+            for r, te, tr, info in group:
                 rewards[i], terms[i], truncs[i] = r, te, tr
                 infos = self._add_info(infos, info, i)
                 i += 1
-        return self._batch(obs), rewards, terms, truncs, infos
+        return self._observations(), rewards, terms, truncs, infos
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
         """Each env's attribute ``name`` (through its wrappers), called with the arguments if
@@ -324,19 +337,24 @@ class GroupedVectorEnv(VectorEnv):
         proc.join(timeout=1.0)  # its exit code, once the process is gone
         return f"worker {w} died (exit code {proc.exitcode})"
 
-    def _batch(self, obs: list):
-        # A fresh batch each call (concatenate copies into it): an observation the caller
-        # keeps is never overwritten by the next step.
-        out: Any = create_empty_array(self.single_observation_space, n=self.num_envs, fn=np.empty)
-        return concatenate(self.single_observation_space, obs, out)
+    def _observations(self):
+        # A copy of the shared rows: an observation the caller keeps is never overwritten by
+        # the next step (AsyncVectorEnv's copy=True).
+        return deepcopy(self._shared_obs)
 
 
-def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool) -> None:
-    """A :class:`GroupedVectorEnv` worker: its envs, stepped in order on each command."""
+def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offset: int) -> None:
+    """A :class:`GroupedVectorEnv` worker: its envs, stepped in order on each command; env
+    ``k``'s observation goes to row ``offset + k`` of the shared memory."""
     parent_end.close()
     envs: list[Any] = []
     try:
         envs = [fn() for fn in env_fns]
+        space = envs[0].observation_space
+
+        def put(k: int, obs) -> None:
+            write_to_shared_memory(space, offset + k, obs, shared)
+
         found = [getattr(e.unwrapped, "prepare_reset", None) for e in envs]
         preparers: list[Callable[[], bool]] = (
             [p for p in found if p is not None] if prepare_resets else []
@@ -351,8 +369,11 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool) -> None:
                 return
             try:
                 if command == "reset":
-                    pairs = zip(envs, data, strict=True)
-                    out: list = [e.reset(seed=s, options=extra) for e, s in pairs]
+                    out: list = []
+                    for k, (env, seed) in enumerate(zip(envs, data, strict=True)):
+                        o, info = env.reset(seed=seed, options=extra)
+                        put(k, o)
+                        out.append(info)
                     autoreset = [False] * len(envs)
                 elif command == "step":
                     out = []
@@ -360,11 +381,13 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool) -> None:
                         if autoreset[k]:  # Gymnasium's NEXT_STEP auto-reset
                             o, info = env.reset()
                             autoreset[k] = False
-                            out.append((o, 0.0, False, False, info))
+                            put(k, o)
+                            out.append((0.0, False, False, info))
                         else:
                             o, r, te, tr, info = env.step(action)
                             autoreset[k] = bool(te or tr)
-                            out.append((o, r, te, tr, info))
+                            put(k, o)
+                            out.append((r, te, tr, info))
                 elif command == "call":
                     name, args, kwargs = extra
                     out = []
