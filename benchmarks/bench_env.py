@@ -22,7 +22,13 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   processes) over worlds 0-3; ``dm_control_independent`` (two processes, each its own
   ``auvsim.suite`` loop: dm_env's way, it has no vector API) over the suite's random 0, 1;
   ``pure_python_two_process_scaling``: a pure-Python loop in two processes against one, 3
-  pairs a round (what the machine's two cores give code that shares nothing);
+  pairs a round (what the machine's two cores give code that shares nothing). Each row has
+  three figures: ``median_over_single`` (the median of the rounds' ratios),
+  ``best_over_single`` (its fastest round over its baseline's fastest: timeit's rule, since
+  other work on this shared VM only ever slows a run) and ``occupancy`` (the worker
+  processes' CPU seconds over workers x wall seconds of the same timed steps, from
+  ``/proc/<pid>/stat``: the share of the time the two processes computed rather than waited,
+  the figure that shows where a parallel run serialises whatever the machine's speed);
   ``vector_8_envs``: 8 envs on the 2 cores, ``AsyncVectorEnv`` (8 worker processes, plain and
   preparing) against ``make_vector_env(8, envs_per_worker=4)`` (2 workers), in
   ``min(--rounds, 3)`` interleaved rounds;
@@ -185,6 +191,11 @@ def _same_worlds(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
 def _loop_seconds(scenario, period, steps, seed, api="gymnasium"):
     """Wall seconds of ``steps`` steps of one env from ``reset(seed=seed)``, auto-resets
     (unseeded) included."""
+    return _loop_times(scenario, period, steps, seed, api)[0]
+
+
+def _loop_times(scenario, period, steps, seed, api="gymnasium"):
+    """``(wall, CPU)`` seconds of :func:`_loop_seconds`'s timed steps."""
     if api == "dm_control":
         from auvsim import suite
 
@@ -192,27 +203,48 @@ def _loop_seconds(scenario, period, steps, seed, api="gymnasium"):
         denv = suite.load("auv", scenario, task_kwargs=kwargs)
         policy = _policy_for(denv.task.env.action_space)
         ts = denv.reset()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             ts = denv.step(policy(ts.observation))
             if ts.last():
                 ts = denv.reset()
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - c0
     env = _make(scenario, period, None)
     policy = _policy_for(env.action_space)
     obs, _ = env.reset(seed=seed)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         obs, _, term, trunc, _ = env.step(policy(obs))
         if term or trunc:
             obs, _ = env.reset()
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def _process_cpu_s(pid: int) -> float | None:
+    """CPU seconds (user + system) a process has used so far (Linux ``/proc``; None elsewhere)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _occupancy(cpu_s: list[float | None], wall_s: float) -> float | None:
+    """The workers' CPU seconds over (workers x wall seconds): 1.0 when every worker computed
+    all the time, less by the time they waited (for each other, for the parent, for pipes).
+    Unlike a throughput ratio it compares figures taken in the same seconds, so this machine's
+    moving CPU speed barely touches it."""
+    if not cpu_s or any(c is None for c in cpu_s):
+        return None
+    return round(sum(cpu_s) / (len(cpu_s) * wall_s), 3)  # type: ignore[arg-type]
 
 
 def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, per_worker=1):
     """``n`` envs in worker processes (auvsim.envs.vector.make_vector_env: ``AsyncVectorEnv``,
     or a ``GroupedVectorEnv`` of ``per_worker`` envs per worker), reset with seeds 0..n-1,
-    ``steps`` vector steps (auto-resets included) -> steps/s of all envs."""
+    ``steps`` vector steps (auto-resets included) -> ``(steps/s of all envs, the workers'
+    occupancy over the timed steps)``."""
     from auvsim.envs.vector import make_vector_env
 
     saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
@@ -232,24 +264,28 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, p
     try:
         policy = _policy_for(venv.single_action_space)
         obs, _ = venv.reset(seed=list(range(n)))
+        pids = [p.pid for p in venv.processes]
+        cpu0 = [_process_cpu_s(pid) for pid in pids]
         t0 = time.perf_counter()
         for _ in range(steps):
             obs, *_ = venv.step(policy(obs))
         wall = time.perf_counter() - t0
+        cpu1 = [_process_cpu_s(pid) for pid in pids]
     finally:
         venv.close()
-    return round(steps * n / wall, 1)
+    used = [None if a is None or b is None else b - a for a, b in zip(cpu0, cpu1, strict=True)]
+    return round(steps * n / wall, 1), _occupancy(used, wall)
 
 
 def _independent_worker(scenario, period, steps, seed, api, start, out):
     start.wait()
-    out.put(_loop_seconds(scenario, period, steps, seed, api))
+    out.put(_loop_times(scenario, period, steps, seed, api))
 
 
 def _independent(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
     """Each env in a process of its own with its own policy loop (how dm_env actors run, no
     vector env between them): the same worlds as :func:`_same_worlds`, started together ->
-    steps/s of all envs over the slower one's wall time."""
+    ``(steps/s of all envs over the slower one's wall time, the processes' occupancy)``."""
     import multiprocessing as mp
 
     ctx = mp.get_context("fork")
@@ -262,10 +298,11 @@ def _independent(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
         p.start()
     time.sleep(1.0)  # both built their envs' modules (fork: already imported)
     start.set()
-    walls = [out.get() for _ in procs]
+    got = [out.get() for _ in procs]
     for p in procs:
         p.join()
-    return round(len(seeds) * steps / max(walls), 1)
+    wall = max(w for w, _ in got)
+    return round(len(seeds) * steps / wall, 1), _occupancy([c for _, c in got], wall)
 
 
 def _python_loop_s(_=None) -> float:
@@ -298,10 +335,10 @@ def _many_envs(scenario, period, steps, rounds, n=8):
     -> steps/s of all envs, and the grouped env's ratio over each (same worlds, same steps)."""
     rows: dict[str, list] = {"async_plain": [], "async_preparing": [], "grouped_2_workers": []}
     for _ in range(rounds):
-        rows["async_plain"].append(_vector(scenario, period, steps, n))
-        rows["async_preparing"].append(_vector(scenario, period, steps, n, prepare=True))
+        rows["async_plain"].append(_vector(scenario, period, steps, n)[0])
+        rows["async_preparing"].append(_vector(scenario, period, steps, n, prepare=True)[0])
         rows["grouped_2_workers"].append(
-            _vector(scenario, period, steps, n, prepare=True, per_worker=n // 2)
+            _vector(scenario, period, steps, n, prepare=True, per_worker=n // 2)[0]
         )
     g = rows["grouped_2_workers"]
     return {
@@ -323,7 +360,7 @@ def _median(xs):
 
 
 def _vector_rounds(scenario, period, steps, rounds):
-    """Interleaved rounds (this machine's speed moves within minutes); each row's ratio is over
+    """Interleaved rounds (this machine's speed moves within seconds); each row's ratio is over
     the baseline flying the same worlds one after the other in this process:
 
     * over ``same_worlds_single`` (worlds 0, 1): the 2-process ``AsyncVectorEnv`` with
@@ -334,6 +371,13 @@ def _vector_rounds(scenario, period, steps, rounds):
     * over ``dm_control_same_worlds_single`` (``auvsim.suite``, random 0, 1):
       ``dm_control_independent``, two processes each with its own dm_env loop (how dm_env
       actors run: dm_env has no vector API).
+
+    Three figures per row: ``median_over_single``, the median of the rounds' ratios;
+    ``best_over_single``, the row's best round over its baseline's best (``timeit``'s rule:
+    other work on the machine only ever slows a run, so each configuration's fastest round is
+    the one least disturbed); and ``occupancy``, the workers' CPU seconds over workers x wall
+    seconds in the same timed steps (1.0: neither process ever waited), which does not depend
+    on how fast the machine is that minute.
     """
     baseline = {
         "plain": "same_worlds_single",
@@ -343,32 +387,42 @@ def _vector_rounds(scenario, period, steps, rounds):
         "dm_control_independent": "dm_control_same_worlds_single",
     }
     rows: dict[str, list] = {k: [] for k in (*dict.fromkeys(baseline.values()), *baseline)}
+    occupancy: dict[str, list] = {k: [] for k in baseline}
     python_scaling: list[float] = []
+
+    def parallel(name, measured):
+        rows[name].append(measured[0])
+        occupancy[name].append(measured[1])
+
     for _ in range(rounds):
         python_scaling += _pure_python_scaling()
         rows["same_worlds_single"].append(_same_worlds(scenario, period, steps))
-        rows["plain"].append(_vector(scenario, period, steps, 2))
-        rows["preparing"].append(_vector(scenario, period, steps, 2, prepare=True))
-        rows["independent"].append(_independent(scenario, period, steps))
+        parallel("plain", _vector(scenario, period, steps, 2))
+        parallel("preparing", _vector(scenario, period, steps, 2, prepare=True))
+        parallel("independent", _independent(scenario, period, steps))
         rows["same_worlds_single_4"].append(
             _same_worlds(scenario, period, steps, seeds=(0, 1, 2, 3))
         )
-        rows["grouped_2x2"].append(_vector(scenario, period, steps, 4, prepare=True, per_worker=2))
+        parallel("grouped_2x2", _vector(scenario, period, steps, 4, prepare=True, per_worker=2))
         rows["dm_control_same_worlds_single"].append(
             _same_worlds(scenario, period, steps, api="dm_control")
         )
-        rows["dm_control_independent"].append(
-            _independent(scenario, period, steps, api="dm_control")
-        )
+        parallel("dm_control_independent", _independent(scenario, period, steps, api="dm_control"))
     ratios = {
         k: [round(v / b, 2) for v, b in zip(rows[k], rows[base], strict=True)]
         for k, base in baseline.items()
     }
+    best = {k: round(max(rows[k]) / max(rows[base]), 2) for k, base in baseline.items()}
     return {
         "steps_per_s": rows,
         "baseline": baseline,
         "over_single": ratios,
         "median_over_single": {k: _median(v) for k, v in ratios.items()},
+        "best_over_single": best,
+        "occupancy": occupancy,
+        "median_occupancy": {
+            k: _median(v) if None not in v else None for k, v in occupancy.items()
+        },
         "pure_python_two_process_scaling": python_scaling,
         "pure_python_two_process_scaling_median": _median(python_scaling),
     }
@@ -402,7 +456,7 @@ def main() -> None:
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
     many = _many_envs(args.scenario, args.period, args.steps // 2, min(args.rounds, 3))
-    spawn = _vector(
+    spawn, _ = _vector(
         args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True, prepare=True
     )
     physics = _physics_only(args.scenario, args.period, args.steps)

@@ -222,6 +222,12 @@ class GroupedVectorEnv(VectorEnv):
             self._pipes.append(parent)
             self._procs.append(proc)
 
+    @property
+    def processes(self) -> list[Any]:
+        """The worker processes, one per group (as ``AsyncVectorEnv.processes``): their pids
+        for CPU accounting or core affinity."""
+        return list(self._procs)
+
     # ------------------------------------------------------------------ VectorEnv API
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None

@@ -229,7 +229,8 @@ def test_a_grouped_worker_that_dies_is_named_with_its_exit_code():
     grouped = make_vector_env(4, "open_water", envs_per_worker=2, overrides=SHORT)
     try:
         obs, _ = grouped.reset(seed=0)
-        victim = grouped._procs[1]
+        assert len(grouped.processes) == 2 and all(p.is_alive() for p in grouped.processes)
+        victim = grouped.processes[1]
         os.kill(victim.pid, signal.SIGKILL)
         victim.join(timeout=5.0)
         policy = GreedyHeadingPolicy(grouped.single_action_space)
