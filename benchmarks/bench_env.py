@@ -180,12 +180,20 @@ def _policy_for(space):
 def _same_worlds(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
     """The vector env's envs one after the other in this process: each from ``reset(seed=s)``
     then unseeded auto-resets (the worlds the vector env flies), ``steps`` steps each, resets
-    included -> steps per wall second. ``api="dm_control"``: the same through ``auvsim.suite``
-    (``task_kwargs={"random": s}``, then the task's own resets)."""
-    wall = 0.0
+    included -> ``steps_per_s`` (per wall second), ``stepping_share`` (the share of the wall
+    time inside ``step``) and ``step_ms`` (the mean step). ``api="dm_control"``: the same
+    through ``auvsim.suite`` (``task_kwargs={"random": s}``, then the task's own resets)."""
+    wall = stepping = 0.0
     for s in seeds:
-        wall += _loop_seconds(scenario, period, steps, s, api)
-    return round(len(seeds) * steps / wall, 1)
+        w, _, st = _loop_times(scenario, period, steps, s, api)
+        wall += w
+        stepping += st
+    n = len(seeds) * steps
+    return {
+        "steps_per_s": round(n / wall, 1),
+        "stepping_share": round(stepping / wall, 3),
+        "step_ms": round(1e3 * stepping / n, 3),
+    }
 
 
 def _loop_seconds(scenario, period, steps, seed, api="gymnasium"):
@@ -195,7 +203,9 @@ def _loop_seconds(scenario, period, steps, seed, api="gymnasium"):
 
 
 def _loop_times(scenario, period, steps, seed, api="gymnasium"):
-    """``(wall, CPU)`` seconds of :func:`_loop_seconds`'s timed steps."""
+    """``(wall, CPU, in step)`` seconds of :func:`_loop_seconds`'s timed steps (the last:
+    inside the env's ``step`` calls, neither the resets nor the policy)."""
+    stepping = 0.0
     if api == "dm_control":
         from auvsim import suite
 
@@ -205,19 +215,25 @@ def _loop_times(scenario, period, steps, seed, api="gymnasium"):
         ts = denv.reset()
         t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
-            ts = denv.step(policy(ts.observation))
+            action = policy(ts.observation)
+            ts0 = time.perf_counter()
+            ts = denv.step(action)
+            stepping += time.perf_counter() - ts0
             if ts.last():
                 ts = denv.reset()
-        return time.perf_counter() - t0, time.process_time() - c0
+        return time.perf_counter() - t0, time.process_time() - c0, stepping
     env = _make(scenario, period, None)
     policy = _policy_for(env.action_space)
     obs, _ = env.reset(seed=seed)
     t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
-        obs, _, term, trunc, _ = env.step(policy(obs))
+        action = policy(obs)
+        ts0 = time.perf_counter()
+        obs, _, term, trunc, _ = env.step(action)
+        stepping += time.perf_counter() - ts0
         if term or trunc:
             obs, _ = env.reset()
-    return time.perf_counter() - t0, time.process_time() - c0
+    return time.perf_counter() - t0, time.process_time() - c0, stepping
 
 
 def _process_cpu_s(pid: int) -> float | None:
@@ -243,8 +259,10 @@ def _occupancy(cpu_s: list[float | None], wall_s: float) -> float | None:
 def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, per_worker=1):
     """``n`` envs in worker processes (auvsim.envs.vector.make_vector_env: ``AsyncVectorEnv``,
     or a ``GroupedVectorEnv`` of ``per_worker`` envs per worker), reset with seeds 0..n-1,
-    ``steps`` vector steps (auto-resets included) -> ``(steps/s of all envs, the workers'
-    occupancy over the timed steps)``."""
+    ``steps`` vector steps (auto-resets included) -> ``steps_per_s`` of all envs, the workers'
+    ``occupancy`` over the timed steps, the parent's CPU share of them and, for a
+    ``GroupedVectorEnv``, the workers' ``worker_shares`` of the wall time (stepping,
+    preparing, waiting: ``GroupedVectorEnv.worker_timings``)."""
     from auvsim.envs.vector import make_vector_env
 
     saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
@@ -265,16 +283,33 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, p
         policy = _policy_for(venv.single_action_space)
         obs, _ = venv.reset(seed=list(range(n)))
         pids = [p.pid for p in venv.processes]
+        timings = getattr(venv, "worker_timings", None)
+        before = timings() if timings else None
         cpu0 = [_process_cpu_s(pid) for pid in pids]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             obs, *_ = venv.step(policy(obs))
-        wall = time.perf_counter() - t0
+        wall, parent_cpu = time.perf_counter() - t0, time.process_time() - c0
         cpu1 = [_process_cpu_s(pid) for pid in pids]
+        after = timings() if timings else None
     finally:
         venv.close()
     used = [None if a is None or b is None else b - a for a, b in zip(cpu0, cpu1, strict=True)]
-    return round(steps * n / wall, 1), _occupancy(used, wall)
+    out = {"steps_per_s": round(steps * n / wall, 1), "occupancy": _occupancy(used, wall)}
+    out["parent_cpu_share"] = round(parent_cpu / wall, 3)
+    if before is not None and after is not None:
+        # GroupedVectorEnv.worker_timings: the workers' mean shares of these wall seconds.
+        stepped = sum(b["stepping_s"] - a["stepping_s"] for a, b in zip(before, after, strict=True))
+        out["stepping_share"] = round(stepped / (len(pids) * wall), 3)
+        out["step_ms"] = round(1e3 * stepped / (steps * n), 3)
+        out["worker_shares"] = {
+            k.removesuffix("_s"): round(
+                sum(b[k] - a[k] for a, b in zip(before, after, strict=True)) / (len(pids) * wall),
+                3,
+            )
+            for k in ("stepping_s", "preparing_s", "waiting_s")
+        }
+    return out
 
 
 def _independent_worker(scenario, period, steps, seed, api, start, out):
@@ -301,8 +336,13 @@ def _independent(scenario, period, steps, seeds=(0, 1), api="gymnasium"):
     got = [out.get() for _ in procs]
     for p in procs:
         p.join()
-    wall = max(w for w, _ in got)
-    return round(len(seeds) * steps / wall, 1), _occupancy([c for _, c in got], wall)
+    wall = max(w for w, _, _ in got)
+    return {
+        "steps_per_s": round(len(seeds) * steps / wall, 1),
+        "occupancy": _occupancy([c for _, c, _ in got], wall),
+        "stepping_share": round(sum(st for _, _, st in got) / (len(got) * wall), 3),
+        "step_ms": round(1e3 * sum(st for _, _, st in got) / (len(seeds) * steps), 3),
+    }
 
 
 def _python_loop_s(_=None) -> float:
@@ -335,10 +375,12 @@ def _many_envs(scenario, period, steps, rounds, n=8):
     -> steps/s of all envs, and the grouped env's ratio over each (same worlds, same steps)."""
     rows: dict[str, list] = {"async_plain": [], "async_preparing": [], "grouped_2_workers": []}
     for _ in range(rounds):
-        rows["async_plain"].append(_vector(scenario, period, steps, n)[0])
-        rows["async_preparing"].append(_vector(scenario, period, steps, n, prepare=True)[0])
+        rows["async_plain"].append(_vector(scenario, period, steps, n)["steps_per_s"])
+        rows["async_preparing"].append(
+            _vector(scenario, period, steps, n, prepare=True)["steps_per_s"]
+        )
         rows["grouped_2_workers"].append(
-            _vector(scenario, period, steps, n, prepare=True, per_worker=n // 2)[0]
+            _vector(scenario, period, steps, n, prepare=True, per_worker=n // 2)["steps_per_s"]
         )
     g = rows["grouped_2_workers"]
     return {
@@ -367,52 +409,96 @@ def _vector_rounds(scenario, period, steps, rounds):
       Gymnasium's worker (``plain``) and with the preparing worker (``preparing``), and two
       independent processes (``independent``);
     * over ``same_worlds_single_4`` (worlds 0-3): ``grouped_2x2``, a ``GroupedVectorEnv`` of 4
-      envs in 2 worker processes;
+      envs in 2 worker processes; over ``same_worlds_single_8`` (worlds 0-7):
+      ``grouped_2x4``, 8 envs in 2 workers;
     * over ``dm_control_same_worlds_single`` (``auvsim.suite``, random 0, 1):
       ``dm_control_independent``, two processes each with its own dm_env loop (how dm_env
       actors run: dm_env has no vector API).
 
-    Three figures per row: ``median_over_single``, the median of the rounds' ratios;
-    ``best_over_single``, the row's best round over its baseline's best (``timeit``'s rule:
-    other work on the machine only ever slows a run, so each configuration's fastest round is
-    the one least disturbed); and ``occupancy``, the workers' CPU seconds over workers x wall
-    seconds in the same timed steps (1.0: neither process ever waited), which does not depend
-    on how fast the machine is that minute.
+    Per row: ``median_over_single``, the median of the rounds' ratios; ``best_over_single``,
+    the row's best round over its baseline's best (``timeit``'s rule: other work on the
+    machine only ever slows a run, so each configuration's fastest round is the one least
+    disturbed); ``occupancy``, the workers' CPU seconds over workers x wall seconds in the
+    same timed steps (1.0: neither process ever waited).
+
+    ``decomposition`` splits each round's ratio of the rows whose step time is known
+    (``grouped_2x2`` from ``GroupedVectorEnv.worker_timings``, the independent processes from
+    their own loops) exactly into two factors, ratio = 2 x ``stepping_efficiency`` x
+    ``step_speed``: ``stepping_efficiency`` is the share of each process's wall time spent
+    inside env steps over the same share of the one-process baseline (the software's part:
+    lockstep waits, the parent, the pipes and resets all lower it, and it compares seconds
+    measured together, so the machine's speed barely moves it); ``step_speed`` is the
+    baseline's mean step time over the processes' (the machine's part: 1.0 when two busy
+    cores each run a step as fast as one core ran it alone a moment before).
     """
     baseline = {
         "plain": "same_worlds_single",
         "preparing": "same_worlds_single",
         "independent": "same_worlds_single",
         "grouped_2x2": "same_worlds_single_4",
+        "grouped_2x4": "same_worlds_single_8",
         "dm_control_independent": "dm_control_same_worlds_single",
     }
-    rows: dict[str, list] = {k: [] for k in (*dict.fromkeys(baseline.values()), *baseline)}
-    occupancy: dict[str, list] = {k: [] for k in baseline}
+    measured: dict[str, list[dict]] = {
+        k: [] for k in (*dict.fromkeys(baseline.values()), *baseline)
+    }
     python_scaling: list[float] = []
-
-    def parallel(name, measured):
-        rows[name].append(measured[0])
-        occupancy[name].append(measured[1])
-
     for _ in range(rounds):
         python_scaling += _pure_python_scaling()
-        rows["same_worlds_single"].append(_same_worlds(scenario, period, steps))
-        parallel("plain", _vector(scenario, period, steps, 2))
-        parallel("preparing", _vector(scenario, period, steps, 2, prepare=True))
-        parallel("independent", _independent(scenario, period, steps))
-        rows["same_worlds_single_4"].append(
+        measured["same_worlds_single"].append(_same_worlds(scenario, period, steps))
+        measured["plain"].append(_vector(scenario, period, steps, 2))
+        measured["preparing"].append(_vector(scenario, period, steps, 2, prepare=True))
+        measured["independent"].append(_independent(scenario, period, steps))
+        measured["same_worlds_single_4"].append(
             _same_worlds(scenario, period, steps, seeds=(0, 1, 2, 3))
         )
-        parallel("grouped_2x2", _vector(scenario, period, steps, 4, prepare=True, per_worker=2))
-        rows["dm_control_same_worlds_single"].append(
+        measured["grouped_2x2"].append(
+            _vector(scenario, period, steps, 4, prepare=True, per_worker=2)
+        )
+        measured["same_worlds_single_8"].append(
+            _same_worlds(scenario, period, steps, seeds=tuple(range(8)))
+        )
+        measured["grouped_2x4"].append(
+            _vector(scenario, period, steps, 8, prepare=True, per_worker=4)
+        )
+        measured["dm_control_same_worlds_single"].append(
             _same_worlds(scenario, period, steps, api="dm_control")
         )
-        parallel("dm_control_independent", _independent(scenario, period, steps, api="dm_control"))
+        measured["dm_control_independent"].append(
+            _independent(scenario, period, steps, api="dm_control")
+        )
+
+    def column(name, key):
+        return [m[key] for m in measured[name]]
+
+    rows = {k: column(k, "steps_per_s") for k in measured}
     ratios = {
         k: [round(v / b, 2) for v, b in zip(rows[k], rows[base], strict=True)]
         for k, base in baseline.items()
     }
     best = {k: round(max(rows[k]) / max(rows[base]), 2) for k, base in baseline.items()}
+    occupancy = {k: column(k, "occupancy") for k in baseline}
+    decomposition = {}
+    for k in ("grouped_2x2", "grouped_2x4", "independent", "dm_control_independent"):
+        base = baseline[k]
+        eff = [
+            round(a / b, 3)
+            for a, b in zip(
+                column(k, "stepping_share"), column(base, "stepping_share"), strict=True
+            )
+        ]
+        speed = [
+            round(b / a, 3)
+            for a, b in zip(column(k, "step_ms"), column(base, "step_ms"), strict=True)
+        ]
+        decomposition[k] = {
+            "stepping_efficiency": eff,
+            "step_speed": speed,
+            "median_stepping_efficiency": _median(eff),
+            "median_step_speed": _median(speed),
+            "ratio_at_equal_step_speed_median": _median([2.0 * e for e in eff]),
+        }
+    shares = {k: column(k, "worker_shares") for k in ("grouped_2x2", "grouped_2x4")}
     return {
         "steps_per_s": rows,
         "baseline": baseline,
@@ -422,6 +508,22 @@ def _vector_rounds(scenario, period, steps, rounds):
         "occupancy": occupancy,
         "median_occupancy": {
             k: _median(v) if None not in v else None for k, v in occupancy.items()
+        },
+        "decomposition": decomposition,
+        "stepping_share": {
+            k: column(k, "stepping_share")
+            for k in (*decomposition, *dict.fromkeys(baseline.values()))
+        },
+        "step_ms": {
+            k: column(k, "step_ms") for k in (*decomposition, *dict.fromkeys(baseline.values()))
+        },
+        "parent_cpu_share": {
+            k: column(k, "parent_cpu_share")
+            for k in ("plain", "preparing", "grouped_2x2", "grouped_2x4")
+        },
+        "worker_shares": shares,
+        "worker_shares_median": {
+            g: {k: _median([w[k] for w in v]) for k in v[0]} for g, v in shares.items()
         },
         "pure_python_two_process_scaling": python_scaling,
         "pure_python_two_process_scaling_median": _median(python_scaling),
@@ -456,9 +558,9 @@ def main() -> None:
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
     many = _many_envs(args.scenario, args.period, args.steps // 2, min(args.rounds, 3))
-    spawn, _ = _vector(
+    spawn = _vector(
         args.scenario, args.period, args.steps // 2, 2, spawn_one_thread=True, prepare=True
-    )
+    )["steps_per_s"]
     physics = _physics_only(args.scenario, args.period, args.steps)
     single_cpu = [r["rtf_cpu"] for r in singles]
     out = {

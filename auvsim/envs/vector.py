@@ -31,6 +31,7 @@ envs, to the bit.
 from __future__ import annotations
 
 import multiprocessing
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from copy import deepcopy
@@ -288,6 +289,19 @@ class GroupedVectorEnv(VectorEnv):
             raise ValueError(f"values must hold {self.num_envs} values; got {len(values)}")
         self._call("set_attr", self._split(list(values)), name)
 
+    def worker_timings(self) -> list[dict[str, float]]:
+        """Where each worker's time went since it started, in wall seconds (one dict per
+        worker): ``stepping_s`` in its envs' ``step`` and auto-reset calls, ``preparing_s``
+        preparing their next episodes while no command waited, ``waiting_s`` blocked on the
+        pipe with nothing left to prepare (for the slower worker, the parent's policy, the
+        pipes), and ``elapsed_s``; the rest is messaging (shared memory, pickling).
+
+        Take it before and after a stretch of steps and subtract: the shares of the same
+        seconds show where a parallel run serialises whatever the machine's speed that
+        minute (``benchmarks/bench_env.py`` reports them)."""
+        results = self._call("timings", [[None]] * len(self._procs))
+        return [group[0] for group in results]
+
     def close_extras(self, **kwargs: Any) -> None:
         for pipe in self._pipes:
             try:
@@ -366,11 +380,18 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offse
             [p for p in found if p is not None] if prepare_resets else []
         )
         autoreset = [False] * len(envs)
+        clock = dict.fromkeys(("stepping_s", "preparing_s", "waiting_s"), 0.0)
+        started = time.perf_counter()
         while True:
-            for prepare in preparers:  # one env's next episode after the other's
-                while not pipe.poll() and prepare():
-                    pass
+            t1 = time.perf_counter()
+            if preparers:
+                for prepare in preparers:  # one env's next episode after the other's
+                    while not pipe.poll() and prepare():
+                        pass
+                t0, t1 = t1, time.perf_counter()
+                clock["preparing_s"] += t1 - t0
             command, data, extra = pipe.recv()
+            clock["waiting_s"] += time.perf_counter() - t1
             if command == "close":
                 return
             try:
@@ -384,16 +405,21 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offse
                 elif command == "step":
                     out = []
                     for k, (env, action) in enumerate(zip(envs, data, strict=True)):
+                        ts = time.perf_counter()
                         if autoreset[k]:  # Gymnasium's NEXT_STEP auto-reset
                             o, info = env.reset()
                             autoreset[k] = False
+                            clock["stepping_s"] += time.perf_counter() - ts
                             put(k, o)
                             out.append((0.0, False, False, info))
                         else:
                             o, r, te, tr, info = env.step(action)
                             autoreset[k] = bool(te or tr)
+                            clock["stepping_s"] += time.perf_counter() - ts
                             put(k, o)
                             out.append((r, te, tr, info))
+                elif command == "timings":
+                    out = [{**clock, "elapsed_s": time.perf_counter() - started}]
                 elif command == "call":
                     name, args, kwargs = extra
                     out = []

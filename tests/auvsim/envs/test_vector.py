@@ -167,6 +167,37 @@ def test_a_grouped_workers_error_is_raised_in_the_parent_with_its_reason():
         grouped.close()
 
 
+@pytest.mark.parametrize("prepare", [False, True])
+def test_worker_timings_account_for_a_pause_of_the_parent(prepare):
+    """The parent sleeps 0.3 s between two steps: each worker's waiting (or preparing) grows
+    by at least that, its stepping by the step, and the parts fit in the elapsed time; a
+    worker that prepares nothing has preparing_s 0. (Mutations: the recv's time booked as
+    stepping -> the waiting bound fails; preparing counted without preparers -> nonzero.)"""
+    import time
+
+    grouped = make_vector_env(
+        4, "open_water", envs_per_worker=2, prepare_resets=prepare, overrides=SHORT
+    )
+    try:
+        obs, _ = grouped.reset(seed=0)
+        policy = GreedyHeadingPolicy(grouped.single_action_space)
+        obs, *_ = grouped.step(policy(obs))
+        before = grouped.worker_timings()
+        time.sleep(0.3)
+        obs, *_ = grouped.step(policy(obs))
+        after = grouped.worker_timings()
+        assert len(before) == len(after) == 2
+        for a, b in zip(before, after, strict=True):
+            d = {k: b[k] - a[k] for k in a}
+            assert d["waiting_s"] + d["preparing_s"] >= 0.3
+            assert 0.0 < d["stepping_s"] < d["elapsed_s"]
+            assert d["waiting_s"] + d["preparing_s"] + d["stepping_s"] <= d["elapsed_s"]
+            if not prepare:
+                assert b["preparing_s"] == 0.0 and d["waiting_s"] >= 0.3
+    finally:
+        grouped.close()
+
+
 @pytest.mark.slow
 def test_the_preparing_worker_gives_the_plain_workers_episodes_and_prepares():
     def run(prepare):
