@@ -50,6 +50,9 @@ tell a slow run from a loaded machine.
 
 ``single`` is the first of ``--rounds`` rounds of the default env; ``single_rtf_cpu_rounds``
 and ``single_rtf_cpu_median`` are all of them (this machine's CPU speed moves within minutes).
+``dm_control_single`` is the same env through ``auvsim.suite``, in rounds alternating with
+the Gymnasium ones (``dm_control_single_rtf_cpu_rounds``, its median, and the median of the
+rounds' dm_control / Gymnasium ratios).
 
 Usage: ``python benchmarks/bench_env.py [--scenario open_water] [--steps 400] [--period 5]
 [--rounds 5]``.
@@ -545,16 +548,18 @@ def main() -> None:
     from auvsim.envs import GreedyHeadingPolicy, PlanFollowingPolicy
 
     probe_before = cpu_probe_s()
-    singles = [
-        _single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
-        for _ in range(args.rounds)
-    ]
-    single = singles[0]
+    # The default env through both APIs, alternating round by round: the same minutes.
+    singles, dm_singles = [], []
+    for _ in range(args.rounds):
+        singles.append(_single(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy))
+        dm_singles.append(
+            _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
+        )
+    single, dm_single = singles[0], dm_singles[0]
     quiet = _single(
         args.scenario, args.period, args.steps, None, GreedyHeadingPolicy, sensing="duty_cycle"
     )
     duty = _single(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
-    dm_single = _dm_control(args.scenario, args.period, args.steps, None, GreedyHeadingPolicy)
     dm_duty = _dm_control(args.scenario, args.period, args.steps, "fcp", PlanFollowingPolicy)
     vector = _vector_rounds(args.scenario, args.period, args.steps // 2, args.rounds)
     many = _many_envs(args.scenario, args.period, args.steps // 2, min(args.rounds, 3))
@@ -563,6 +568,7 @@ def main() -> None:
     )["steps_per_s"]
     physics = _physics_only(args.scenario, args.period, args.steps)
     single_cpu = [r["rtf_cpu"] for r in singles]
+    dm_cpu = [r["rtf_cpu"] for r in dm_singles]
     out = {
         "scenario": args.scenario,
         "decision_period_s": args.period,
@@ -577,9 +583,14 @@ def main() -> None:
         "vector_2proc_spawn_1thread_preparing_steps_per_s": spawn,
         "dm_control_single": dm_single,
         "dm_control_fcp_plan_following": dm_duty,
+        "dm_control_single_rtf_cpu_rounds": dm_cpu,
+        "dm_control_single_rtf_cpu_median": _median(dm_cpu),
         "dm_control_over_gymnasium_cpu": round(dm_single["rtf_cpu"] / single["rtf_cpu"], 3),
+        "dm_control_over_gymnasium_cpu_median": _median(
+            [a / b for a, b in zip(dm_cpu, single_cpu, strict=True)]
+        ),
         "dm_control_over_gymnasium_fcp_cpu": round(dm_duty["rtf_cpu"] / duty["rtf_cpu"], 3),
-        "dm_control_meets_target_cpu": dm_single["rtf_cpu"] >= 1000.0,
+        "dm_control_meets_target_cpu_median": _median(dm_cpu) >= 1000.0,
         "dm_control_fcp_meets_target_cpu": dm_duty["rtf_cpu"] >= 1000.0,
         "physics_only": physics,
         "single_over_physics_only_cpu": round(single["rtf_cpu"] / physics["rtf_cpu"], 2),
