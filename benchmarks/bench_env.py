@@ -310,7 +310,7 @@ def _vector(scenario, period, steps, n, spawn_one_thread=False, prepare=False, p
                 sum(b[k] - a[k] for a, b in zip(before, after, strict=True)) / (len(pids) * wall),
                 3,
             )
-            for k in ("stepping_s", "preparing_s", "waiting_s")
+            for k in ("stepping_s", "resetting_s", "preparing_s", "waiting_s")
         }
     return out
 

@@ -293,7 +293,8 @@ class GroupedVectorEnv(VectorEnv):
 
     def worker_timings(self) -> list[dict[str, float]]:
         """Where each worker's time went since it started, in wall seconds (one dict per
-        worker): ``stepping_s`` in its envs' ``step`` and auto-reset calls, ``preparing_s``
+        worker): ``stepping_s`` in its envs' ``step`` calls, ``resetting_s`` in their
+        auto-resets (a prepared one finishes in about a millisecond), ``preparing_s``
         preparing their next episodes while no command waited, ``waiting_s`` blocked on the
         pipe with nothing left to prepare (for the slower worker, the parent's policy, the
         pipes), and ``elapsed_s``; the rest is messaging (shared memory, pickling).
@@ -382,7 +383,7 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offse
             [p for p in found if p is not None] if prepare_resets else []
         )
         autoreset = [False] * len(envs)
-        clock = dict.fromkeys(("stepping_s", "preparing_s", "waiting_s"), 0.0)
+        clock = dict.fromkeys(("stepping_s", "resetting_s", "preparing_s", "waiting_s"), 0.0)
         started = time.perf_counter()
         while True:
             t1 = time.perf_counter()
@@ -411,7 +412,7 @@ def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offse
                         if autoreset[k]:  # Gymnasium's NEXT_STEP auto-reset
                             o, info = env.reset()
                             autoreset[k] = False
-                            clock["stepping_s"] += time.perf_counter() - ts
+                            clock["resetting_s"] += time.perf_counter() - ts
                             put(k, o)
                             out.append((0.0, False, False, info))
                         else:

@@ -191,9 +191,36 @@ def test_worker_timings_account_for_a_pause_of_the_parent(prepare):
             d = {k: b[k] - a[k] for k in a}
             assert d["waiting_s"] + d["preparing_s"] >= 0.3
             assert 0.0 < d["stepping_s"] < d["elapsed_s"]
-            assert d["waiting_s"] + d["preparing_s"] + d["stepping_s"] <= d["elapsed_s"]
+            parts = ("waiting_s", "preparing_s", "stepping_s", "resetting_s")
+            assert sum(d[k] for k in parts) <= d["elapsed_s"]
             if not prepare:
                 assert b["preparing_s"] == 0.0 and d["waiting_s"] >= 0.3
+    finally:
+        grouped.close()
+
+
+def test_worker_timings_book_the_auto_resets_apart_from_the_steps():
+    """8-step episodes: within 12 vector steps every env auto-resets once, and that time is
+    resetting_s, not stepping_s (unprepared resets: 200 s of pre-departure sensing each, so
+    the resets' share is a large one). (Mutation: the auto-reset booked as stepping ->
+    resetting_s stays 0.)"""
+    grouped = make_vector_env(
+        4, "open_water", envs_per_worker=2, prepare_resets=False, overrides=SHORT
+    )
+    try:
+        obs, _ = grouped.reset(seed=0)
+        policy = GreedyHeadingPolicy(grouped.single_action_space)
+        before = grouped.worker_timings()
+        resets = np.zeros(4, int)
+        for _ in range(12):
+            obs, _, term, trunc, _ = grouped.step(policy(obs))
+            resets += term | trunc
+        after = grouped.worker_timings()
+        assert (resets >= 1).all()  # every env's episode ended, so each worker auto-reset
+        for a, b in zip(before, after, strict=True):
+            reset_s, step_s = b["resetting_s"] - a["resetting_s"], b["stepping_s"] - a["stepping_s"]
+            assert reset_s > 0.0 and step_s > 0.0
+            assert reset_s > 0.1 * step_s  # a 200 s pre-sensing reset against 8 quick steps
     finally:
         grouped.close()
 
