@@ -29,6 +29,9 @@ Prints one JSON object, measured side by side in one run on the same scenario an
   processes' CPU seconds over workers x wall seconds of the same timed steps, from
   ``/proc/<pid>/stat``: the share of the time the two processes computed rather than waited,
   the figure that shows where a parallel run serialises whatever the machine's speed);
+  ``decomposition`` splits each ratio exactly into the software's stepping efficiency and the
+  machine's step speed (:func:`_vector_rounds`), and ``worker_shares`` are the grouped
+  workers' ``worker_timings`` shares (stepping, resetting, preparing, waiting);
   ``vector_8_envs``: 8 envs on the 2 cores, ``AsyncVectorEnv`` (8 worker processes, plain and
   preparing) against ``make_vector_env(8, envs_per_worker=4)`` (2 workers), in
   ``min(--rounds, 3)`` interleaved rounds;

@@ -26,8 +26,9 @@ steps, whose spread is smaller relative to its mean, so the lockstep waits shrin
 prepare resets while they wait, as :func:`preparing_worker` does. Its auto-reset is
 Gymnasium's ``NEXT_STEP`` mode, and its results are those of a ``SyncVectorEnv`` of the same
 envs, to the bit. :meth:`GroupedVectorEnv.worker_timings` tells where each worker's time went
-(stepping its envs, preparing their next episodes, waiting for a command), the figures that
-show where a parallel run serialises whatever the machine's speed that minute.
+(stepping its envs, finishing their auto-resets, preparing their next episodes, waiting for
+a command), the figures that show where a parallel run serialises whatever the machine's
+speed that minute.
 """
 
 from __future__ import annotations
