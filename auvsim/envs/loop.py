@@ -44,6 +44,8 @@ class SteppedMission(Mission):
         steering: ``"agent"`` (the default: the environment's actions steer) or ``"plan"``
             (the plan is flown; needs ``reference_planner``).
         recorder: a Rerun recorder (``auvsim.recording.open_recorder``) or None.
+        onboard: the onboard system (``auvsim.onboard.builder.build_onboard(cfg, world)``,
+            built here when None).
     """
 
     def __init__(
@@ -55,11 +57,13 @@ class SteppedMission(Mission):
         sensing: str,
         steering: str = "agent",
         recorder=None,
+        onboard=None,
     ) -> None:
         super().__init__(
             cfg,
             world,
             recorder=recorder,
+            onboard=onboard,
             steering=steering,
             planning=reference_planner,
             sensing=sensing,
@@ -70,9 +74,10 @@ class SteppedMission(Mission):
         """Pre-departure sensing, then (with a reference planner) the departure plan."""
         self.depart()
 
-    def start_steps(self) -> Iterator[bool]:
-        """:meth:`start` resumable: yields True after each pre-departure sensing second and
-        False before the departure plan (which the last resumption runs)."""
+    def start_steps(self) -> Iterator[bool | None]:
+        """:meth:`start` resumable: yields True after each pre-departure sensing second, None
+        at a pause inside one, and False before the departure plan (which the last
+        resumption runs)."""
         return self.depart_steps()
 
     @property

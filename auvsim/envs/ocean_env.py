@@ -77,8 +77,9 @@ from __future__ import annotations
 
 import copy
 import math
+import pickle
 import time
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -94,6 +95,7 @@ from auvsim.mission.safeguards import LEFT_REGION
 from auvsim.mission.threats import LAND_FAILURE
 
 if TYPE_CHECKING:
+    from auvsim.onboard.builder import Onboard
     from auvsim.world.truth import TruthWorld
 
 __all__ = ["ACTION_KINDS", "AUVOceanEnv"]
@@ -214,6 +216,9 @@ class AUVOceanEnv(gym.Env):
             from auvsim.mission.warmup import warm_tracker
 
             warm_tracker()
+        # The episodes' configs are copies of this snapshot (_episode_config); the env's own
+        # config is read-only from here on (a changed config is a new env).
+        self._cfg_snapshot = _frozen_snapshot(cfg)
         self.cfg = cfg
         self._chart = world.chart
         self._world_cache = {int(cfg.seed): world}
@@ -303,12 +308,16 @@ class AUVOceanEnv(gym.Env):
         """One slice of the next unseeded reset's work, done ahead -> whether work is left.
 
         The next ``reset()`` without a seed (a vector env's auto-reset) starts the world of
-        the seed this env's generator will draw next; the first call draws that seed from a
-        copy of the generator and builds the world, the second builds the mission, and each
-        further call runs one second of its pre-departure sensing. The reset then finishes
-        what is left (with a reference planner, the departure plan) and the episode is the
-        one an unprepared reset gives, bit for bit: a prepared episode is used only for the
-        seed it was built for, and any reset discards it. Envs that record each episode
+        the seed this env's generator will draw next. The first call draws that seed from a
+        copy of the generator and copies the config; the next ones build the world a piece
+        at a time (``TruthWorld.generate_steps``); two build the mission (its onboard system,
+        then the rest); each further call runs a pre-departure sensing second or a piece of
+        one (an H-ADCP sweep is cut in pieces). The slices are about a millisecond (the
+        onboard system's, the longest, some 5 ms), so a waiting worker answers a command
+        soon after it arrives. The reset then finishes what is left (with a reference
+        planner, the departure plan) and the episode is the one an unprepared reset gives,
+        bit for bit: a prepared episode is used only for the seed it was built for, and any
+        reset discards it. Envs that record each episode
         (``record=``) prepare nothing.
         """
         if self.record is not None or not self._seeded:
@@ -319,13 +328,26 @@ class AUVOceanEnv(gym.Env):
             seed = int(copy.deepcopy(self.np_random).integers(2**31 - 1))
             self._next = nxt = _PreparedEpisode(seed, self._episode_config(seed))
         elif nxt.world is None:
-            nxt.world = self._world(nxt.cfg, nxt.seed)
+            if nxt.world_steps is None:
+                nxt.world_steps = self._world_steps(nxt.cfg, nxt.seed)
+            try:
+                next(nxt.world_steps)
+            except StopIteration as done:
+                nxt.world = done.value
+        elif nxt.onboard is None:  # the sensors, trackers and planner: half the mission
+            from auvsim.onboard.builder import build_onboard
+
+            nxt.onboard = build_onboard(nxt.cfg, nxt.world)
         elif nxt.mission is None:
-            nxt.mission = self._new_mission(nxt.cfg, nxt.world, None)
+            nxt.mission = self._new_mission(nxt.cfg, nxt.world, None, nxt.onboard)
             nxt.steps = nxt.mission.start_steps()
-        elif nxt.presensing:  # True per sensing second; False: only the departure is left
-            nxt.presensing = bool(next(nxt.pre_departure, False))
-            nxt.seconds += nxt.presensing
+        elif nxt.presensing:
+            # True after each sensing second, None at a pause inside one; False: only the
+            # departure is left.
+            went = next(nxt.pre_departure, False)
+            if went is not None:
+                nxt.presensing = bool(went)
+                nxt.seconds += nxt.presensing
         nxt.busy_s += time.perf_counter() - t0
         return nxt.presensing
 
@@ -337,13 +359,20 @@ class AUVOceanEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
     def _episode_config(self, world_seed: int) -> DictConfig:
-        """The env's configuration with ``seed`` = the episode's world seed."""
-        cfg = self.cfg.copy()
+        """The env's configuration with ``seed`` = the episode's world seed: a fresh, writable
+        copy of :attr:`cfg` unpickled from a snapshot of it (a quarter of the time of
+        OmegaConf's deep ``copy()``, which cost 6-11 ms of every reset). :attr:`cfg` is
+        read-only, so the snapshot cannot go stale; one assigned in its place is snapshot
+        anew."""
+        snap = self._cfg_snapshot
+        if snap[0] is not self.cfg:
+            self._cfg_snapshot = snap = _frozen_snapshot(self.cfg)
+        cfg = pickle.loads(snap[1])
         OmegaConf.update(cfg, "seed", world_seed)
         return cfg
 
-    def _new_mission(self, cfg: DictConfig, world, recorder) -> SteppedMission:
-        """The episode's mission (not started)."""
+    def _new_mission(self, cfg: DictConfig, world, recorder, onboard=None) -> SteppedMission:
+        """The episode's mission (not started); ``onboard`` built for it when None."""
         return SteppedMission(
             cfg,
             world,
@@ -351,6 +380,7 @@ class AUVOceanEnv(gym.Env):
             sensing=self.sensing,
             steering=self.steering,
             recorder=recorder,
+            onboard=onboard,
         )
 
     def _live(self) -> SteppedMission:
@@ -358,13 +388,19 @@ class AUVOceanEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         return self.mission
 
-    def _world(self, cfg: DictConfig, seed: int):
+    def _world(self, cfg: DictConfig, seed: int) -> TruthWorld:
+        from auvsim.world.truth import drain
+
+        return drain(self._world_steps(cfg, seed))
+
+    def _world_steps(self, cfg: DictConfig, seed: int) -> Generator[None, None, TruthWorld]:
+        """The world of `python -m auvsim.run ... seed=<seed>` (fixed truth horizon), built
+        in pieces of about a millisecond (``TruthWorld.generate_steps``)."""
         world = self._world_cache.get(seed)
         if world is None:
             from auvsim.world.truth import TruthWorld
 
-            # The world of `python -m auvsim.run ... seed=<seed>` (fixed truth horizon).
-            world = TruthWorld.generate(
+            world = yield from TruthWorld.generate_steps(
                 cfg.scenario, seed, env_seed=cfg.env_seed, chart=self._chart
             )
             self._world_cache = {seed: world}  # keep one: a repeated seed skips regeneration
@@ -488,6 +524,14 @@ class AUVOceanEnv(gym.Env):
         super().close()
 
 
+def _frozen_snapshot(cfg: DictConfig) -> tuple[DictConfig, bytes]:
+    """``(cfg, its pickle)`` with ``cfg`` made read-only; the pickle unpickles writable."""
+    OmegaConf.set_readonly(cfg, None)
+    blob = pickle.dumps(cfg)
+    OmegaConf.set_readonly(cfg, True)
+    return cfg, blob
+
+
 @dataclass
 class _PreparedEpisode:
     """The next episode as :meth:`OceanEnv.prepare_reset` builds it ahead."""
@@ -495,13 +539,15 @@ class _PreparedEpisode:
     seed: int
     cfg: DictConfig
     world: TruthWorld | None = None
+    world_steps: Generator[None, None, TruthWorld] | None = None  # the world, resumable
+    onboard: Onboard | None = None
     mission: SteppedMission | None = None
-    steps: Iterator[bool] | None = None  # the mission's departure, resumable
+    steps: Iterator[bool | None] | None = None  # the mission's departure, resumable
     presensing: bool = True
     seconds: int = 0  # pre-departure sensing seconds run
     busy_s: float = 0.0  # wall seconds of the slices (the mission's own work)
 
     @property
-    def pre_departure(self) -> Iterator[bool]:
+    def pre_departure(self) -> Iterator[bool | None]:
         assert self.steps is not None
         return self.steps

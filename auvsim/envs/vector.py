@@ -11,10 +11,13 @@ envs two things make those waits long (``benchmarks/bench_env.py`` measures both
 
 :func:`preparing_worker` is Gymnasium's own worker (``_async_worker``, unchanged) with one
 difference: while its pipe holds no command, it calls the env's
-:meth:`~auvsim.envs.ocean_env.AUVOceanEnv.prepare_reset`, a slice (at most a few ms) at a
-time, so the next auto-reset's world, mission and pre-departure sensing are built in the time
-the worker would have waited. The episodes are the same to the bit as without it (a prepared
-episode is used only for the seed it was built for); only when the work is done changes.
+:meth:`~auvsim.envs.ocean_env.AUVOceanEnv.prepare_reset`, a slice (about a millisecond, the
+longest some 5 ms) at a time, so the next auto-reset's world, mission and pre-departure
+sensing are built in the time the worker would have waited. A command that arrives during a
+slice waits for its end, which is why the slices are short: the world is generated in pieces
+(``TruthWorld.generate_steps``) and each H-ADCP sweep is cut in pieces of 8 bearings. The
+episodes are the same to the bit as without it (a prepared episode is used only for the seed
+it was built for); only when the work is done changes.
 
 Use :func:`make_vector_env` (``prepare_resets=False`` gives Gymnasium's plain worker), or
 pass ``worker=preparing_worker`` to ``AsyncVectorEnv`` yourself.
@@ -42,6 +45,7 @@ from functools import partial
 from typing import Any, cast
 
 import numpy as np
+from gymnasium import spaces
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, VectorEnv
 from gymnasium.vector.utils import (
     batch_space,
@@ -217,7 +221,7 @@ class GroupedVectorEnv(VectorEnv):
             parent, child = ctx.Pipe()
             proc = ctx.Process(
                 target=_group_worker,
-                args=(child, parent, g, prepare_resets, self._shared, offset),
+                args=(child, parent, g, prepare_resets, self._shared, offset, self.num_envs),
                 daemon=True,
             )
             offset += len(g)
@@ -367,17 +371,40 @@ class GroupedVectorEnv(VectorEnv):
         return deepcopy(self._shared_obs)
 
 
-def _group_worker(pipe, parent_end, env_fns, prepare_resets: bool, shared, offset: int) -> None:
+def _row_writer(space, shared, offset: int, num_envs: int) -> Callable[[int, Any], None]:
+    """``put(k, obs)``: write env ``k``'s observation into row ``offset + k`` of the shared
+    memory. A ``Dict`` of array spaces (this testbed's ``Box`` and ``MultiBinary``) is
+    written through numpy views made once, where Gymnasium's ``write_to_shared_memory``
+    rebuilds them every call (0.1 ms an observation here, 2 % of a worker's time); any other
+    space goes through that function."""
+    arrays = (spaces.Box, spaces.MultiBinary, spaces.MultiDiscrete, spaces.Discrete)
+    if isinstance(space, spaces.Dict) and all(isinstance(s, arrays) for s in space.spaces.values()):
+        views: dict[str, np.ndarray] = read_from_shared_memory(space, shared, n=num_envs)  # type: ignore[assignment]
+        keys = list(space.spaces)
+
+        def put(k: int, obs) -> None:
+            row = offset + k
+            for key in keys:
+                views[key][row] = obs[key]
+
+        return put
+
+    def put_any(k: int, obs) -> None:
+        write_to_shared_memory(space, offset + k, obs, shared)
+
+    return put_any
+
+
+def _group_worker(
+    pipe, parent_end, env_fns, prepare_resets: bool, shared, offset: int, num_envs: int
+) -> None:
     """A :class:`GroupedVectorEnv` worker: its envs, stepped in order on each command; env
-    ``k``'s observation goes to row ``offset + k`` of the shared memory."""
+    ``k``'s observation goes to row ``offset + k`` of the shared memory (``num_envs`` rows)."""
     parent_end.close()
     envs: list[Any] = []
     try:
         envs = [fn() for fn in env_fns]
-        space = envs[0].observation_space
-
-        def put(k: int, obs) -> None:
-            write_to_shared_memory(space, offset + k, obs, shared)
+        put = _row_writer(envs[0].observation_space, shared, offset, num_envs)
 
         found = [getattr(e.unwrapped, "prepare_reset", None) for e in envs]
         preparers: list[Callable[[], bool]] = (

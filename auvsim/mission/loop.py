@@ -242,11 +242,13 @@ class Mission:
         for _ in self.depart_steps():
             pass
 
-    def depart_steps(self) -> Iterator[bool]:
-        """:meth:`depart` a pre-departure second at a time: yields True after each sensing
-        tick and False once the sensing is over, before the departure (the plan), so a
-        caller may spread the work (the vector env's waiting worker prepares its next
-        episode with it, :mod:`auvsim.envs.vector`); exhausting it is :meth:`depart`."""
+    def depart_steps(self) -> Iterator[bool | None]:
+        """:meth:`depart` in pieces of about a millisecond: yields True after each
+        pre-departure sensing tick, None at a pause inside one (an H-ADCP tick's 36-bearing
+        sweep is some 5 ms of work) and False once the sensing is over, before the departure
+        (the plan), so a caller may spread the work (the vector env's waiting worker prepares
+        its next episode with it, :mod:`auvsim.envs.vector`); exhausting it is
+        :meth:`depart`."""
         self._wall0 = time.perf_counter()
         self.tap.setup(self.world.chart, self.start_xy, self.goal)
         yield from self._presense_steps()
@@ -411,9 +413,10 @@ class Mission:
         for _ in self._presense_steps():
             pass
 
-    def _presense_steps(self) -> Iterator[bool]:
+    def _presense_steps(self) -> Iterator[bool | None]:
         """Pre-departure sensing at the start (t < 0) for ``mission.presense_s``, yielding
-        after each tick (each tick's work timed as ``sensing_tracking``, the pauses not).
+        True after each tick and None at the pauses inside an H-ADCP tick (after each piece
+        of its sweep; each tick's work timed as ``sensing_tracking``, the pauses not).
 
         The vehicle holds station and turns its H-ADCP beam over ``presense_bearings``
         bearings during each H-ADCP period; the vortices seen on any bearing form that
@@ -437,13 +440,26 @@ class Mission:
                     bar.update(TICK_S)
                 if ob.sonar.due(t):
                     self._scan_obstacles(t, xy, heading0)
+                sweep = None
                 if ob.hadcp.due(t):
                     # One row per vortex seen on any bearing (CurrentSensing.vortex_scan).
-                    scan = self.currents.vortex_scan(t, xy, bearings, ob.vortex_tracker.tracks)
+                    sweep = self.currents.vortex_scan_steps(
+                        t, xy, bearings, ob.vortex_tracker.tracks
+                    )
+            if sweep is not None:  # the sweep in pieces, with a pause (None) after each
+                scan = None
+                while scan is None:
+                    with self._timed("sensing_tracking"):
+                        try:
+                            next(sweep)
+                        except StopIteration as done:
+                            scan = done.value
+                    yield None
+                with self._timed("sensing_tracking"):
                     ob.vortex_tracker.step(
                         t, scan, seen, measurement_covs=self.currents.last_measurement_covs
                     )
-                t += TICK_S
+            t += TICK_S
             yield True
         if bar is not None:
             bar.close()

@@ -26,6 +26,7 @@ t0)``; the static snapshot freezes it at ``t0``.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,7 +34,7 @@ import numpy as np
 from auvsim.onboard.resense import CoverageMap
 from auvsim.onboard.sensors import HADCP
 from auvsim.world.current_parts import resolve_parts
-from auvsim.world.truth import RandomStreams, TruthWorld
+from auvsim.world.truth import RandomStreams, TruthWorld, drain
 from planner.currents.fields import CurrentField, SumCurrent, ZeroCurrent
 from planner.forecast.providers import predict_tracks
 from planner.tracking.background import MeanFlowFilter, MeanFlowSettings
@@ -56,6 +57,10 @@ class _FrozenField:
         xy = np.asarray(xy, dtype=float)
         shape = np.broadcast_shapes(xy.shape[:-1], np.shape(t_s))
         return np.broadcast_to(self.field.velocity(xy, self.t_ref_s), shape + (2,)).copy()
+
+
+#: Bearings of an H-ADCP sweep measured between two pauses of a resumable scan (about 1 ms).
+BEARINGS_PER_SLICE = 8
 
 
 class CurrentSensing:
@@ -89,20 +94,30 @@ class CurrentSensing:
         One bearing in flight (the heading); the pre-departure sweep passes all of them and a
         vortex seen on several bearings is measured once (its first bearing).
         """
+        return drain(self.vortex_scan_steps(t_s, xy, bearings, tracks))
+
+    def vortex_scan_steps(
+        self, t_s: float, xy: np.ndarray, bearings, tracks
+    ) -> Generator[None, None, np.ndarray]:
+        """:meth:`vortex_scan` resumable: pauses (yields None) after each
+        ``BEARINGS_PER_SLICE`` bearings of a sweep (a pre-departure sweep of 36 bearings is
+        some 4 ms of work) and returns the same scan, to the bit (a pause changes no draw)."""
         w = self.world
         bearings = [float(b) for b in np.atleast_1d(bearings)]
         if self.model == "beams":
-            scan = self._beam_scan(t_s, xy, bearings, tracks)
+            scan = yield from self._beam_scan(t_s, xy, bearings, tracks)
         else:
             truth = w.vortex_states(t_s)
             if len(bearings) == 1:
                 scan = np.asarray(self.hadcp.measure(xy, bearings[0], truth), float)
             else:
                 rows: dict[int, np.ndarray] = {}
-                for b in bearings:
+                for i, b in enumerate(bearings, 1):
                     z, src = self.hadcp.measure(xy, b, truth, return_sources=True)
                     for zi, si in zip(z, src, strict=True):
                         rows.setdefault(int(si), zi)
+                    if i % BEARINGS_PER_SLICE == 0:
+                        yield
                 scan = np.array(list(rows.values())).reshape(-1, 4)
             if self.estimate_mean_flow:
                 pts = np.concatenate(
@@ -112,19 +127,23 @@ class CurrentSensing:
                 z = z - self.prior.velocity(pts, t_s).mean(axis=0)
                 self.mean_flow.update(t_s, z, R)
         reach = float(self.hadcp.settings.range_m)
-        for b in bearings:
+        for i, b in enumerate(bearings, 1):
             self.coverage.mark_beam(xy, b, reach, self.footprint_half_width_m)
+            if i % BEARINGS_PER_SLICE == 0 and i < len(bearings):
+                yield
         return scan
 
-    def _beam_scan(self, t_s, xy, bearings, tracks) -> np.ndarray:
+    def _beam_scan(self, t_s, xy, bearings, tracks) -> Generator[None, None, np.ndarray]:
         from planner.tracking.beam_estimator import BeamData, fit_beams
 
         pts, dirs, vals = [], [], []
-        for b in bearings:
+        for i, b in enumerate(bearings, 1):
             p, d, v = self.hadcp.ping(xy, b, self.world.current, t_s, self.rng)
             pts.append(p.reshape(-1, 2))
             dirs.append(np.repeat(d, p.shape[1], axis=0))
             vals.append(v.reshape(-1))
+            if i % BEARINGS_PER_SLICE == 0:
+                yield
         s = self.hadcp.settings
         pts_a = np.concatenate(pts)
         data = BeamData(

@@ -25,7 +25,9 @@ and radius held).
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -48,7 +50,12 @@ from planner.currents.fields import (
 )
 from planner.tracking.motion_model import cv_process_noise, cv_transition
 
-__all__ = ["TRUTH_HORIZON_S", "RandomStreams", "TruthWorld", "build_chart", "simulate_cv"]
+__all__ = [
+    "TRUTH_HORIZON_S", "RandomStreams", "TruthWorld", "build_chart", "drain", "simulate_cv",
+    "simulate_cv_steps",
+]  # fmt: skip
+
+T = TypeVar("T")
 
 #: The truth is sampled over this horizon [s] for every world (see the module docstring).
 TRUTH_HORIZON_S = 3100.0
@@ -91,6 +98,19 @@ def simulate_cv(
     Returns:
         (n_steps + 1, K, 4) states at t = 0, dt, ..., n_steps·dt.
     """
+    return drain(simulate_cv_steps(x0, q, dt_s, n_steps, rng))
+
+
+#: Steps of a trajectory simulated between two pauses of a resumable generation (about 1 ms).
+STEPS_PER_SLICE = 250
+
+
+def simulate_cv_steps(
+    x0: np.ndarray, q: float, dt_s: float, n_steps: int, rng: np.random.Generator
+) -> Generator[None, None, np.ndarray]:
+    """:func:`simulate_cv` resumable: pauses (yields None) after each ``STEPS_PER_SLICE``
+    steps and returns the same trajectories, to the bit (the noise is drawn before the
+    first step, so a pause changes no draw)."""
     x0 = np.atleast_2d(np.asarray(x0, float))
     f = cv_transition(dt_s)
     out = np.empty((n_steps + 1,) + x0.shape)
@@ -102,7 +122,18 @@ def simulate_cv(
         noise = np.zeros((n_steps,) + x0.shape)
     for k in range(n_steps):
         out[k + 1] = out[k] @ f.T + noise[k]
+        if (k + 1) % STEPS_PER_SLICE == 0:
+            yield
     return out
+
+
+def drain(steps: Generator[Any, Any, T]) -> T:
+    """Run a resumable generation (``*_steps``) to its end -> its return value."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
 
 
 @dataclass(frozen=True)
@@ -187,6 +218,22 @@ class TruthWorld:
 
         The same (scenario, seed, env_seed) always gives the same world.
         """
+        return drain(cls.generate_steps(scenario, seed, env_seed=env_seed, chart=chart))
+
+    @classmethod
+    def generate_steps(
+        cls,
+        scenario,
+        seed: int,
+        *,
+        env_seed: int | None = None,
+        chart: Chart | None = None,
+    ) -> Generator[None, None, TruthWorld]:
+        """:meth:`generate` resumable, for work spread over idle moments (a vector env's
+        worker builds its next episode's world while it waits for a command): pauses
+        (yields None) between pieces of about a millisecond (blocks of the vortices' and
+        obstacles' simulation, each instant of the speed-cap check) and returns the world of
+        :meth:`generate`, to the bit (:func:`drain` runs it through)."""
         horizon_s = TRUTH_HORIZON_S
         streams = RandomStreams(seed, env_seed)
         layout = streams.generator("layout")
@@ -206,6 +253,7 @@ class TruthWorld:
         part_names = resolve_parts(cur)
         # The other parts (background, tide, gridded) add to the vortices (issue 11).
         parts = build_parts(scenario, chart)
+        yield
         if "vortices" in part_names:
             vortex0 = _initial_vortices(cur, w, h, layout, chart)
             _place_on_route(vortex0, cur, start, goal, streams.generator("vortex_route"), chart)
@@ -213,8 +261,11 @@ class TruthWorld:
                 # The stream carries the eddies; over a mission (minutes) the tide is nearly
                 # steady, so the CV model of Eq. 11 with this drift stays a good model.
                 vortex0[:, 2:4] += parts["tide"].velocity(vortex0[:, :2], 0.0)
+            yield
         if len(vortex0):
-            kin = simulate_cv(vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise)
+            kin = yield from simulate_cv_steps(
+                vortex0[:, :4], float(cur.q_centre), dt_v, n_v, noise
+            )
             steps = noise.standard_normal((n_v, len(vortex0), 2)) * np.sqrt(dt_v)
             walk = np.concatenate([np.zeros((1, len(vortex0), 2)), np.cumsum(steps, axis=0)])
             gamma = vortex0[:, 4] + float(cur.q_gamma) * walk[..., 0]
@@ -222,7 +273,7 @@ class TruthWorld:
             vortex_track = np.concatenate([kin, gamma[..., None], delta[..., None]], axis=-1)
             current: CurrentField = MovingVortexField(times, vortex_track)
             if not (cur.vortices):  # a drawn field: enforce the speed cap over the mission
-                current, vortex_track = _cap_speed(
+                current, vortex_track = yield from _cap_speed_steps(
                     vortex_track, times, w, h, float(cur.random.speed_cap_mps)
                 )
         else:
@@ -249,7 +300,8 @@ class TruthWorld:
         else:
             x0, radii = _initial_obstacles(obs.random, chart, start, w, h, layout)
         if len(x0):
-            obstacle_track = _simulate_obstacles(obs, x0, dt_o, n_o, noise, streams)
+            yield
+            obstacle_track = yield from _simulate_obstacles(obs, x0, dt_o, n_o, noise, streams)
         else:
             obstacle_track = np.zeros((n_o + 1, 0, 4))
         if dt_o != dt_v:  # keep one time base: resample obstacles onto the vortex clock
@@ -278,14 +330,15 @@ class TruthWorld:
 
 def _simulate_obstacles(
     obs, x0: np.ndarray, dt_s: float, n_steps: int, noise: np.random.Generator, streams
-) -> np.ndarray:
-    """(n_steps + 1, K, 4) obstacle states under ``obs.motion`` (cv | ct | switching).
+) -> Generator[None, None, np.ndarray]:
+    """(n_steps + 1, K, 4) obstacle states under ``obs.motion`` (cv | ct | switching),
+    resumable as :func:`simulate_cv_steps`.
 
     The ``manoeuvres`` stream gives one child generator per obstacle; a CV world never
     touches it (so the paper's worlds draw exactly what they drew before issue 24).
     """
     if obs.motion == "cv":
-        return simulate_cv(x0, float(obs.q), dt_s, n_steps, noise)
+        return (yield from simulate_cv_steps(x0, float(obs.q), dt_s, n_steps, noise))
     rngs = streams.generator("manoeuvres").spawn(len(x0))
     rate_range = (float(obs.turn_rate_range_rad_s[0]), float(obs.turn_rate_range_rad_s[1]))
     if obs.motion == "ct":
@@ -383,17 +436,21 @@ def _place_on_route(
         vortex0[i, :2] = centre
 
 
-def _cap_speed(
+def _cap_speed_steps(
     track: np.ndarray, times: np.ndarray, w: float, h: float, cap: float
-) -> tuple[MovingVortexField, np.ndarray]:
+) -> Generator[None, None, tuple[MovingVortexField, np.ndarray]]:
     """Scale all strengths so the current stays below ``cap`` over the region (paper Sec. 5).
 
     The peak speed is checked on a 101² grid at several instants across the horizon; the
     Lamb-Oseen field is linear in Γ, so one scale factor makes the whole field compliant.
+    Resumable: pauses after each instant's check.
     """
     field = MovingVortexField(times, track)
-    checks = np.linspace(times[0], times[-1], 7)
-    peak = max(max_speed_on_grid(field, (0.0, 0.0), (w, h), t, n=101) for t in checks)
+    peaks = []
+    for t in np.linspace(times[0], times[-1], 7):
+        yield
+        peaks.append(max_speed_on_grid(field, (0.0, 0.0), (w, h), t, n=101))
+    peak = max(peaks)
     target = 0.97 * cap  # a little head-room for the grid's sampling of the peak
     if peak > target:
         track = track.copy()

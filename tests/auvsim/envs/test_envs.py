@@ -458,3 +458,28 @@ def test_a_recorded_episode_is_the_recording_auvsim_run_writes(tmp_path):
     theirs = run_dir / "recording.rrd"
     assert entity_paths(mine) == entity_paths(theirs)
     np.testing.assert_array_equal(read_trajectory(mine), read_trajectory(theirs))
+
+
+def test_the_envs_config_is_read_only_and_each_episode_gets_a_writable_copy_with_its_seed():
+    from omegaconf import OmegaConf
+    from omegaconf.errors import ReadonlyConfigError
+
+    env = gym.make("auvsim/OpenWater-v0", overrides=["seed=5", "mission.presense_s=10"])
+    u = env.unwrapped
+    with pytest.raises(ReadonlyConfigError):
+        u.cfg.mission.presense_s = 20.0  # a changed config is a new env
+    _, info = env.reset(seed=7)
+    episode = u.mission.cfg
+    assert info["world_seed"] == 7 and episode.seed == 7 and u.cfg.seed == 5
+    assert not OmegaConf.is_readonly(episode) and OmegaConf.is_struct(episode)
+    # Everything but the seed is the env's config, typed as the schema types it.
+    assert OmegaConf.masked_copy(episode, [k for k in episode if k != "seed"]) == (
+        OmegaConf.masked_copy(u.cfg, [k for k in u.cfg if k != "seed"])
+    )
+    assert type(OmegaConf.to_object(episode.mission)).__name__ == "MissionConfig"
+    episode.mission.presense_s = 30.0  # the episode's copy is its own
+    assert u._episode_config(8).mission.presense_s == 10.0
+    # A config assigned in the env's place is the one the next episodes copy.
+    replaced = OmegaConf.merge(u.cfg, {"mission": {"presense_s": 12.0}})
+    u.cfg = replaced
+    assert u._episode_config(9).mission.presense_s == 12.0

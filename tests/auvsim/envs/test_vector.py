@@ -57,11 +57,36 @@ def test_preparation_runs_in_slices_and_a_seeded_reset_discards_it():
     u = env.unwrapped
     assert u.prepare_reset() is False  # nothing before the first reset
     env.reset(seed=1)
-    slices = 0
-    while u.prepare_reset():
-        slices += 1
-    # config, world, mission, then one slice per pre-departure second (presense_s = 200 s)
-    assert slices == 3 + int(u.cfg.mission.presense_s)
+    phases: list[str] = []  # what each call worked on
+    more = True
+    while more:
+        nxt, before = u._next, u.prepared_seconds
+        if nxt is None or nxt.world is None or nxt.onboard is None or nxt.mission is None:
+            phases.append(
+                "config" if nxt is None
+                else "world" if nxt.world is None
+                else "onboard" if nxt.onboard is None
+                else "mission"
+            )  # fmt: skip
+            more = u.prepare_reset()
+        else:
+            more = u.prepare_reset()
+            advanced = u.prepared_seconds == before + 1
+            phases.append("second" if advanced else "pause" if more else "sensed")
+    # the config, the world in pieces, the onboard system, the rest of the mission, then the
+    # pre-departure seconds (presense_s = 200 s), each H-ADCP second's sweep (every 10 s, 36
+    # bearings) cut in pieces of 8 bearings: 4 of measuring, 4 of marking the coverage map
+    # and the tracker's update after the last; then the call that finds the sensing over
+    n_world = phases.count("world")
+    assert (
+        phases[0] == "config" and n_world >= 10 and phases[1 : 1 + n_world] == ["world"] * n_world
+    )
+    assert phases[1 + n_world : 3 + n_world] == ["onboard", "mission"]
+    rest = phases[3 + n_world :]
+    assert rest.count("second") == int(u.cfg.mission.presense_s) and rest[-1] == "sensed"
+    sweeps = int(u.cfg.mission.presense_s / u.cfg.scenario.sensors.hadcp.period_s)
+    assert rest.count("pause") == sweeps * (4 + 4 + 1)
+    assert u.prepared_seconds == int(u.cfg.mission.presense_s)
     assert u.prepare_reset() is False  # done: nothing left until the next reset
     predicted = u._next.seed
     # An explicit seed other than the prepared one: that world, exactly as without preparing.
@@ -297,3 +322,36 @@ def test_a_grouped_worker_that_dies_is_named_with_its_exit_code():
         assert grouped.closed
     finally:
         grouped.close()
+
+
+def test_a_grouped_workers_row_writer_writes_what_gymnasiums_writer_writes():
+    from gymnasium import spaces
+    from gymnasium.vector.utils import (
+        batch_space,
+        create_shared_memory,
+        iterate,
+        read_from_shared_memory,
+        write_to_shared_memory,
+    )
+
+    from auvsim.envs.vector import _row_writer
+
+    env = gym.make("auvsim/OpenWater-v0", overrides=SHORT)
+    obs, _ = env.reset(seed=3)
+    other = spaces.Tuple((spaces.Box(-1.0, 1.0, (2,)), spaces.Discrete(3)))  # the fallback
+    for space, value in ((env.observation_space, obs), (other, (np.array([0.5, -0.25]), 2))):
+        ours, theirs = create_shared_memory(space, n=4), create_shared_memory(space, n=4)
+        _row_writer(space, ours, 2, 4)(1, value)  # env 1 of the worker whose rows start at 2
+        write_to_shared_memory(space, 3, value, theirs)
+        batched = batch_space(space, 4)
+        rows = [
+            [
+                spaces.flatten(space, r)
+                for r in iterate(batched, read_from_shared_memory(space, m, 4))
+            ]
+            for m in (ours, theirs)
+        ]
+        for a, b in zip(*rows, strict=True):
+            np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(rows[0][3], spaces.flatten(space, value))
+        assert np.any(rows[0][3] != rows[0][0])  # the row was written, the others were not

@@ -121,3 +121,46 @@ def test_the_world_of_a_seed_does_not_depend_on_the_mission_length():
     np.testing.assert_allclose(
         world_long.obstacle_states(t_end + 100.0)[:, :2], v_end[:, :2] + 100.0 * v_end[:, 2:]
     )
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["scenario=open_water"],  # drawn vortices under the speed cap, random obstacles
+        ["scenario=dynamic_obstacles", "scenario.obstacles.motion=ct"],  # turning obstacles
+        ["scenario=luxi"],  # a chart, tide-drifting eddies
+    ],
+)
+def test_a_world_generated_in_pieces_is_the_world_generated_at_once(overrides):
+    from auvsim.world.truth import STEPS_PER_SLICE, drain, simulate_cv_steps
+
+    sc = compose(overrides).scenario
+    pieces = TruthWorld.generate_steps(sc, 3, env_seed=8)
+    other = TruthWorld.generate_steps(sc, 4)  # interleaved: the pieces share no state
+    n_pauses = 0
+    while True:
+        try:
+            next(pieces)
+        except StopIteration as done:
+            world = done.value
+            break
+        n_pauses += 1
+        next(other, None)
+    whole = TruthWorld.generate(sc, 3, env_seed=8)
+    for name in ("times_s", "vortex_track", "obstacle_track", "obstacle_radii", "start", "goal"):
+        np.testing.assert_array_equal(getattr(world, name), getattr(whole, name))
+    xy = np.array([[100.0, 150.0], [400.0, 250.0]])
+    np.testing.assert_array_equal(
+        world.current.velocity(xy, 321.0), whole.current.velocity(xy, 321.0)
+    )
+    # the vortices' simulation pauses every STEPS_PER_SLICE of its steps
+    n_steps = int(np.ceil(TRUTH_HORIZON_S / float(sc.current.truth_dt_s)))
+    assert n_pauses >= n_steps // STEPS_PER_SLICE
+    rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
+    x0 = np.array([[0.0, 0.0, 0.3, -0.1]])
+    steps = simulate_cv_steps(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, rng_a)
+    assert sum(1 for _ in iter(lambda: next(steps, "end"), "end")) == 2
+    np.testing.assert_array_equal(
+        drain(simulate_cv_steps(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, rng_b)),
+        simulate_cv(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, np.random.default_rng(0)),
+    )
