@@ -164,3 +164,31 @@ def test_a_world_generated_in_pieces_is_the_world_generated_at_once(overrides):
         drain(simulate_cv_steps(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, rng_b)),
         simulate_cv(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, np.random.default_rng(0)),
     )
+
+
+def test_the_worlds_of_seed_0_are_the_worlds_every_committed_result_was_made_in():
+    """A fingerprint of two worlds (values to 1e-9, taken when they were last checked to be
+    the earlier code's to the bit): a change to how worlds are drawn or simulated, in one
+    piece or resumable, would change every committed result and must fail here first."""
+    w = TruthWorld.generate(_scenario(), 0)
+    np.testing.assert_allclose(
+        w.vortex_track[[1, 1000, -1], 0, :],
+        [
+            [427.163533068, 176.633619765, -0.012246043, 0.098716274, -127.46271647, 57.733813765],
+            [418.374073166, 269.074004019, -0.010969688, 0.084954194, -128.078888305, 58.148413394],
+            [402.61137338, 470.907553307, -0.000971012, 0.078892938, -129.204615522, 58.709781563],
+        ],
+        rtol=1e-9,
+        atol=1e-9,
+    )
+    sc = compose(["scenario=dynamic_obstacles", "scenario.obstacles.motion=ct"]).scenario
+    np.testing.assert_allclose(
+        TruthWorld.generate(sc, 0).obstacle_track[[1, 1000, -1], 0, :],
+        [
+            [268.73086326, 267.725520169, 0.013485381, 0.078818612],
+            [268.380186962, 261.336897334, 0.055463878, 0.061750147],
+            [259.77589956, 265.253214217, 0.051762638, 0.015164394],
+        ],
+        rtol=1e-9,
+        atol=1e-9,
+    )
