@@ -361,7 +361,7 @@ class AUVOceanEnv(gym.Env):
     def _episode_config(self, world_seed: int) -> DictConfig:
         """The env's configuration with ``seed`` = the episode's world seed: a fresh, writable
         copy of :attr:`cfg` unpickled from a snapshot of it (a quarter of the time of
-        OmegaConf's deep ``copy()``, which cost 6-11 ms of every reset). :attr:`cfg` is
+        OmegaConf's deep ``copy()``, which cost 6-18 ms of every reset). :attr:`cfg` is
         read-only, so the snapshot cannot go stale; one assigned in its place is snapshot
         anew."""
         snap = self._cfg_snapshot
