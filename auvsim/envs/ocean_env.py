@@ -313,12 +313,12 @@ class AUVOceanEnv(gym.Env):
         at a time (``TruthWorld.generate_steps``); two build the mission (its onboard system,
         then the rest); each further call runs a pre-departure sensing second or a piece of
         one (an H-ADCP sweep is cut in pieces). The slices are about a millisecond (the
-        onboard system's, the longest, some 5 ms), so a waiting worker answers a command
-        soon after it arrives. The reset then finishes what is left (with a reference
-        planner, the departure plan) and the episode is the one an unprepared reset gives,
-        bit for bit: a prepared episode is used only for the seed it was built for, and any
-        reset discards it. Envs that record each episode
-        (``record=``) prepare nothing.
+        config's and the mission's two, the longest, about 3 ms), so a waiting worker
+        answers a command soon after it arrives. The reset then finishes what is left (with
+        a reference planner, the departure plan) and the episode is the one an unprepared
+        reset gives, bit for bit: a prepared episode is used only for the seed it was built
+        for, and any reset discards it. Envs that record each episode (``record=``) prepare
+        nothing.
         """
         if self.record is not None or not self._seeded:
             return False

@@ -12,7 +12,7 @@ envs two things make those waits long (``benchmarks/bench_env.py`` measures both
 :func:`preparing_worker` is Gymnasium's own worker (``_async_worker``, unchanged) with one
 difference: while its pipe holds no command, it calls the env's
 :meth:`~auvsim.envs.ocean_env.AUVOceanEnv.prepare_reset`, a slice (about a millisecond, the
-longest some 5 ms) at a time, so the next auto-reset's world, mission and pre-departure
+longest about 3 ms) at a time, so the next auto-reset's world, mission and pre-departure
 sensing are built in the time the worker would have waited. A command that arrives during a
 slice waits for its end, which is why the slices are short: the world is generated in pieces
 (``TruthWorld.generate_steps``) and each H-ADCP sweep is cut in pieces of 8 bearings. The
