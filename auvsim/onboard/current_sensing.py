@@ -34,7 +34,8 @@ import numpy as np
 from auvsim.onboard.resense import CoverageMap
 from auvsim.onboard.sensors import HADCP
 from auvsim.world.current_parts import resolve_parts
-from auvsim.world.truth import RandomStreams, TruthWorld, drain
+from auvsim.world.resumable import drain
+from auvsim.world.truth import RandomStreams, TruthWorld
 from planner.currents.fields import CurrentField, SumCurrent, ZeroCurrent
 from planner.forecast.providers import predict_tracks
 from planner.tracking.background import MeanFlowFilter, MeanFlowSettings

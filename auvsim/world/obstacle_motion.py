@@ -26,11 +26,17 @@ a real 4 x 4 transition; this independent form is what its tests compare it with
 
 from __future__ import annotations
 
+from collections.abc import Generator
+
 import numpy as np
 
+from auvsim.world.resumable import drain
 from planner.tracking.motion_model import cv_process_noise
 
-__all__ = ["MOTIONS", "constant_turn_rates", "simulate_turning", "switching_turn_rates"]
+__all__ = [
+    "MOTIONS", "constant_turn_rates", "simulate_turning", "simulate_turning_steps",
+    "switching_turn_rates",
+]  # fmt: skip
 
 #: The accepted values of ``scenario.obstacles.motion``.
 MOTIONS = ("cv", "ct", "switching")
@@ -95,6 +101,20 @@ def simulate_turning(
     Returns:
         (n_steps + 1, K, 4) states at t = 0, dt, ..., n_steps·dt.
     """
+    return drain(simulate_turning_steps(x0, turn_rates, q, dt_s, rng))
+
+
+#: Steps of a turning trajectory simulated between two pauses of a resumable generation
+#: (about 1 ms: a turning step costs some ten times a CV step).
+TURNING_STEPS_PER_SLICE = 50
+
+
+def simulate_turning_steps(
+    x0: np.ndarray, turn_rates: np.ndarray, q: float, dt_s: float, rng: np.random.Generator
+) -> Generator[None, None, np.ndarray]:
+    """:func:`simulate_turning` resumable: pauses (yields None) after each
+    ``TURNING_STEPS_PER_SLICE`` steps and returns the same trajectories, to the bit (the noise
+    is drawn before the first step)."""
     x0 = np.atleast_2d(np.asarray(x0, float))
     n_steps = turn_rates.shape[0]
     out = np.empty((n_steps + 1,) + x0.shape)
@@ -116,4 +136,6 @@ def simulate_turning(
         v_next = v * rotation[k]
         out[k + 1] = np.stack([p_next.real, p_next.imag, v_next.real, v_next.imag], axis=-1)
         out[k + 1] += noise[k]
+        if (k + 1) % TURNING_STEPS_PER_SLICE == 0:
+            yield
     return out

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Any, TypeVar
 
 import numpy as np
 
@@ -35,9 +34,10 @@ from auvsim.world.current_parts import build_parts, onboard_prior, resolve_parts
 from auvsim.world.obstacle_motion import (
     MOTIONS,
     constant_turn_rates,
-    simulate_turning,
+    simulate_turning_steps,
     switching_turn_rates,
 )
+from auvsim.world.resumable import drain
 from planner.chart.grid import Chart
 from planner.currents.fields import (
     CurrentField,
@@ -54,8 +54,6 @@ __all__ = [
     "TRUTH_HORIZON_S", "RandomStreams", "TruthWorld", "build_chart", "drain", "simulate_cv",
     "simulate_cv_steps",
 ]  # fmt: skip
-
-T = TypeVar("T")
 
 #: The truth is sampled over this horizon [s] for every world (see the module docstring).
 TRUTH_HORIZON_S = 3100.0
@@ -125,15 +123,6 @@ def simulate_cv_steps(
         if (k + 1) % STEPS_PER_SLICE == 0:
             yield
     return out
-
-
-def drain(steps: Generator[Any, Any, T]) -> T:
-    """Run a resumable generation (``*_steps``) to its end -> its return value."""
-    while True:
-        try:
-            next(steps)
-        except StopIteration as done:
-            return done.value
 
 
 @dataclass(frozen=True)
@@ -352,7 +341,7 @@ def _simulate_obstacles(
         )
     else:
         raise ValueError(f"unknown obstacle motion {obs.motion!r}; known: {', '.join(MOTIONS)}")
-    return simulate_turning(x0, rates, float(obs.q), dt_s, noise)
+    return (yield from simulate_turning_steps(x0, rates, float(obs.q), dt_s, noise))
 
 
 def _simplest(f: CurrentField) -> CurrentField:

@@ -132,6 +132,7 @@ def test_the_world_of_a_seed_does_not_depend_on_the_mission_length():
     ],
 )
 def test_a_world_generated_in_pieces_is_the_world_generated_at_once(overrides):
+    from auvsim.world.obstacle_motion import TURNING_STEPS_PER_SLICE
     from auvsim.world.truth import STEPS_PER_SLICE, drain, simulate_cv_steps
 
     sc = compose(overrides).scenario
@@ -153,9 +154,15 @@ def test_a_world_generated_in_pieces_is_the_world_generated_at_once(overrides):
     np.testing.assert_array_equal(
         world.current.velocity(xy, 321.0), whole.current.velocity(xy, 321.0)
     )
-    # the vortices' simulation pauses every STEPS_PER_SLICE of its steps
+    # the vortices' simulation pauses at least every 250 of its steps (STEPS_PER_SLICE), a
+    # turning obstacles' every 50 (TURNING_STEPS_PER_SLICE): pieces of about a millisecond
+    assert STEPS_PER_SLICE <= 250 and TURNING_STEPS_PER_SLICE <= 50
     n_steps = int(np.ceil(TRUTH_HORIZON_S / float(sc.current.truth_dt_s)))
-    assert n_pauses >= n_steps // STEPS_PER_SLICE
+    expected = n_steps // 250
+    if sc.obstacles.motion != "cv":
+        n_obstacle_steps = int(np.ceil(TRUTH_HORIZON_S / float(sc.obstacles.truth_dt_s)))
+        expected += n_obstacle_steps // 50
+    assert n_pauses >= expected
     rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
     x0 = np.array([[0.0, 0.0, 0.3, -0.1]])
     steps = simulate_cv_steps(x0, 0.01, 1.0, 2 * STEPS_PER_SLICE + 7, rng_a)
