@@ -310,15 +310,15 @@ class AUVOceanEnv(gym.Env):
         The next ``reset()`` without a seed (a vector env's auto-reset) starts the world of
         the seed this env's generator will draw next. The first call draws that seed from a
         copy of the generator and copies the config; the next ones build the world a piece
-        at a time (``TruthWorld.generate_steps``); two build the mission (its onboard system,
-        then the rest); each further call runs a pre-departure sensing second or a piece of
-        one (an H-ADCP sweep is cut in pieces). The slices are about a millisecond (the
-        config's and the mission's two, the longest, about 3 ms), so a waiting worker
-        answers a command soon after it arrives. The reset then finishes what is left (with
-        a reference planner, the departure plan) and the episode is the one an unprepared
-        reset gives, bit for bit: a prepared episode is used only for the seed it was built
-        for, and any reset discards it. Envs that record each episode (``record=``) prepare
-        nothing.
+        at a time (``TruthWorld.generate_steps``); two build the mission (its onboard
+        system, then the rest); each further call runs a pre-departure sensing second or a
+        piece of one (an H-ADCP sweep is cut in pieces). The slices are about a millisecond
+        (the config's and the mission's two, the longest, a few ms:
+        ``benchmarks/bench_prepare.py`` times them), so a waiting worker answers a command
+        soon after it arrives. The reset then finishes what is left (with a reference
+        planner, the departure plan) and the episode is the one an unprepared reset gives,
+        bit for bit: a prepared episode is used only for the seed it was built for, and any
+        reset discards it. Envs that record each episode (``record=``) prepare nothing.
         """
         if self.record is not None or not self._seeded:
             return False
@@ -360,8 +360,8 @@ class AUVOceanEnv(gym.Env):
     # ------------------------------------------------------------------ internals
     def _episode_config(self, world_seed: int) -> DictConfig:
         """The env's configuration with ``seed`` = the episode's world seed: a fresh, writable
-        copy of :attr:`cfg` unpickled from a snapshot of it (a quarter of the time of
-        OmegaConf's deep ``copy()``, which cost 6-18 ms of every reset). :attr:`cfg` is
+        copy of :attr:`cfg` unpickled from a snapshot of it (a fifth of the time of
+        OmegaConf's deep ``copy()``, ``benchmarks/bench_prepare.py``). :attr:`cfg` is
         read-only, so the snapshot cannot go stale; one assigned in its place is snapshot
         anew."""
         snap = self._cfg_snapshot
@@ -389,7 +389,7 @@ class AUVOceanEnv(gym.Env):
         return self.mission
 
     def _world(self, cfg: DictConfig, seed: int) -> TruthWorld:
-        from auvsim.world.truth import drain
+        from auvsim.world.resumable import drain
 
         return drain(self._world_steps(cfg, seed))
 

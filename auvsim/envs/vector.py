@@ -12,12 +12,12 @@ envs two things make those waits long (``benchmarks/bench_env.py`` measures both
 :func:`preparing_worker` is Gymnasium's own worker (``_async_worker``, unchanged) with one
 difference: while its pipe holds no command, it calls the env's
 :meth:`~auvsim.envs.ocean_env.AUVOceanEnv.prepare_reset`, a slice (about a millisecond, the
-longest about 3 ms) at a time, so the next auto-reset's world, mission and pre-departure
-sensing are built in the time the worker would have waited. A command that arrives during a
-slice waits for its end, which is why the slices are short: the world is generated in pieces
-(``TruthWorld.generate_steps``) and each H-ADCP sweep is cut in pieces of 8 bearings. The
-episodes are the same to the bit as without it (a prepared episode is used only for the seed
-it was built for); only when the work is done changes.
+longest a few ms: ``benchmarks/bench_prepare.py``) at a time, so the next auto-reset's
+world, mission and pre-departure sensing are built in the time the worker would have waited.
+A command that arrives during a slice waits for its end, which is why the slices are short:
+the world is generated in pieces (``TruthWorld.generate_steps``) and each H-ADCP sweep is
+cut in pieces of 8 bearings. The episodes are the same to the bit as without it (a prepared
+episode is used only for the seed it was built for); only when the work is done changes.
 
 Use :func:`make_vector_env` (``prepare_resets=False`` gives Gymnasium's plain worker), or
 pass ``worker=preparing_worker`` to ``AsyncVectorEnv`` yourself.
@@ -375,7 +375,7 @@ def _row_writer(space, shared, offset: int, num_envs: int) -> Callable[[int, Any
     """``put(k, obs)``: write env ``k``'s observation into row ``offset + k`` of the shared
     memory. A ``Dict`` of array spaces (this testbed's ``Box`` and ``MultiBinary``) is
     written through numpy views made once, where Gymnasium's ``write_to_shared_memory``
-    rebuilds them every call (0.1 ms an observation here, 2 % of a worker's time); any other
+    rebuilds them every call (some 20 times slower, ``benchmarks/bench_prepare.py``); any other
     space goes through that function."""
     arrays = (spaces.Box, spaces.MultiBinary, spaces.MultiDiscrete, spaces.Discrete)
     if isinstance(space, spaces.Dict) and all(isinstance(s, arrays) for s in space.spaces.values()):
